@@ -1,0 +1,7 @@
+"""Cable models and platform statics (numpy and numba only: no I/O, no plotting)."""
+
+from .catenary import CableState, cable_state, catenary, catenary_from_length, straight
+from .robot import STANDARD_GRAVITY, Robot
+
+__all__ = ["CableState", "Robot", "STANDARD_GRAVITY", "cable_state", "catenary",
+           "catenary_from_length", "straight"]

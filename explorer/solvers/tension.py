@@ -1,0 +1,262 @@
+"""Batched tension distribution for a point-mass platform: the public entry point.
+
+:func:`solve_tensions` takes a :class:`~explorer.physics.Robot` and ``(N, 3)`` poses and
+returns a :class:`TensionResult` with one status per pose (:mod:`explorer.solvers.status`).
+Methods (``method=``):
+
+``newton-kkt`` (default)
+    Equilibrium and optimality solved together (Newton on the KKT conditions of the nonlinear
+    problem, exact Hessian, bounds by an active set), compiled with numba; the true optimum.
+``liu-qiu-2015``
+    The paper's steps 1-8, faithfully: fixed point ``H <- J(H)^+ W`` from the straight-line
+    solution, then one QP with ``J`` frozen there (piqp). Its rows carry the equilibrium
+    residual that the frozen-J answer leaves; ``diverged`` where the fixed point diverges.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..physics.catenary import cable_state
+from ..physics.robot import Robot
+from . import _point_mass
+from .status import NOT_CONVERGED, OK, STATUS_NAMES
+
+__all__ = ["METHODS", "MODELS", "OBJECTIVES", "TensionResult", "equilibrium_residual",
+           "solve_tensions"]
+
+MODELS = ("catenary", "straight")
+OBJECTIVES = {"min-variance": _point_mass.MIN_VARIANCE, "min-norm": _point_mass.MIN_NORM}
+
+# An 'ok' answer must hold the platform to this fraction of |W| (the issue's 1e-9 m g).
+RESIDUAL_LIMIT = 1e-9
+
+
+@dataclass(frozen=True)
+class TensionResult:
+    """Per-pose answers of a batched solve; arrays of shape (N,) or (N, m).
+
+    Attributes
+    ----------
+    poses : ndarray (N, 3)
+        Platform positions [m].
+    status : ndarray (N,) int8
+        Status codes, see :mod:`explorer.solvers.status`.
+    horizontal : ndarray (N, m)
+        Horizontal tension H [N].
+    vertical : ndarray (N, m)
+        Vertical pull of each cable on the platform, up positive [N].
+    tension_platform, tension_exit : ndarray (N, m)
+        Tension at the platform end and at the exit [N].
+    length : ndarray (N, m)
+        Unstretched length [m].
+    lowest_z : ndarray (N, m)
+        Height of the cable's lowest point [m] (clearance over the floor z = 0).
+    residual : ndarray (N,)
+        Largest equilibrium residual ``|sum f_i - W|`` over the three axes [N].
+    iterations : ndarray (N,)
+        Newton (or fixed-point) iterations used.
+    model, objective, method : str
+    """
+
+    poses: np.ndarray
+    status: np.ndarray
+    horizontal: np.ndarray
+    vertical: np.ndarray
+    tension_platform: np.ndarray
+    tension_exit: np.ndarray
+    length: np.ndarray
+    lowest_z: np.ndarray
+    residual: np.ndarray
+    iterations: np.ndarray
+    model: str
+    objective: str
+    method: str
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """``status == ok`` per pose."""
+        return self.status == OK
+
+    @property
+    def status_names(self) -> np.ndarray:
+        """Status names per pose (object array of str)."""
+        return np.asarray(STATUS_NAMES, dtype=object)[self.status]
+
+    def counts(self) -> dict[str, int]:
+        """Number of poses per status name."""
+        return {name: int(np.sum(self.status == code)) for code, name in enumerate(STATUS_NAMES)}
+
+
+def _geometry(exits, poses):
+    d = exits[None, :, :] - poses[:, None, :]
+    span = np.hypot(d[..., 0], d[..., 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ux = np.where(span > 0, d[..., 0] / np.where(span > 0, span, 1.0), 0.0)
+        uy = np.where(span > 0, d[..., 1] / np.where(span > 0, span, 1.0), 0.0)
+    return span, d[..., 2], ux, uy
+
+
+def equilibrium_residual(robot: Robot, poses, horizontal, vertical):
+    """Largest residual of the platform's force balance [N], per pose.
+
+    Parameters
+    ----------
+    robot : Robot
+    poses : array_like (N, 3)
+        [m].
+    horizontal, vertical : array_like (N, m)
+        H and V_A of each cable [N].
+    """
+    poses = np.asarray(poses, float)
+    _, _, ux, uy = _geometry(robot.exit_points, poses)
+    W = robot.wrench
+    r = np.stack([np.sum(horizontal * ux, axis=1) - W[0],
+                  np.sum(horizontal * uy, axis=1) - W[1],
+                  np.sum(vertical, axis=1) - W[2]], axis=1)
+    return np.max(np.abs(r), axis=1)
+
+
+def _weights(robot, model):
+    if model == "catenary":
+        return robot.weight_per_length.copy()
+    return np.zeros(robot.n_cables)
+
+
+def result_from_chord(robot, poses, model, x, status, iterations, objective, method,
+                      check=True):
+    """Evaluate the cables at chord tensions ``x`` [N] and pack a TensionResult.
+
+    With ``check``, an ``ok`` row whose residual or bounds fail becomes ``not-converged``.
+    """
+    span, rise, _, _ = _geometry(robot.exit_points, poses)
+    w = np.broadcast_to(_weights(robot, model), span.shape)
+    ok = status == OK
+    xs = np.where(ok[:, None], x, 1.0)
+    st = cable_state(span, rise, w, xs)
+    fields = {
+        "horizontal": st.horizontal_tension,
+        "vertical": st.vertical_platform,
+        "tension_platform": st.tension_platform,
+        "tension_exit": st.tension_exit,
+        "length": st.unstretched_length,
+        "lowest_z": st.lowest_z + poses[:, 2:3],
+    }
+    residual = equilibrium_residual(robot, poses, fields["horizontal"], fields["vertical"])
+    status = status.copy()
+    if check:
+        # the answer must hold: residual within the promise, bounds met
+        tol = _point_mass.BOUND_TOL * robot.max_tension
+        t_up = np.maximum(st.tension_platform, st.tension_exit)
+        good = ((residual <= RESIDUAL_LIMIT * np.max(np.abs(robot.wrench)))
+                & np.all(st.tension_lowest >= robot.min_tension - tol, axis=1)
+                & np.all(t_up <= robot.max_tension + tol, axis=1))
+        status[ok & ~good] = NOT_CONVERGED
+        ok = status == OK
+    for k in fields:
+        fields[k] = np.where(ok[:, None], fields[k], np.nan)
+    residual = np.where(ok, residual, np.nan)
+    return TensionResult(poses=poses, status=status.astype(np.int8), residual=residual,
+                         iterations=iterations, model=model, objective=objective, method=method,
+                         **fields)
+
+
+def _solve_newton(robot, poses, model, objective, max_iterations):
+    N, m = poses.shape[0], robot.n_cables
+    x = np.empty((N, m))
+    status = np.empty(N, dtype=np.int64)
+    iterations = np.empty(N, dtype=np.int64)
+    nu = np.zeros((N, 3))
+    out = np.empty((6, N, m))
+    residual = np.empty(N)
+    _point_mass.solve_batch(poses, robot.exit_points, _weights(robot, model),
+                            robot.min_tension, robot.max_tension, robot.wrench,
+                            OBJECTIVES[objective], max_iterations, x, status, iterations, nu,
+                            out, residual)
+    return TensionResult(poses=poses, status=status.astype(np.int8), horizontal=out[0],
+                         vertical=out[1], tension_platform=out[2], tension_exit=out[3],
+                         length=out[4], lowest_z=out[5], residual=residual,
+                         iterations=iterations, model=model, objective=objective,
+                         method="newton-kkt")
+
+
+def _solve_liu_qiu(robot, poses, model, objective, max_iterations):
+    from ._liu_qiu import solve_liu_qiu
+
+    return solve_liu_qiu(robot, poses, model, objective, max_iterations)
+
+
+# method name -> (function, default max_iterations)
+METHODS = {
+    "newton-kkt": (_solve_newton, 50),
+    "liu-qiu-2015": (_solve_liu_qiu, 200),
+}
+
+
+def solve_tensions(robot: Robot, poses, *, model: str = "catenary",
+                   objective: str = "min-variance", method: str = "newton-kkt",
+                   max_iterations: int | None = None) -> TensionResult:
+    """Optimal bounded cable tensions at each pose of a batch.
+
+    Parameters
+    ----------
+    robot : Robot
+    poses : array_like (N, 3)
+        Platform positions [m]; a non-finite row gets ``not-converged``.
+    model : {'catenary', 'straight'}
+        Sagging inextensible cables, or massless straight ones.
+    objective : {'min-variance', 'min-norm'}
+        Variance of the horizontal tensions (Eq. 8 in [1]_) or the sum of squared
+        platform-end tensions.
+    method : {'newton-kkt', 'liu-qiu-2015'}
+        See the module notes.
+    max_iterations : int, optional
+        Per-pose iteration cap (default per method).
+
+    Returns
+    -------
+    TensionResult
+
+    References
+    ----------
+    .. [1] P. Liu, Y. Qiu, "Cable tension distributions of a cable-driven parallel robot with
+       non-negligible cable mass".
+    """
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
+    if objective not in OBJECTIVES:
+        raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    function, default_iterations = METHODS[method]
+    if max_iterations is None:
+        max_iterations = default_iterations
+    if int(max_iterations) < 1:
+        raise ValueError(f"max_iterations must be >= 1, got {max_iterations}")
+    poses = np.ascontiguousarray(np.asarray(poses, dtype=float))
+    if poses.ndim != 2 or poses.shape[1] != 3:
+        raise ValueError(f"poses must have shape (N, 3), got {poses.shape}")
+    finite = np.all(np.isfinite(poses), axis=1)
+    if not np.all(finite):
+        safe = np.where(finite[:, None], poses, 0.0)
+        res = function(robot, safe, model, objective, int(max_iterations))
+        return _mask_rows(res, ~finite, poses)
+    return function(robot, poses, model, objective, int(max_iterations))
+
+
+def _mask_rows(res: TensionResult, bad, poses):
+    status = res.status.copy()
+    status[bad] = NOT_CONVERGED
+    fields = {}
+    for k in ("horizontal", "vertical", "tension_platform", "tension_exit", "length",
+              "lowest_z"):
+        a = getattr(res, k).copy()
+        a[bad] = np.nan
+        fields[k] = a
+    residual = res.residual.copy()
+    residual[bad] = np.nan
+    return TensionResult(poses=poses, status=status, residual=residual,
+                         iterations=res.iterations, model=res.model, objective=res.objective,
+                         method=res.method, **fields)
