@@ -498,8 +498,9 @@ def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out,
     """Solve every pose of ``poses`` (N, 3) [m]; results are written into the ``*_out`` arrays.
 
     ``w`` (m,) [N/m] is zero for the massless straight model; ``wrench`` (3,) [N] is
-    ``W = (0, 0, m g) - F_ext``; ``tmin``/``tmax`` (m,) [N]. ``out`` (6, N, m) receives H,
-    V_A, T_A, T_B, L0 and the lowest point's height, NaN where the status is not ``ok``.
+    ``W = (0, 0, m g) - F_ext``; ``tmin``/``tmax`` (m,) [N]. ``out`` receives H,
+    V_A, T_A, T_B, L0 and the lowest point's height, laid out (6, m, N) so that each cable's
+    column is contiguous; NaN where the status is not ``ok``.
     """
     N = poses.shape[0]
     m = exits.shape[0]
@@ -542,7 +543,7 @@ def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out,
         for i in range(m):
             x_out[p, i] = np.nan
             for k in range(6):
-                out[k, p, i] = np.nan
+                out[k, i, p] = np.nan
         residual_out[p] = np.nan
         iter_out[p] = 0
         verdict = reach_verdict(ux, uy, l, h, wrench[0], wrench[1], wrench[2], angles)
@@ -611,12 +612,12 @@ def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out,
         residual_out[p] = max(abs(c0), abs(c1), abs(c2))
         for i in range(m):
             x_out[p, i] = x[i]
-            out[0, p, i] = st[S_H, i]
-            out[1, p, i] = st[S_V, i]
-            out[2, p, i] = st[S_TA, i]
-            out[3, p, i] = st[S_TB, i]
-            out[4, p, i] = st[S_L, i]
-            out[5, p, i] = st[S_ZLOW, i] + poses[p, 2]
+            out[0, i, p] = st[S_H, i]
+            out[1, i, p] = st[S_V, i]
+            out[2, i, p] = st[S_TA, i]
+            out[3, i, p] = st[S_TB, i]
+            out[4, i, p] = st[S_L, i]
+            out[5, i, p] = st[S_ZLOW, i] + poses[p, 2]
         nu_out[p, 0] = nu[0]
         nu_out[p, 1] = nu[1]
         nu_out[p, 2] = nu[2]

@@ -169,15 +169,15 @@ def _solve_newton(robot, poses, model, objective, max_iterations):
     status = np.empty(N, dtype=np.int64)
     iterations = np.empty(N, dtype=np.int64)
     nu = np.zeros((N, 3))
-    out = np.empty((6, N, m))
+    out = np.empty((6, m, N))
     residual = np.empty(N)
     _point_mass.solve_batch(poses, robot.exit_points, _weights(robot, model),
                             robot.min_tension, robot.max_tension, robot.wrench,
                             OBJECTIVES[objective], max_iterations, x, status, iterations, nu,
                             out, residual)
-    return TensionResult(poses=poses, status=status.astype(np.int8), horizontal=out[0],
-                         vertical=out[1], tension_platform=out[2], tension_exit=out[3],
-                         length=out[4], lowest_z=out[5], residual=residual,
+    return TensionResult(poses=poses, status=status.astype(np.int8), horizontal=out[0].T,
+                         vertical=out[1].T, tension_platform=out[2].T, tension_exit=out[3].T,
+                         length=out[4].T, lowest_z=out[5].T, residual=residual,
                          iterations=iterations, model=model, objective=objective,
                          method="newton-kkt")
 

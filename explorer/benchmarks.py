@@ -1,0 +1,98 @@
+"""``explorer bench``: the engine's speed, printed as a table (never a timed test)."""
+
+from __future__ import annotations
+
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+# The issue's workspace box for the camera robot [m]
+BOX = {"x": (15.0, 85.0), "y": (15.0, 75.0), "z": (2.0, 19.0)}
+
+
+def uniform_poses(n, seed=20150101):
+    """``n`` poses drawn uniformly from :data:`BOX` [m] (a fixed seed: the same each run)."""
+    rng = np.random.default_rng(seed)
+    return np.column_stack([rng.uniform(*BOX[k], n) for k in "xyz"])
+
+
+def _time(function, repeat=1):
+    best = np.inf
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = function()
+        best = min(best, time.perf_counter() - start)
+    return best, out
+
+
+def run_benchmarks(robot_path, n_poses=1_000_000, loop_poses=1_000, end_to_end=True) -> str:
+    """Run the benchmark rows and return the table as text."""
+    from .solvers import solve_tensions
+    from .solvers._liu_qiu import frozen_qp_loop
+    from .storage import atomic_write_table, result_table
+    from .study import load_robot
+
+    robot = load_robot(robot_path)
+    poses = uniform_poses(n_poses)
+    solve_tensions(robot, poses[:1000])                      # load the compiled kernels
+    rows = []
+
+    def kernel_row(label, **kw):
+        seconds, res = _time(lambda: solve_tensions(robot, poses, **kw))
+        ok = res.counts()["ok"]
+        rows.append((label, n_poses, seconds, f"ok {ok}/{n_poses}, max residual "
+                     f"{np.nanmax(res.residual):.1e} N"))
+        return seconds, res
+
+    kernel_s, result = kernel_row("newton-kkt, catenary, min-variance")
+    kernel_row("newton-kkt, straight, min-variance", model="straight")
+    kernel_row("newton-kkt, catenary, min-norm", objective="min-norm")
+
+    sub = poses[:loop_poses]
+    loop_s, (H_loop, rounds) = _time(lambda: frozen_qp_loop(robot, sub))
+    diff = np.nanmax(np.abs(H_loop - result.horizontal[:loop_poses]))
+    rows.append(("per-pose loop: frozen slopes + piqp dense QP", loop_poses, loop_s,
+                 f"mean {rounds.mean():.1f} QPs/pose; max |H - H_newton| {diff:.2g} N"))
+
+    write_s, _ = _time(lambda: atomic_write_table(
+        result_table(result), Path(tempfile.gettempdir()) / f"explorer-bench-{os.getpid()}.parquet"))
+    (Path(tempfile.gettempdir()) / f"explorer-bench-{os.getpid()}.parquet").unlink()
+    rows.append(("parquet writer (result_table + atomic write)", n_poses, write_s,
+                 f"{robot.n_cables * 6 + 7} columns"))
+
+    e2e = None
+    if end_to_end:
+        with tempfile.TemporaryDirectory() as tmp:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+
+            src = Path(tmp) / "poses.parquet"
+            pq.write_table(pa.table({k: poses[:, i] for i, k in enumerate("xyz")}), src)
+            out = Path(tmp) / "out.parquet"
+            cmd = [sys.executable, "-m", "explorer.cli", "solve", str(robot_path), "--poses",
+                   str(src), "--out", str(out)]
+            start = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True)
+            e2e = time.perf_counter() - start
+            peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024**2  # GiB
+        rows.append(("explorer solve, parquet -> parquet (new process)", n_poses, e2e,
+                     f"peak RSS {peak:.2f} GiB; {e2e / kernel_s:.2f}x the kernel time"))
+
+    lines = [f"# explorer bench: {robot.name}, poses uniform in x {BOX['x']}, y {BOX['y']}, "
+             f"z {BOX['z']} m; one core ({os.cpu_count()} on this machine)",
+             "",
+             "| what | poses | time [s] | per pose [us] | poses/s | notes |",
+             "|---|---:|---:|---:|---:|---|"]
+    for label, n, seconds, notes in rows:
+        lines.append(f"| {label} | {n:,} | {seconds:.3f} | {1e6 * seconds / n:.2f} | "
+                     f"{n / seconds:,.0f} | {notes} |")
+    per_kernel = kernel_s / n_poses
+    per_loop = loop_s / loop_poses
+    lines += ["", f"speed-up of the engine over the per-pose loop: {per_loop / per_kernel:,.0f}x"]
+    return "\n".join(lines)

@@ -1,0 +1,122 @@
+"""The ``explorer`` console script: a table of subcommands, each a few lines."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from .errors import InputError
+
+
+def _solve(args) -> int:
+    from .solvers import solve_tensions
+    from .provenance import provenance
+    from .storage import atomic_write_table, result_table
+    from .study import load_robot, read_poses
+
+    robot = load_robot(args.robot)
+    poses = read_poses(args.poses)
+    if args.out is not None and args.out.suffix.lower() != ".parquet":
+        raise InputError(f"{args.out}: --out must name a .parquet file")
+    start = time.perf_counter()
+    result = solve_tensions(robot, poses, model=args.model, objective=args.objective,
+                            method=args.method)
+    elapsed = time.perf_counter() - start
+    counts = ", ".join(f"{k}: {v}" for k, v in result.counts().items() if v)
+    if args.out is None:
+        print(_table(result))
+        print(f"# {len(poses)} poses, {counts}; solved in {elapsed:.3f} s", file=sys.stderr)
+        return 0
+    table = result_table(result, provenance(files={"robot": args.robot, "poses": args.poses},
+                                            options=vars(args)))
+    atomic_write_table(table, args.out)
+    print(f"wrote {len(poses)} poses to {args.out} ({counts}; solved in {elapsed:.2f} s)",
+          file=sys.stderr)
+    return 0
+
+
+def _table(result, limit=50) -> str:
+    import pandas as pd
+
+    m = result.horizontal.shape[1]
+    frame = pd.DataFrame({"x [m]": result.poses[:, 0], "y [m]": result.poses[:, 1],
+                          "z [m]": result.poses[:, 2], "status": result.status_names})
+    for i in range(m):
+        frame[f"T_platform_{i + 1} [N]"] = result.tension_platform[:, i]
+    for i in range(m):
+        frame[f"T_exit_{i + 1} [N]"] = result.tension_exit[:, i]
+    frame["residual [N]"] = result.residual
+    text = frame.head(limit).to_string(index=False, float_format=lambda v: f"{v:.6g}",
+                                       na_rep="-")
+    if len(frame) > limit:
+        text += f"\n... {len(frame) - limit} more rows; use --out FILE.parquet for all"
+    return text
+
+
+def _bench(args) -> int:
+    from .benchmarks import run_benchmarks
+
+    print(run_benchmarks(robot_path=args.robot, n_poses=args.poses, loop_poses=args.loop_poses,
+                         end_to_end=not args.no_end_to_end))
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    from pathlib import Path
+
+    from .solvers import METHODS, MODELS, OBJECTIVES
+
+    parser = argparse.ArgumentParser(
+        prog="explorer",
+        description="Worst-case cable tensions of cable robots with sagging cables.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("solve", help="solve the tension distribution at each pose of a file",
+                       description="Solve the tension distribution at each pose of a file.")
+    p.add_argument("robot", type=Path, help="robot file (YAML or JSON)")
+    p.add_argument("--poses", type=Path, required=True,
+                   help="CSV or parquet file with columns x, y, z [m]")
+    p.add_argument("--model", choices=MODELS, default="catenary")
+    p.add_argument("--objective", choices=list(OBJECTIVES), default="min-variance")
+    p.add_argument("--method", choices=list(METHODS), default="newton-kkt")
+    p.add_argument("--out", type=Path, help="parquet file to write (else print a table)")
+    p.set_defaults(handler=_solve)
+
+    p = sub.add_parser("bench", help="print the solver's speed table",
+                       description="Time the engine against the per-pose piqp loop.")
+    p.add_argument("--robot", type=Path, default=Path("configs/liu_qiu_2015_camera_robot.yaml"))
+    p.add_argument("--poses", type=int, default=1_000_000, help="poses for the kernel rows")
+    p.add_argument("--loop-poses", type=int, default=1_000, help="poses for the piqp loop row")
+    p.add_argument("--no-end-to-end", action="store_true",
+                   help="skip the parquet-to-parquet 'explorer solve' row")
+    p.set_defaults(handler=_bench)
+    return parser
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("cdpr-explorer")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def main(argv=None) -> int:
+    """Run the console script; returns the exit code."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.handler(args)
+    except InputError as exc:
+        print(f"explorer: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("explorer: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

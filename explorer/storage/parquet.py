@@ -1,0 +1,118 @@
+"""Parquet tables of solve results: columns, units, format version, atomic writes.
+
+A result table has, in input order, the columns ``x, y, z`` [m], ``status`` (a name from
+:mod:`explorer.solvers.status`), ``feasible`` (status is ``ok``), ``residual`` [N],
+``iterations`` and, for each cable ``i = 1..m``, ``horizontal_i``, ``vertical_i``,
+``tension_platform_i``, ``tension_exit_i`` [N], ``length_i`` [m] and ``lowest_z_i`` [m].
+Each field carries its unit in the field metadata (key ``unit``); the schema metadata carries
+``explorer.format_version`` and the provenance given by the writer.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from ..errors import InputError
+from ..solvers.status import STATUS_NAMES
+
+__all__ = ["FORMAT_VERSION", "PER_CABLE", "atomic_write_table", "read_table", "result_table"]
+
+FORMAT_VERSION = "1"
+_VERSION_KEY = b"explorer.format_version"
+
+# per-cable column stem -> (TensionResult attribute, unit, description)
+PER_CABLE = {
+    "horizontal": ("horizontal", "N", "horizontal tension H"),
+    "vertical": ("vertical", "N", "vertical pull on the platform, up positive"),
+    "tension_platform": ("tension_platform", "N", "tension at the platform end"),
+    "tension_exit": ("tension_exit", "N", "tension at the exit (pulley) end"),
+    "length": ("length", "m", "unstretched length"),
+    "lowest_z": ("lowest_z", "m", "height of the cable's lowest point"),
+}
+
+
+def _field(name, array, unit, description):
+    meta = {"unit": unit, "description": description}
+    return pa.field(name, array.type, metadata=meta), array
+
+
+def result_table(result, provenance: dict | None = None) -> pa.Table:
+    """Arrow table of a :class:`~explorer.solvers.TensionResult` (see the module notes)."""
+    fields, arrays = [], []
+
+    def add(name, values, unit, description):
+        f, a = _field(name, values, unit, description)
+        fields.append(f)
+        arrays.append(a)
+
+    for k, axis in enumerate("xyz"):
+        add(axis, pa.array(np.ascontiguousarray(result.poses[:, k])), "m",
+            f"platform position, {axis}")
+    status = pa.DictionaryArray.from_arrays(pa.array(result.status.astype(np.int8)),
+                                            pa.array(STATUS_NAMES))
+    add("status", status, "", "solver status: " + ", ".join(STATUS_NAMES))
+    add("feasible", pa.array(result.status == 0), "", "status is ok")
+    add("residual", pa.array(result.residual), "N", "largest equilibrium residual")
+    add("iterations", pa.array(result.iterations.astype(np.int32)), "", "solver iterations")
+    m = result.horizontal.shape[1]
+    for stem, (attr, unit, description) in PER_CABLE.items():
+        values = getattr(result, attr)
+        for i in range(m):
+            add(f"{stem}_{i + 1}", pa.array(np.ascontiguousarray(values[:, i])), unit,
+                f"cable {i + 1}: {description}")
+    meta = {_VERSION_KEY: FORMAT_VERSION.encode()}
+    meta[b"explorer.model"] = result.model.encode()
+    meta[b"explorer.objective"] = result.objective.encode()
+    meta[b"explorer.method"] = result.method.encode()
+    if provenance:
+        meta[b"explorer.provenance"] = json.dumps(provenance, sort_keys=True).encode()
+    return pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=meta))
+
+
+def atomic_write_table(table: pa.Table, path) -> None:
+    """Write ``table`` to ``path`` via a dot-prefixed temporary file and ``os.replace``.
+
+    A reader never sees a half-written file under the final name; dataset readers skip the
+    dot-prefixed temporary. Dictionary encoding is kept for the status column only: for float
+    columns it costs time and gains nothing. Snappy, not zstd: solver output compresses by
+    about 10 % either way, and zstd triples the write time.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    dictionary_columns = [f.name for f in table.schema
+                          if pa.types.is_dictionary(f.type) or pa.types.is_string(f.type)]
+    try:
+        pq.write_table(table, tmp, compression="snappy", use_dictionary=dictionary_columns,
+                       write_statistics=False)
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def read_table(path):
+    """Read an explorer parquet file or dataset to pandas, refusing unknown format versions."""
+    import pandas as pd
+
+    path = Path(path)
+    schema = pq.read_schema(path) if path.is_file() else None
+    if schema is None:
+        import pyarrow.dataset as ds
+
+        schema = ds.dataset(path, format="parquet").schema
+    version = (schema.metadata or {}).get(_VERSION_KEY)
+    if version is None:
+        raise InputError(f"{path}: not an explorer table (no format version)")
+    if version.decode() != FORMAT_VERSION:
+        raise InputError(f"{path}: format version {version.decode()} is not one this "
+                         f"explorer reads ({FORMAT_VERSION})")
+    return pd.read_parquet(path)
