@@ -48,7 +48,7 @@ _SERIES_BETA = 0.05
 _MAX_BETA = 700.0
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, error_model="numpy")
 def cable_kernel(l, h, w, x):
     """Evaluate one cable for a chord tension ``x``.
 
@@ -159,7 +159,7 @@ def cable_kernel(l, h, w, x):
     return H, va, vb, ta, tb, t_low, length, z_low, alpha * dv_dh, alpha * alpha * d2v_dh2, alpha
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _kernel_array(l, h, w, x, out):
     for i in range(l.shape[0]):
         r = cable_kernel(l[i], h[i], w[i], x[i])
@@ -277,7 +277,7 @@ def straight(span, rise, tension):
     return _evaluate(span, rise, w, tension)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _length_to_chord_tension(l, h, w, target, max_iterations):
     """Chord tension whose catenary has unstretched length ``target`` (bisection on log x)."""
     c = math.sqrt(l * l + h * h)
@@ -295,7 +295,7 @@ def _length_to_chord_tension(l, h, w, target, max_iterations):
     return math.exp(0.5 * (lo + hi))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _lengths_to_chord_tension(l, h, w, target, out):
     for i in range(l.shape[0]):
         out[i] = _length_to_chord_tension(l[i], h[i], w[i], target[i], 200)

@@ -9,7 +9,10 @@ cables (see :mod:`explorer.physics.catenary`)::
                 T_min <= smallest tension along cable i,  largest tension <= T_max
 
 Both equilibrium and optimality are solved together by Newton's method on the KKT conditions,
-with the exact Hessian of the Lagrangian (``d2V/dx2`` from the catenary), started from the
+with the Hessian of the Lagrangian (``d2V/dx2`` from the catenary; a term of negative
+curvature is dropped so that the step is a descent step: that changes the path, never the KKT
+point it converges to, and near the optimum the dropped term is ~1e-5 of the kept ones, so the
+rate stays effectively quadratic), started from the
 "hefty cable" straight-line solution (Gouttefarde et al., ICRA 2012). Cable bounds are
 separable: each is turned into an interval ``[lo_i, hi_i]`` of chord tension, and a primal
 active-set method keeps the iterates in that box when bounds are active.
@@ -37,7 +40,7 @@ BOUND_TOL = 1e-9     # a bound is met when violated by less than BOUND_TOL * T_m
 _TWO_PI = 2.0 * math.pi
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _lin_solve(K, rhs, n):
     """Solve K[:n,:n] y = rhs[:n] in place (rhs becomes y); partial pivoting. False if singular."""
     for col in range(n):
@@ -69,7 +72,7 @@ def _lin_solve(K, rhs, n):
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def reach_verdict(ux, uy, l, h, wx, wy, wz, angles):
     """Classify reachability: 0 unreachable (certain), 1 reachable (certain), 2 undecided.
 
@@ -131,7 +134,7 @@ def reach_verdict(ux, uy, l, h, wx, wy, wz, angles):
     return 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _evaluate(l, h, w, x, st):
     """Evaluate every cable at ``x``; rows of ``st`` as named by the S_* indices."""
     for i in range(l.shape[0]):
@@ -152,7 +155,7 @@ S_H, S_V, S_TA, S_TB, S_TLOW, S_L, S_ZLOW, S_DV, S_D2V, S_ALPHA = range(10)
 N_STATE = 10
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _residual(x, st, ux, uy, W):
     c0 = -W[0]
     c1 = -W[1]
@@ -164,7 +167,7 @@ def _residual(x, st, ux, uy, W):
     return c0, c1, c2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _newton(x, l, h, w, ux, uy, W, objective, lo, hi, bounded, max_iter, K, r, st, active,
             nu_out, grad, Bd, d, free):
     """Newton-KKT iterations from ``x`` (updated in place). Returns (converged, iterations).
@@ -219,7 +222,7 @@ def _newton(x, l, h, w, ux, uy, W, objective, lo, hi, bounded, max_iter, K, r, s
                     j = free[b]
                     v = -2.0 / (m * m) * alpha[i] * alpha[j]
                     if i == j:
-                        v += 2.0 / m * alpha[i] * alpha[i] + nu_z * d2V[i]
+                        v += 2.0 / m * alpha[i] * alpha[i] + max(nu_z * d2V[i], 0.0)
                     K[a, b] = v
             sad = 0.0
             for j in range(m):
@@ -228,20 +231,19 @@ def _newton(x, l, h, w, ux, uy, W, objective, lo, hi, bounded, max_iter, K, r, s
             for i in range(m):
                 Bd[i] = -2.0 / (m * m) * alpha[i] * sad
                 if active[i] != 0:
-                    Bd[i] += (2.0 / m * alpha[i] * alpha[i] + nu_z * d2V[i]) * d[i]
+                    Bd[i] += (2.0 / m * alpha[i] * alpha[i] + max(nu_z * d2V[i], 0.0)) * d[i]
         else:
             # f = sum T_A^2 = sum (H_i^2 + V_i^2)
             for i in range(m):
                 grad[i] = 2.0 * alpha[i] * H[i] + 2.0 * V[i] * dV[i]
+            for i in range(m):
+                Bd[i] = (2.0 * alpha[i] * alpha[i] + 2.0 * dV[i] * dV[i]
+                         + max((2.0 * V[i] + nu_z) * d2V[i], 0.0))
             for a in range(nf):
                 i = free[a]
-                K[a, a] = (2.0 * alpha[i] * alpha[i] + 2.0 * (dV[i] * dV[i] + V[i] * d2V[i])
-                           + nu_z * d2V[i])
+                K[a, a] = Bd[i]
             for i in range(m):
-                Bd[i] = 0.0
-                if active[i] != 0:
-                    Bd[i] = (2.0 * alpha[i] * alpha[i] + 2.0 * (dV[i] * dV[i] + V[i] * d2V[i])
-                             + nu_z * d2V[i]) * d[i]
+                Bd[i] = Bd[i] * d[i] if active[i] != 0 else 0.0
         Jd0 = 0.0
         Jd1 = 0.0
         Jd2 = 0.0
@@ -339,7 +341,156 @@ def _newton(x, l, h, w, ux, uy, W, objective, lo, hi, bounded, max_iter, K, r, s
     return False, max_iter
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
+def _objective(x, st, objective):
+    m = x.shape[0]
+    if objective == MIN_VARIANCE:
+        hbar = 0.0
+        for i in range(m):
+            hbar += st[S_H, i]
+        hbar /= m
+        f = 0.0
+        for i in range(m):
+            f += (st[S_H, i] - hbar) ** 2
+        return f / m
+    f = 0.0
+    for i in range(m):
+        f += st[S_H, i] ** 2 + st[S_V, i] ** 2
+    return f
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _merit(x, st, ux, uy, W, objective, lo, hi, mu, rho):
+    f = _objective(x, st, objective)
+    for i in range(x.shape[0]):
+        f -= mu * (math.log(x[i] - lo[i]) + math.log(hi[i] - x[i]))
+    c0, c1, c2 = _residual(x, st, ux, uy, W)
+    return f + rho * (abs(c0) + abs(c1) + abs(c2))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _barrier(x, l, h, w, ux, uy, W, objective, lo, hi, max_iter, K, r, st, nu, grad, d,
+             x_trial):
+    """Primal barrier method with an l1-merit line search, inside the box [lo, hi].
+
+    Minimises ``f(x) - mu sum(log(x - lo) + log(hi - x))`` subject to equilibrium for a falling
+    ``mu``, each by Newton-KKT steps kept inside the box (fraction to the boundary 0.99) and
+    shortened until the merit ``f + barrier + rho |c|_1`` falls (Armijo). Returns (converged,
+    iterations); converged means equilibrium within EQ_TOL and ``mu`` at its floor, the answer
+    within ``2 m mu_floor`` of the optimum of the objective. ``x`` must start strictly inside.
+    """
+    m = x.shape[0]
+    scale = max(abs(W[0]), abs(W[1]), abs(W[2]), 1e-300)
+    fscale = (scale / m) ** 2
+    mu = 1e-2 * fscale
+    # the polish step makes the answer exact; going lower would put the barrier's optimum
+    # closer to a bound than one ulp of it
+    mu_floor = 1e-9 * fscale
+    rho = 0.0
+    n = m + 3
+    _evaluate(l, h, w, x, st)
+    alpha = st[S_ALPHA]
+    V = st[S_V]
+    H = st[S_H]
+    dV = st[S_DV]
+    d2V = st[S_D2V]
+    nu_z = 0.0
+    last_c = np.inf
+    for it in range(max_iter):
+        c0, c1, c2 = _residual(x, st, ux, uy, W)
+        hbar = 0.0
+        for i in range(m):
+            hbar += H[i]
+        hbar /= m
+        for a in range(n):
+            r[a] = 0.0
+            for b in range(n):
+                K[a, b] = 0.0
+        for i in range(m):
+            sl = x[i] - lo[i]
+            su = hi[i] - x[i]
+            bar_g = -mu / sl + mu / su
+            bar_h = mu / (sl * sl) + mu / (su * su)
+            if objective == MIN_VARIANCE:
+                grad[i] = 2.0 / m * alpha[i] * (H[i] - hbar)
+                for j in range(m):
+                    K[i, j] = -2.0 / (m * m) * alpha[i] * alpha[j]
+                K[i, i] += 2.0 / m * alpha[i] * alpha[i] + max(nu_z * d2V[i], 0.0) + bar_h
+            else:
+                grad[i] = 2.0 * alpha[i] * H[i] + 2.0 * V[i] * dV[i]
+                K[i, i] = (2.0 * alpha[i] * alpha[i] + 2.0 * dV[i] * dV[i]
+                           + max((2.0 * V[i] + nu_z) * d2V[i], 0.0) + bar_h)
+            K[i, m] = alpha[i] * ux[i]
+            K[i, m + 1] = alpha[i] * uy[i]
+            K[i, m + 2] = dV[i]
+            K[m, i] = alpha[i] * ux[i]
+            K[m + 1, i] = alpha[i] * uy[i]
+            K[m + 2, i] = dV[i]
+            r[i] = -grad[i] - bar_g
+            grad[i] += bar_g                      # gradient of objective + barrier
+        r[m] = -c0
+        r[m + 1] = -c1
+        r[m + 2] = -c2
+        if not _lin_solve(K, r, n):
+            return False, it
+        dmax = 0.0
+        xmax = 0.0
+        slope = 0.0
+        for i in range(m):
+            d[i] = r[i]
+            dmax = max(dmax, abs(d[i]))
+            xmax = max(xmax, abs(x[i]))
+            slope += grad[i] * d[i]
+        numax = max(abs(r[m]), abs(r[m + 1]), abs(r[m + 2]))
+        cnorm = abs(c0) + abs(c1) + abs(c2)
+        if rho < 1.1 * numax:
+            rho = 2.0 * numax
+        # fraction to the boundary
+        t = 1.0
+        for i in range(m):
+            if d[i] < 0.0:
+                t = min(t, 0.99 * (x[i] - lo[i]) / (-d[i]))
+            elif d[i] > 0.0:
+                t = min(t, 0.99 * (hi[i] - x[i]) / d[i])
+        phi0 = _merit(x, st, ux, uy, W, objective, lo, hi, mu, rho)
+        dphi = slope - rho * cnorm
+        accepted = False
+        for _ in range(40):
+            for i in range(m):
+                x_trial[i] = x[i] + t * d[i]
+                if not (lo[i] < x_trial[i] < hi[i]):        # rounding at a bound
+                    x_trial[i] = x[i] + 0.5 * ((lo[i] if d[i] < 0.0 else hi[i]) - x[i])
+            _evaluate(l, h, w, x_trial, st)
+            phi = _merit(x_trial, st, ux, uy, W, objective, lo, hi, mu, rho)
+            if phi <= phi0 + 1e-4 * t * min(dphi, 0.0) or t * dmax <= 1e-15 * xmax:
+                accepted = True
+                break
+            t *= 0.5
+        for i in range(m):
+            x[i] = x_trial[i]
+        nu[0] = r[m]
+        nu[1] = r[m + 1]
+        nu[2] = r[m + 2]
+        nu_z = r[m + 2]
+        c0, c1, c2 = _residual(x, st, ux, uy, W)
+        cmax = max(abs(c0), abs(c1), abs(c2))
+        feasible = cmax <= EQ_TOL * scale
+        if not accepted and not feasible:
+            return False, it + 1
+        # stagnation: no tenfold fall of the residual in 50 iterations while infeasible
+        if it % 50 == 49:
+            if not feasible and cmax > 0.1 * last_c:
+                return False, it + 1
+            last_c = cmax
+        # a line search that stalls at a feasible point has met round-off: this mu is done
+        if feasible and (t * dmax <= 1e-6 * xmax or not accepted):
+            if mu <= mu_floor:
+                return True, it + 1
+            mu = max(0.1 * mu, mu_floor)
+    return False, max_iter
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _cable_interval(l, h, w, tmin, tmax):
     """Chord-tension interval [lo, hi] where T_min <= smallest and largest tension <= T_max.
 
@@ -430,69 +581,155 @@ def _cable_interval(l, h, w, tmin, tmax):
     return max(lo_min, lo_up), hi_up
 
 
-@numba.njit(cache=True)
-def _box_certificate(l, h, w, ux, uy, alpha, lo, hi, W):
-    """Prove infeasibility within the bounds, or return False when it cannot.
+@numba.njit(cache=True, error_model="numpy")
+def _inflection(l, h, w, lo, hi):
+    """Chord tension in [lo, hi] where d2V/dx2 changes sign (hi if it stays negative).
 
-    Enumerates the vertices of Q = {x in [lo, hi] : horizontal equilibrium} (two free chord
-    tensions, every other at a bound). No vertex: Q is empty. Otherwise, when every exit is at
-    or above the platform each V_i increases with x_i, so the vertical pull over Q lies within
-    [sum V_i(min_Q x_i), sum V_i(max_Q x_i)]; W_z outside that range proves infeasibility.
+    Checked property of the catenary (tests/test_physics.py): for an exit above the platform
+    ``V`` is concave, then convex, with one inflection; for an exit below it, concave.
+    """
+    if w == 0.0:
+        return hi
+    if cable_kernel(l, h, w, hi)[9] <= 0.0:
+        return hi
+    if cable_kernel(l, h, w, lo)[9] >= 0.0:
+        return lo
+    a = math.log(lo)
+    b = math.log(hi)
+    for _ in range(60):
+        mid = 0.5 * (a + b)
+        if cable_kernel(l, h, w, math.exp(mid))[9] < 0.0:
+            a = mid
+        else:
+            b = mid
+        if b - a < 1e-10:
+            break
+    return math.exp(0.5 * (a + b))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _extreme_1d(l, h, w, s, a, b, find_max):
+    """max (or min) over x in [a, b] of phi(x) = V(x) - s x, where phi is concave (find_max)
+    or convex (not find_max) on [a, b]: an endpoint, or the root of phi' = dV - s found by
+    safeguarded Newton (phi'' = d2V), whose bracket is evaluated too."""
+    ra = cable_kernel(l, h, w, a)
+    if not (b > a):
+        return ra[1] - s * a
+    rb = cable_kernel(l, h, w, b)
+    ga = ra[8] - s
+    gb = rb[8] - s
+    sign = 1.0 if find_max else -1.0
+    # phi' falls (concave) when maximising, rises (convex) when minimising
+    if sign * ga <= 0.0:
+        return ra[1] - s * a
+    if sign * gb >= 0.0:
+        return rb[1] - s * b
+    lo_ = a
+    hi_ = b
+    x = 0.5 * (a + b)
+    for _ in range(60):
+        r = cable_kernel(l, h, w, x)
+        g = r[8] - s
+        if sign * g > 0.0:
+            lo_ = x
+        else:
+            hi_ = x
+        xn = x - g / r[9] if r[9] != 0.0 else 0.5 * (lo_ + hi_)
+        if not (lo_ < xn < hi_):
+            xn = 0.5 * (lo_ + hi_)
+        done = abs(xn - x) <= 1e-13 * x or hi_ - lo_ <= 1e-13 * hi_
+        x = xn
+        if done:
+            break
+    best = cable_kernel(l, h, w, x)[1] - s * x
+    for y in (lo_, hi_):
+        v = cable_kernel(l, h, w, y)[1] - s * y
+        if (find_max and v > best) or (not find_max and v < best):
+            best = v
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _dual_bound(l, h, w, ax, ay, lo, hi, infl, lam0, lam1, W, upper):
+    """Weak-duality bound on the vertical pull over Q = {x in box : horizontal equilibrium}.
+
+    For any multipliers lam of the two horizontal equations,
+    ``max_Q sum V_i <= lam.W_xy + sum_i max_{x_i} (V_i(x_i) - lam.a_i x_i)`` (``upper``), and
+    ``min_Q sum V_i >= lam.W_xy + sum_i min_{x_i} (V_i(x_i) - lam.a_i x_i)``; each 1-D extreme
+    is exact because ``V_i - s x`` is concave below the inflection and convex above it.
+    """
+    total = lam0 * W[0] + lam1 * W[1]
+    for i in range(l.shape[0]):
+        s = lam0 * ax[i] + lam1 * ay[i]
+        cut = min(max(infl[i], lo[i]), hi[i])
+        if upper:
+            v = _extreme_1d(l[i], h[i], w[i], s, lo[i], cut, True)
+            v = max(v, cable_kernel(l[i], h[i], w[i], hi[i])[1] - s * hi[i])
+        else:
+            v = _extreme_1d(l[i], h[i], w[i], s, cut, hi[i], False)
+            v = min(v, cable_kernel(l[i], h[i], w[i], lo[i])[1] - s * lo[i])
+        total += v
+    return total
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _dual_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, slope):
+    """True when weak duality proves that no x in [lo, hi] holds the platform.
+
+    Candidate multipliers come from pairs of cables (``lam.a_j = dV_j``, ``lam.a_k = dV_k``:
+    the dual of a vertex of Q, at the slopes of ``x_hint``) and lam = 0; a compass search then
+    refines the best. Any lam that pushes the upper bound below W_z, or the lower bound above
+    it, is a proof (up to the 1e-9 |W| tolerance).
     """
     m = l.shape[0]
-    xmin = np.full(m, np.inf)
-    xmax = np.full(m, -np.inf)
-    found = False
-    rest = np.empty(m)
-    n_other = m - 2
-    for j in range(m):
-        for k in range(j + 1, m):
-            a00 = alpha[j] * ux[j]
-            a01 = alpha[k] * ux[k]
-            a10 = alpha[j] * uy[j]
-            a11 = alpha[k] * uy[k]
-            det = a00 * a11 - a01 * a10
-            if abs(det) <= 1e-14 * (abs(a00 * a11) + abs(a01 * a10)) or det == 0.0:
-                continue
-            for mask in range(1 << n_other):
-                bit = 0
-                r0 = W[0]
-                r1 = W[1]
-                for i in range(m):
-                    if i == j or i == k:
-                        continue
-                    v = hi[i] if (mask >> bit) & 1 else lo[i]
-                    rest[i] = v
-                    bit += 1
-                    r0 -= alpha[i] * ux[i] * v
-                    r1 -= alpha[i] * uy[i] * v
-                xj = (r0 * a11 - a01 * r1) / det
-                xk = (a00 * r1 - a10 * r0) / det
-                tj = 1e-12 * (hi[j] + 1.0)
-                tk = 1e-12 * (hi[k] + 1.0)
-                if xj < lo[j] - tj or xj > hi[j] + tj or xk < lo[k] - tk or xk > hi[k] + tk:
+    tol = 1e-9 * max(abs(W[0]), abs(W[1]), abs(W[2]), 1.0)
+    for i in range(m):
+        ax[i] = alpha[i] * ux[i]
+        ay[i] = alpha[i] * uy[i]
+        infl[i] = _inflection(l[i], h[i], w[i], lo[i], hi[i])
+        xi = min(max(x_hint[i], lo[i]), hi[i]) if math.isfinite(x_hint[i]) else lo[i]
+        slope[i] = cable_kernel(l[i], h[i], w[i], xi)[8]
+    for upper in (True, False):
+        best = _dual_bound(l, h, w, ax, ay, lo, hi, infl, 0.0, 0.0, W, upper)
+        b0 = 0.0
+        b1 = 0.0
+        for j in range(m):
+            for k in range(j + 1, m):
+                det = ax[j] * ay[k] - ax[k] * ay[j]
+                if det == 0.0:
                     continue
-                found = True
-                rest[j] = min(max(xj, lo[j]), hi[j])
-                rest[k] = min(max(xk, lo[k]), hi[k])
-                for i in range(m):
-                    xmin[i] = min(xmin[i], rest[i])
-                    xmax[i] = max(xmax[i], rest[i])
-    if not found:
-        return True
-    for i in range(m):
-        if h[i] < 0.0:
-            return False
-    vmin = 0.0
-    vmax = 0.0
-    for i in range(m):
-        vmin += cable_kernel(l[i], h[i], w[i], xmin[i])[1]
-        vmax += cable_kernel(l[i], h[i], w[i], xmax[i])[1]
-    tol = 1e-9 * max(abs(W[2]), 1.0)
-    return vmax < W[2] - tol or vmin > W[2] + tol
+                lam0 = (slope[j] * ay[k] - slope[k] * ay[j]) / det
+                lam1 = (ax[j] * slope[k] - ax[k] * slope[j]) / det
+                v = _dual_bound(l, h, w, ax, ay, lo, hi, infl, lam0, lam1, W, upper)
+                if (upper and v < best) or (not upper and v > best):
+                    best = v
+                    b0 = lam0
+                    b1 = lam1
+        if (upper and best < W[2] - tol) or (not upper and best > W[2] + tol):
+            return True
+        step = 0.1 * (abs(b0) + abs(b1)) + 0.01
+        for _ in range(80):
+            improved = False
+            for dirn in range(4):
+                t0 = b0 + (step if dirn == 0 else (-step if dirn == 1 else 0.0))
+                t1 = b1 + (step if dirn == 2 else (-step if dirn == 3 else 0.0))
+                v = _dual_bound(l, h, w, ax, ay, lo, hi, infl, t0, t1, W, upper)
+                if (upper and v < best) or (not upper and v > best):
+                    best = v
+                    b0 = t0
+                    b1 = t1
+                    improved = True
+                    break
+            if (upper and best < W[2] - tol) or (not upper and best > W[2] + tol):
+                return True
+            if not improved:
+                step *= 0.5
+                if step < 1e-9 * (abs(b0) + abs(b1) + 1e-3):
+                    break
+    return False
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out, status_out,
                 iter_out, nu_out, out, residual_out):
     """Solve every pose of ``poses`` (N, 3) [m]; results are written into the ``*_out`` arrays.
@@ -524,6 +761,11 @@ def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out,
     zero_w = np.zeros(m)
     W_hefty = np.empty(3)
     chord = np.empty(m)
+    x_trial = np.empty(m)
+    infl = np.empty(m)
+    ax = np.empty(m)
+    ay = np.empty(m)
+    slope = np.empty(m)
     for p in range(N):
         degenerate = False
         for i in range(m):
@@ -562,20 +804,21 @@ def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out,
         nu[:] = 0.0
         _newton(x, l, h, zero_w, ux, uy, W_hefty, objective, lo, hi, False, 1, K, r, st,
                 active, nu, grad, Bd, d, free)
-        xs = 0.0
+        # a cable the straight problem leaves slack or pushing starts taut enough that its
+        # sag stays a fraction of its chord (beta <= 1/2), and never below its lower bound
         for i in range(m):
-            xs += abs(x[i])
-        xs = xs / m + 1.0
-        for i in range(m):
-            if not (x[i] > 0.0) or not math.isfinite(x[i]):
-                x[i] = 0.1 * xs
-        nu[:] = 0.0
+            floor = max(tmin[i], w[i] * chord[i], 1e-3 * abs(wrench[2]) / m)
+            if not (x[i] > floor) or not math.isfinite(x[i]):
+                x[i] = floor
+        # the straight problem's multipliers are the first estimate of the catenary's
         ok, total = _newton(x, l, h, w, ux, uy, wrench, objective, lo, hi, False, max_iter, K,
                             r, st, active, nu, grad, Bd, d, free)
+        ok_free = ok
         if ok:
             ok = _bounds_met(x, st, tmin, tmax)
         if not ok:
             # bounds are active (or the free iteration failed): solve within the box
+            converged_free = ok_free
             empty = False
             for i in range(m):
                 lo[i], hi[i] = _cable_interval(l[i], h[i], w[i], tmin[i], tmax[i])
@@ -585,26 +828,55 @@ def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out,
                 status_out[p] = INFEASIBLE_BOUNDS
                 iter_out[p] = total
                 continue
-            for i in range(m):
-                if not (x[i] > lo[i]) or not math.isfinite(x[i]):
-                    x[i] = lo[i]
-                if x[i] > hi[i]:
-                    x[i] = hi[i]
-                active[i] = 0
-            nu[:] = 0.0
-            ok, its = _newton(x, l, h, w, ux, uy, wrench, objective, lo, hi, True,
-                              4 * max_iter, K, r, st, active, nu, grad, Bd, d, free)
-            total += its
-            for i in range(m):
-                active[i] = 0
-            if ok:
-                ok = _bounds_met(x, st, tmin, tmax)
-            if not ok:
+            if m == 3:
+                # determinate: the free solve found the equilibrium; it is the only one when
+                # the exits are above the platform and the pulls span the plane (each V_i
+                # rises with its tension along a one-parameter family of the same sign)
                 iter_out[p] = total
-                if _box_certificate(l, h, w, ux, uy, st[S_ALPHA], lo, hi, wrench):
+                if converged_free and verdict == 1:
                     status_out[p] = INFEASIBLE_BOUNDS
                 else:
                     status_out[p] = NOT_CONVERGED
+                continue
+            _evaluate(l, h, w, x, st)
+            if _dual_certificate(l, h, w, st[S_ALPHA], ux, uy, lo, hi, wrench, x, infl, ax,
+                                 ay, slope):
+                status_out[p] = INFEASIBLE_BOUNDS
+                iter_out[p] = total
+                continue
+            # start strictly inside the box, near the free answer
+            for i in range(m):
+                span_i = hi[i] - lo[i]
+                if not math.isfinite(x[i]):
+                    x[i] = lo[i] + 0.5 * span_i
+                x[i] = min(max(x[i], lo[i] + 0.05 * span_i), hi[i] - 0.05 * span_i)
+                active[i] = 0
+            nu[:] = 0.0
+            ok, its = _barrier(x, l, h, w, ux, uy, wrench, objective, lo, hi, 20 * max_iter,
+                               K, r, st, nu, grad, d, Bd)
+            total += its
+            if ok:
+                # polish: fix the bounds the barrier ended against, then exact Newton-KKT
+                for i in range(m):
+                    x_trial[i] = x[i]
+                    gap = 1e-6 * (hi[i] - lo[i])
+                    if x[i] - lo[i] < gap:
+                        active[i] = -1
+                    elif hi[i] - x[i] < gap:
+                        active[i] = 1
+                polished, its = _newton(x, l, h, w, ux, uy, wrench, objective, lo, hi, True,
+                                        max_iter, K, r, st, active, nu, grad, Bd, d, free)
+                total += its
+                if not (polished and _bounds_met(x, st, tmin, tmax)):
+                    for i in range(m):
+                        x[i] = x_trial[i]
+                    _evaluate(l, h, w, x, st)
+                ok = _bounds_met(x, st, tmin, tmax)
+            for i in range(m):
+                active[i] = 0
+            if not ok:
+                iter_out[p] = total
+                status_out[p] = NOT_CONVERGED
                 continue
         iter_out[p] = total
         status_out[p] = OK
@@ -623,7 +895,7 @@ def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out,
         nu_out[p, 2] = nu[2]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _bounds_met(x, st, tmin, tmax):
     for i in range(x.shape[0]):
         tol = BOUND_TOL * tmax[i]
