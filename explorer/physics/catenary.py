@@ -207,16 +207,18 @@ class CableState:
     dvertical_dchord: np.ndarray
 
 
-def _validate_geometry(span, rise, weight_per_length):
-    span, rise, w = np.broadcast_arrays(
-        np.asarray(span, float), np.asarray(rise, float), np.asarray(weight_per_length, float))
+def _validate_geometry(span, rise, weight_per_length, *others):
+    """Broadcast the inputs together and check the geometry; returns the arrays."""
+    arrays = np.broadcast_arrays(*(np.asarray(a, float) for a in
+                                   (span, rise, weight_per_length) + others))
+    span, rise, w = arrays[:3]
     if np.any(span < 0) or not np.all(np.isfinite(span)):
         raise ValueError("span must be finite and >= 0 m")
     if not np.all(np.isfinite(rise)):
         raise ValueError("rise must be finite")
     if np.any(w < 0) or not np.all(np.isfinite(w)):
         raise ValueError("weight_per_length must be finite and >= 0 N/m")
-    return span, rise, w
+    return arrays
 
 
 def _evaluate(span, rise, w, chord_tension):
@@ -260,8 +262,7 @@ def catenary(span, rise, weight_per_length, horizontal_tension):
     .. [1] P. Liu, Y. Qiu, "Cable tension distributions of a cable-driven parallel robot with
        non-negligible cable mass".
     """
-    span, rise, w = _validate_geometry(span, rise, weight_per_length)
-    H = np.broadcast_to(np.asarray(horizontal_tension, float), span.shape)
+    span, rise, w, H = _validate_geometry(span, rise, weight_per_length, horizontal_tension)
     if np.any(~(H > 0)):
         raise ValueError("horizontal_tension must be > 0 N")
     if np.any(span == 0):
@@ -273,8 +274,8 @@ def catenary(span, rise, weight_per_length, horizontal_tension):
 
 def straight(span, rise, tension):
     """Massless straight cable of the given tension [N] (the ``w -> 0`` limit)."""
-    span, rise, w = _validate_geometry(span, rise, 0.0)
-    return _evaluate(span, rise, w, tension)
+    span, rise, w, x = _validate_geometry(span, rise, 0.0, tension)
+    return _evaluate(span, rise, w, x)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -317,8 +318,7 @@ def catenary_from_length(span, rise, weight_per_length, unstretched_length):
     -------
     CableState
     """
-    span, rise, w = _validate_geometry(span, rise, weight_per_length)
-    L0 = np.broadcast_to(np.asarray(unstretched_length, float), span.shape)
+    span, rise, w, L0 = _validate_geometry(span, rise, weight_per_length, unstretched_length)
     if np.any(w <= 0):
         raise ValueError("weight_per_length must be > 0 N/m to solve for a length")
     if np.any(L0 <= np.hypot(span, rise)):
@@ -334,5 +334,5 @@ def cable_state(span, rise, weight_per_length, chord_tension):
 
     Unlike :func:`catenary`, valid for vertical cables (``span = 0``) too.
     """
-    span, rise, w = _validate_geometry(span, rise, weight_per_length)
-    return _evaluate(span, rise, w, chord_tension)
+    span, rise, w, x = _validate_geometry(span, rise, weight_per_length, chord_tension)
+    return _evaluate(span, rise, w, x)

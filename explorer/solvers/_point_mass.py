@@ -396,6 +396,7 @@ def _barrier(x, l, h, w, ux, uy, W, objective, lo, hi, max_iter, K, r, st, nu, g
     d2V = st[S_D2V]
     nu_z = 0.0
     last_c = np.inf
+    best_c = np.inf
     for it in range(max_iter):
         c0, c1, c2 = _residual(x, st, ux, uy, W)
         hbar = 0.0
@@ -477,13 +478,19 @@ def _barrier(x, l, h, w, ux, uy, W, objective, lo, hi, max_iter, K, r, st, nu, g
         feasible = cmax <= EQ_TOL * scale
         if not accepted and not feasible:
             return False, it + 1
-        # stagnation: no tenfold fall of the residual in 50 iterations while infeasible
-        if it % 50 == 49:
-            if not feasible and cmax > 0.1 * last_c:
+        # stagnation: the best residual has not halved in 200 iterations while infeasible
+        if cmax < best_c:
+            best_c = cmax
+        if it % 200 == 199:
+            if not feasible and best_c > 0.5 * last_c:
                 return False, it + 1
-            last_c = cmax
-        # a line search that stalls at a feasible point has met round-off: this mu is done
-        if feasible and (t * dmax <= 1e-6 * xmax or not accepted):
+            last_c = best_c
+        # this mu is done when a full, small Newton step was taken (the barrier subproblem is
+        # nearly solved), or when a line search stalls at a feasible point (round-off)
+        inner_done = (t == 1.0 and accepted and dmax <= 1e-3 * xmax
+                      and cmax <= 1e-6 * scale)
+        if (feasible and (t * dmax <= 1e-6 * xmax or not accepted)) or \
+                (inner_done and mu > mu_floor):
             if mu <= mu_floor:
                 return True, it + 1
             mu = max(0.1 * mu, mu_floor)
@@ -844,12 +851,17 @@ def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out,
                 status_out[p] = INFEASIBLE_BOUNDS
                 iter_out[p] = total
                 continue
-            # start strictly inside the box, near the free answer
+            # start strictly inside the box: near the free answer when it ended inside,
+            # else at the box's geometric middle
+            inside = True
+            for i in range(m):
+                if not (lo[i] < x[i] < hi[i]):
+                    inside = False
             for i in range(m):
                 span_i = hi[i] - lo[i]
-                if not math.isfinite(x[i]):
-                    x[i] = lo[i] + 0.5 * span_i
-                x[i] = min(max(x[i], lo[i] + 0.05 * span_i), hi[i] - 0.05 * span_i)
+                if not inside:
+                    x[i] = math.sqrt(lo[i] * hi[i])
+                x[i] = min(max(x[i], lo[i] + 1e-3 * span_i), hi[i] - 1e-3 * span_i)
                 active[i] = 0
             nu[:] = 0.0
             ok, its = _barrier(x, l, h, w, ux, uy, wrench, objective, lo, hi, 20 * max_iter,

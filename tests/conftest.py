@@ -1,0 +1,39 @@
+"""Shared fixtures: the paper's camera robot and small random robots."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from explorer import load_robot
+from explorer.physics import Robot
+
+ROOT = Path(__file__).resolve().parents[1]
+CAMERA_ROBOT = ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml"
+PAPER_PATH = ROOT / "configs" / "liu_qiu_2015_path.csv"
+
+
+@pytest.fixture(scope="session")
+def camera_robot() -> Robot:
+    """The paper's robot (PHYSICS.md section 4; Table 1 of Liu & Qiu)."""
+    return load_robot(CAMERA_ROBOT)
+
+
+@pytest.fixture(scope="session")
+def paper_path() -> np.ndarray:
+    """The paper's sloping path (25, 25, 5) -> (65, 53, 18) m, 101 samples."""
+    return np.loadtxt(PAPER_PATH, delimiter=",", skiprows=1)[:, 1:4]
+
+
+def random_robot(rng, m=4, mass=None, density=None, tmin=None, tmax=None) -> Robot:
+    """A random frame: m exits on a jittered ring 20-80 m wide, 10-30 m high."""
+    angles = np.sort(rng.uniform(0, 2 * np.pi, m)) + np.linspace(0, 0.3, m)
+    radius = rng.uniform(10, 40, m)
+    exits = np.column_stack([50 + radius * np.cos(angles), 50 + radius * np.sin(angles),
+                             rng.uniform(10, 30, m)])
+    return Robot(exit_points=exits,
+                 platform_mass=mass if mass is not None else rng.uniform(5, 80),
+                 cable_density=density if density is not None else rng.uniform(0.05, 1.0),
+                 min_tension=tmin if tmin is not None else rng.uniform(1, 50),
+                 max_tension=tmax if tmax is not None else rng.uniform(800, 5000),
+                 gravity=9.81)

@@ -1,0 +1,164 @@
+"""One cable: PHYSICS.md's vectors and identities, MoorPy, limits and derivatives."""
+
+import numpy as np
+import pytest
+
+from explorer.physics import cable_state, catenary, catenary_from_length, straight
+from explorer.physics.catenary import cable_kernel
+
+W = 1.8424      # N/m, PHYSICS.md section 1 test vectors
+L, Hh = 35.3553, 18.0
+
+
+def test_vector_given_horizontal_tension():
+    """PHYSICS.md section 1, row 'inextensible, given H'."""
+    s = catenary(L, Hh, W, 800.0)
+    assert s.slope_platform == pytest.approx(0.463704478, rel=1e-9)
+    assert s.slope_exit == pytest.approx(0.555092903, rel=1e-9)
+    assert s.unstretched_length == pytest.approx(39.6823385, rel=1e-9)
+
+
+def test_vector_given_length():
+    """PHYSICS.md section 1, row 'inextensible, given L0'."""
+    s = catenary_from_length(L, Hh, W, 39.68233848707254)
+    assert s.horizontal_tension == pytest.approx(800.0, rel=1e-9)
+    assert s.vertical_platform == pytest.approx(370.963582, rel=1e-8)
+    assert s.vertical_exit == pytest.approx(444.074323, rel=1e-8)
+
+
+def test_vector_very_slack_u_shape():
+    """PHYSICS.md section 1, row 'inextensible, very slack (U)': the low point is inside."""
+    s = catenary_from_length(L, Hh, W, 50.0)
+    assert s.horizontal_tension == pytest.approx(24.5804048, rel=1e-8)
+    assert s.vertical_platform == pytest.approx(-26.9573167, rel=1e-8)
+    assert s.vertical_exit == pytest.approx(65.1626833, rel=1e-8)
+    assert s.tension_platform == pytest.approx(36.4814092, rel=1e-8)
+    assert s.tension_exit == pytest.approx(69.6446092, rel=1e-8)
+    # smallest tension along a U is H, and the lowest point lies below the platform end
+    assert s.tension_lowest == pytest.approx(s.horizontal_tension)
+    assert s.lowest_z < 0
+
+
+def _random_cables(rng, n=2000):
+    span = 10 ** rng.uniform(-2, 2.5, n)
+    rise = rng.uniform(-1, 1, n) * 10 ** rng.uniform(-2, 2.5, n)
+    w = 10 ** rng.uniform(-2, 1.5, n)
+    chord = np.hypot(span, rise)
+    # chord tensions from very slack (beta ~ 5) to very taut (beta ~ 1e-5)
+    x = w * chord * 10 ** rng.uniform(-1, 5, n)
+    return span, rise, w, x
+
+
+def test_identities_on_random_cables():
+    """V_B - V_A = w L0 and T_B - T_A = w h (PHYSICS.md section 1), including U shapes and
+    exits below the platform; the lowest tension is never above either end's."""
+    span, rise, w, x = _random_cables(np.random.default_rng(1))
+    s = cable_state(span, rise, w, x)
+    scale = np.maximum(s.tension_exit, s.tension_platform)
+    np.testing.assert_allclose(s.vertical_exit - s.vertical_platform,
+                               w * s.unstretched_length, rtol=0, atol=1e-11 * scale.max())
+    assert np.max(np.abs(s.tension_exit - s.tension_platform - w * rise) / scale) < 1e-12
+    assert np.all(s.tension_lowest <= np.minimum(s.tension_platform, s.tension_exit) * (1 + 1e-12))
+    assert np.all(s.unstretched_length >= np.hypot(span, rise) * (1 - 1e-12))
+    assert np.all(s.lowest_z <= np.minimum(0, rise) + 1e-12)
+
+
+def test_light_cable_equals_straight():
+    """rho -> 0: the catenary tends to the straight massless cable (PHYSICS.md section 1)."""
+    span, rise, _, x = _random_cables(np.random.default_rng(2), 500)
+    heavy = cable_state(span, rise, 1e-9, x)
+    light = straight(span, rise, x)
+    np.testing.assert_allclose(heavy.vertical_platform, light.vertical_platform, rtol=1e-6,
+                               atol=1e-9 * x.max())
+    np.testing.assert_allclose(heavy.unstretched_length, light.unstretched_length, rtol=1e-9)
+    np.testing.assert_allclose(heavy.tension_exit, light.tension_exit, rtol=1e-6)
+
+
+def test_small_sag_has_no_cancellation():
+    """Taut level cable (h = 0, beta = w l / 2H down to 1e-9): the sag below the ends and the
+    end slopes match the exact closed forms f = (2 H / w) sinh^2(beta / 2) and
+    s_A = -sinh(beta) to 1e-12, where the textbook forms would lose every digit."""
+    l, w = 50.0, 1.84
+    H = np.array([1e2, 1e4, 1e6, 1e8, 1e10])
+    beta = w * l / (2 * H)
+    s = catenary(l, 0.0, w, H)
+    np.testing.assert_allclose(-s.lowest_z, 2 * H / w * np.sinh(beta / 2) ** 2, rtol=1e-12)
+    np.testing.assert_allclose(s.slope_platform, -np.sinh(beta), rtol=1e-12)
+    np.testing.assert_allclose(s.vertical_exit - s.vertical_platform, w * s.unstretched_length,
+                               rtol=1e-12)
+
+
+def test_against_moorpy():
+    """NREL MoorPy's catenary() (an independent implementation, test-only) on random cables
+    given their unstretched length, with EA = 1e15 for an inextensible cable."""
+    moorpy_catenary = pytest.importorskip("moorpy.Catenary").catenary
+    rng = np.random.default_rng(3)
+    for _ in range(40):
+        l = rng.uniform(5, 150)
+        h = rng.uniform(0.5, 40)
+        w = rng.uniform(0.2, 5)
+        L0 = np.hypot(l, h) * rng.uniform(1.0005, 1.3)
+        fa_h, fa_v, fb_h, fb_v, _ = moorpy_catenary(l, h, L0, 1e15, w, CB=-1e6, Tol=1e-12)
+        s = catenary_from_length(l, h, w, L0)
+        # MoorPy's fAH/fAV are the forces on the lower end (A), fBV on the upper end
+        assert s.horizontal_tension == pytest.approx(fa_h, rel=1e-6)
+        assert s.vertical_platform == pytest.approx(fa_v, rel=1e-6, abs=1e-6 * fa_h)
+        assert s.vertical_exit == pytest.approx(-fb_v, rel=1e-6)
+
+
+def test_derivatives_against_finite_differences():
+    """dV_A/dx and d2V_A/dx2 of the kernel against central differences (MoorPy's habit)."""
+    span, rise, w, x = _random_cables(np.random.default_rng(4), 300)
+    for l, h, wi, xi in zip(span, rise, w, x):
+        r = cable_kernel(l, h, wi, xi)
+        e = 1e-5 * xi
+        rp = cable_kernel(l, h, wi, xi + e)
+        rm = cable_kernel(l, h, wi, xi - e)
+        assert r[8] == pytest.approx((rp[1] - rm[1]) / (2 * e), rel=1e-5, abs=1e-9)
+        assert r[9] == pytest.approx((rp[8] - rm[8]) / (2 * e), rel=1e-4,
+                                     abs=1e-7 * abs(r[8]) / xi)
+
+
+def test_vertical_cable_is_the_limit_of_near_vertical_ones():
+    """A cable right under its exit (l = 0) is an ordinary cable: finite, and the limit of
+    l -> 0 at fixed chord tension (PHYSICS.md section 2), with T_B - T_A = w h."""
+    for h in (18.0, -7.0):
+        for x in (3.0, 50.0, 800.0):
+            exact = cable_kernel(0.0, h, 1.84, x)
+            near = cable_kernel(1e-9, h, 1.84, x)
+            assert all(np.isfinite(exact))
+            np.testing.assert_allclose(exact[1:8], near[1:8], rtol=1e-7, atol=1e-9)
+            assert exact[4] - exact[3] == pytest.approx(1.84 * h)
+            assert exact[0] == 0.0
+
+
+def test_vertical_pull_shape():
+    """The property the infeasibility certificate relies on (explorer.solvers._point_mass):
+    for an exit above the platform V_A rises with the chord tension and is concave, then
+    convex (one inflection at most); for an exit below it, V_A is concave."""
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        l = 10 ** rng.uniform(-2, 2.5)
+        h = rng.uniform(-1, 1) * 10 ** rng.uniform(-2, 2.5)
+        w = 10 ** rng.uniform(-2, 1.5)
+        c = np.hypot(l, h)
+        xs = np.geomspace(0.02 * w * c, 1e6 * w * c, 1500)
+        r = np.array([cable_kernel(l, h, w, x) for x in xs])
+        sign = np.sign(r[:, 9])
+        sign = sign[sign != 0]
+        changes = np.count_nonzero(sign[1:] != sign[:-1])
+        if h > 0:
+            assert np.all(r[:, 8] > 0)
+            assert changes <= 1 and sign[0] < 0
+        else:
+            assert changes == 0 and sign[0] < 0
+
+
+def test_bad_parameters_raise():
+    """A bad parameter raises ValueError naming it (STYLE.md)."""
+    with pytest.raises(ValueError, match="weight_per_length"):
+        catenary(10.0, 1.0, -1.0, 100.0)
+    with pytest.raises(ValueError, match="horizontal_tension"):
+        catenary(10.0, 1.0, 1.0, 0.0)
+    with pytest.raises(ValueError, match="unstretched_length"):
+        catenary_from_length(10.0, 0.0, 1.0, 9.0)
