@@ -1,0 +1,163 @@
+"""`explorer solve`: the parquet contract and bad input (exit code 2, one line, nothing written)."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+from explorer.cli import main
+from explorer.storage import read_table
+
+from .conftest import CAMERA_ROBOT, PAPER_PATH
+
+ROBOT = yaml.safe_load(CAMERA_ROBOT.read_text())
+
+
+def _write_robot(tmp_path, data, name="robot.yaml"):
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data) if name.endswith(".yaml") else json.dumps(data))
+    return path
+
+
+def test_solve_writes_the_contract(tmp_path):
+    """Columns, order, units and input order of the output parquet (the issue's contract)."""
+    out = tmp_path / "path.parquet"
+    assert main(["solve", str(CAMERA_ROBOT), "--poses", str(PAPER_PATH), "--out", str(out)]) == 0
+    table = pd.read_parquet(out)
+    expected = ["x", "y", "z", "status", "feasible", "residual", "iterations"]
+    for stem in ("horizontal", "vertical", "tension_platform", "tension_exit", "length",
+                 "lowest_z"):
+        expected += [f"{stem}_{i}" for i in range(1, 5)]
+    assert list(table.columns) == expected
+    poses = pd.read_csv(PAPER_PATH)
+    np.testing.assert_array_equal(table[["x", "y", "z"]].to_numpy(), poses[["x", "y", "z"]])
+    assert set(table["status"]) == {"ok"} and table["feasible"].all()
+    schema = pq.read_schema(out)
+    assert schema.field("tension_exit_3").metadata[b"unit"] == b"N"
+    assert schema.field("length_1").metadata[b"unit"] == b"m"
+    assert schema.field("x").metadata[b"unit"] == b"m"
+    assert read_table(out).shape == table.shape
+    # the first pose: the engine's value for the paper's start pose (tests/test_solver.py)
+    assert table["tension_platform_1"].iloc[0] == pytest.approx(934.02326528, rel=1e-9)
+
+
+def test_json_robot_file_loads_the_same(tmp_path):
+    """JSON is YAML too: the same robot written as JSON gives the same answers."""
+    a, b = tmp_path / "a.parquet", tmp_path / "b.parquet"
+    robot_json = _write_robot(tmp_path, ROBOT, "robot.json")
+    assert main(["solve", str(CAMERA_ROBOT), "--poses", str(PAPER_PATH), "--out", str(a)]) == 0
+    assert main(["solve", str(robot_json), "--poses", str(PAPER_PATH), "--out", str(b)]) == 0
+    pd.testing.assert_frame_equal(pd.read_parquet(a), pd.read_parquet(b))
+
+
+def test_table_without_out(capsys):
+    """Without --out a readable table is printed, with units in the headers."""
+    assert main(["solve", str(CAMERA_ROBOT), "--poses", str(PAPER_PATH), "--model",
+                 "straight"]) == 0
+    text = capsys.readouterr().out
+    assert "T_platform_1 [N]" in text and "ok" in text and "more rows" in text
+
+
+def test_parquet_poses_and_other_options(tmp_path):
+    """Poses from parquet; the paper's method reports its residual."""
+    poses = tmp_path / "poses.parquet"
+    pd.read_csv(PAPER_PATH).to_parquet(poses)
+    out = tmp_path / "lq.parquet"
+    assert main(["solve", str(CAMERA_ROBOT), "--poses", str(poses), "--method", "liu-qiu-2015",
+                 "--objective", "min-variance", "--out", str(out)]) == 0
+    table = pd.read_parquet(out)
+    assert table["status"].iloc[0] == "diverged"
+    assert table.loc[table["feasible"], "residual"].min() > 1e-6
+
+
+def _bad(tmp_path, capsys, robot=None, poses=None, extra=()):
+    out = tmp_path / "out.parquet"
+    argv = ["solve", str(robot or CAMERA_ROBOT), "--poses", str(poses or PAPER_PATH),
+            "--out", str(out), *extra]
+    code = main(argv)
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert "\n" not in err and "Traceback" not in err
+    assert not out.exists() and not list(tmp_path.glob(".out.parquet*"))
+    return err
+
+
+def _robot_with(tmp_path, change):
+    data = json.loads(json.dumps(ROBOT))
+    change(data)
+    return _write_robot(tmp_path, data)
+
+
+@pytest.mark.parametrize("change, words", [
+    (lambda d: d["cable"].update(densty=0.1), "cable.densty"),
+    (lambda d: d.update(colour="red"), "colour"),
+    (lambda d: d["platform"].update(mass=-50), "platform.mass"),
+    (lambda d: d["platform"].update(mass=0), "platform.mass"),
+    (lambda d: d["cable"].update(density=0), "cable.density"),
+    (lambda d: d["cable"].update(max_tension=5.0), "cable.max_tension"),
+    (lambda d: d.update(exits=d["exits"][:2]), "at least 3"),
+    (lambda d: d["exits"].__setitem__(1, [100, 0]), "exits[1]"),
+    (lambda d: d["exits"].__setitem__(2, [100, "ninety", 23]), "exits[2][1]"),
+    (lambda d: d["cable"].pop("min_tension"), "cable.min_tension"),
+    (lambda d: d.update(gravity=float("nan")), "gravity"),
+])
+def test_bad_robot_file(tmp_path, capsys, change, words):
+    """Each bad robot gets a one-line message naming the key, exit code 2, nothing written."""
+    err = _bad(tmp_path, capsys, robot=_robot_with(tmp_path, change))
+    assert words in err and "robot.yaml" in err
+
+
+def test_broken_yaml_names_the_line(tmp_path, capsys):
+    """A YAML syntax error names the file and its line."""
+    path = tmp_path / "robot.yaml"
+    path.write_text("name: x\nplatform:\n  mass: [50\ncable: {}\n")
+    err = _bad(tmp_path, capsys, robot=path)
+    assert "robot.yaml" in err and "line" in err
+
+
+def test_missing_files(tmp_path, capsys):
+    """A missing robot or poses file is named."""
+    assert "nope.yaml" in _bad(tmp_path, capsys, robot=tmp_path / "nope.yaml")
+    assert "nope.csv" in _bad(tmp_path, capsys, poses=tmp_path / "nope.csv")
+
+
+@pytest.mark.parametrize("text, words", [
+    ("x,y\n1,2\n", "missing column"),
+    ("x,y,z\n1,2,3\n4,abc,6\n", "row 2"),
+    ("x,y,z\n1,2,\n", "row 1"),
+    ("x,y,z\n", "no poses"),
+])
+def test_bad_poses(tmp_path, capsys, text, words):
+    """A malformed point names the file and the row."""
+    poses = tmp_path / "poses.csv"
+    poses.write_text(text)
+    err = _bad(tmp_path, capsys, poses=poses)
+    assert words in err and "poses.csv" in err
+
+
+def test_console_script_prints_no_traceback(tmp_path):
+    """The installed console script turns bad input into one line and exit code 2."""
+    result = subprocess.run([sys.executable, "-m", "explorer.cli", "solve",
+                             str(tmp_path / "missing.yaml"), "--poses", str(PAPER_PATH)],
+                            capture_output=True, text=True)
+    assert result.returncode == 2
+    assert result.stderr.strip().startswith("explorer: error:")
+    assert "Traceback" not in result.stderr
+
+
+def test_reader_refuses_unknown_format_versions(tmp_path):
+    """The reader refuses a format version it does not know (OpenMDAO's recorder habit)."""
+    import pyarrow as pa
+
+    path = tmp_path / "future.parquet"
+    pq.write_table(pa.table({"x": [1.0]}).replace_schema_metadata(
+        {b"explorer.format_version": b"99"}), path)
+    from explorer.errors import InputError
+
+    with pytest.raises(InputError, match="format version 99"):
+        read_table(path)
