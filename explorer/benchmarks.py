@@ -60,9 +60,9 @@ def run_benchmarks(robot_path, n_poses=1_000_000, loop_poses=1_000, end_to_end=T
     rows.append(("per-pose loop: frozen slopes + piqp dense QP", loop_poses, loop_s,
                  f"mean {rounds.mean():.1f} QPs/pose; max |H - H_newton| {diff:.2g} N"))
 
-    write_s, _ = _time(lambda: atomic_write_table(
-        result_table(result), Path(tempfile.gettempdir()) / f"explorer-bench-{os.getpid()}.parquet"))
-    (Path(tempfile.gettempdir()) / f"explorer-bench-{os.getpid()}.parquet").unlink()
+    scratch = Path(tempfile.gettempdir()) / f"explorer-bench-{os.getpid()}.parquet"
+    write_s, _ = _time(lambda: atomic_write_table(result_table(result), scratch))
+    scratch.unlink()
     rows.append(("parquet writer (result_table + atomic write)", n_poses, write_s,
                  f"{robot.n_cables * 6 + 7} columns"))
 

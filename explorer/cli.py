@@ -10,8 +10,8 @@ from .errors import InputError
 
 
 def _solve(args) -> int:
-    from .solvers import solve_tensions
     from .provenance import provenance
+    from .solvers import solve_tensions
     from .storage import atomic_write_table, result_table
     from .study import load_robot, read_poses
 

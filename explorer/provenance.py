@@ -31,7 +31,7 @@ def versions() -> dict[str, str]:
 
 
 def provenance(files: dict | None = None, options: dict | None = None) -> dict:
-    """A JSON-able record: versions, sha256 of each named file, and the options used."""
+    """Build a JSON-able record: versions, sha256 of each named file, the options used."""
     record = {"versions": versions()}
     if files:
         record["files"] = {k: {"path": str(p), "sha256": sha256_file(p)}

@@ -64,7 +64,7 @@ def test_identities_on_random_cables():
 
 
 def test_light_cable_equals_straight():
-    """rho -> 0: the catenary tends to the straight massless cable (PHYSICS.md section 1)."""
+    """Rho -> 0: the catenary tends to the straight massless cable (PHYSICS.md section 1)."""
     span, rise, _, x = _random_cables(np.random.default_rng(2), 500)
     heavy = cable_state(span, rise, 1e-9, x)
     light = straight(span, rise, x)

@@ -5,8 +5,15 @@ import pytest
 from scipy.optimize import brentq, fsolve, linprog
 
 from explorer.physics import Robot, catenary
-from explorer.solvers import (DIVERGED, INFEASIBLE_BOUNDS, INFEASIBLE_REACH, NOT_CONVERGED, OK,
-                              STATUS_NAMES, solve_tensions)
+from explorer.solvers import (
+    DIVERGED,
+    INFEASIBLE_BOUNDS,
+    INFEASIBLE_REACH,
+    NOT_CONVERGED,
+    OK,
+    STATUS_NAMES,
+    solve_tensions,
+)
 
 from .conftest import random_robot
 from .oracles import PoseProblem, global_search, kkt_residual, phase_one
@@ -159,7 +166,7 @@ def test_residual_within_promise(camera_robot):
 
 
 def test_light_cables_solve_as_straight(camera_robot):
-    """rho -> 0 in the solver: a 1e-9 kg/m cable gives the massless model's tensions."""
+    """Rho -> 0 in the solver: a 1e-9 kg/m cable gives the massless model's tensions."""
     poses = np.array([[50, 45, 10], [25, 25, 5], [65, 53, 18], [80, 20, 3]])
     light = Robot(exit_points=camera_robot.exit_points, platform_mass=50, cable_density=1e-9,
                   min_tension=10, max_tension=1e4, gravity=9.8)
@@ -206,7 +213,7 @@ def test_exits_below_the_platform():
 
 
 def test_three_cables_equal_the_equilibrium_solve():
-    """m = n: a statically determinate layout makes the tension solve equal the solution of
+    """M = n: a statically determinate layout makes the tension solve equal the solution of
     the three equilibrium equations (scipy fsolve on the public physics)."""
     robot = Robot(exit_points=[[0, 0, 20], [50, 0, 20], [25, 40, 20]], platform_mass=20,
                   cable_density=0.3, min_tension=1, max_tension=5000, gravity=9.81)

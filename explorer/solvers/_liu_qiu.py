@@ -78,7 +78,7 @@ def _straight_reachable(robot, pose):
 
 
 def solve_liu_qiu(robot, poses, model, objective, max_iterations):
-    """The paper's steps 1-8 at each pose; see :func:`explorer.solvers.solve_tensions`.
+    """Run the paper's steps 1-8 at each pose; see :func:`explorer.solvers.solve_tensions`.
 
     Notes
     -----
@@ -150,7 +150,7 @@ def solve_liu_qiu(robot, poses, model, objective, max_iterations):
 
 
 def frozen_qp_loop(robot, poses, objective="min-variance", rounds=50, tol=1e-6):
-    """The straightforward per-pose loop, for benchmarks.
+    """Run the straightforward per-pose loop, for benchmarks.
 
     From the straight-line solution, repeat: freeze the slopes, solve the QP with piqp's dense
     solver (reused with ``update``), recompute the slopes; stop when ``max |dH| < tol max H``

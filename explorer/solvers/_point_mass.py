@@ -616,9 +616,12 @@ def _inflection(l, h, w, lo, hi):
 
 @numba.njit(cache=True, error_model="numpy")
 def _extreme_1d(l, h, w, s, a, b, find_max):
-    """max (or min) over x in [a, b] of phi(x) = V(x) - s x, where phi is concave (find_max)
-    or convex (not find_max) on [a, b]: an endpoint, or the root of phi' = dV - s found by
-    safeguarded Newton (phi'' = d2V), whose bracket is evaluated too."""
+    """Return max (or min) over x in [a, b] of phi(x) = V(x) - s x.
+
+    ``phi`` must be concave (``find_max``) or convex (not ``find_max``) on [a, b]; the extreme
+    is an endpoint, or the root of ``phi' = dV - s`` found by safeguarded Newton
+    (``phi'' = d2V``), whose final bracket is evaluated too.
+    """
     ra = cable_kernel(l, h, w, a)
     if not (b > a):
         return ra[1] - s * a
@@ -681,7 +684,7 @@ def _dual_bound(l, h, w, ax, ay, lo, hi, infl, lam0, lam1, W, upper):
 
 @numba.njit(cache=True, error_model="numpy")
 def _dual_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, slope):
-    """True when weak duality proves that no x in [lo, hi] holds the platform.
+    """Return True when weak duality proves that no x in [lo, hi] holds the platform.
 
     Candidate multipliers come from pairs of cables (``lam.a_j = dV_j``, ``lam.a_k = dV_k``:
     the dual of a vertex of Q, at the slopes of ``x_hint``) and lam = 0; a compass search then

@@ -86,7 +86,7 @@ class TensionResult:
         return np.asarray(STATUS_NAMES, dtype=object)[self.status]
 
     def counts(self) -> dict[str, int]:
-        """Number of poses per status name."""
+        """Count the poses of each status name."""
         return {name: int(np.sum(self.status == code)) for code, name in enumerate(STATUS_NAMES)}
 
 
