@@ -55,10 +55,61 @@ def _table(result, limit=50) -> str:
 
 
 def _bench(args) -> int:
+    if args.study:
+        from .benchmarks import run_study_benchmark
+
+        print(run_study_benchmark(robot_path=args.robot, n_rows=args.study_poses,
+                                  workers=args.workers))
+        return 0
     from .benchmarks import run_benchmarks
 
     print(run_benchmarks(robot_path=args.robot, n_poses=args.poses, loop_poses=args.loop_poses,
                          end_to_end=not args.no_end_to_end))
+    return 0
+
+
+def _check(args) -> int:
+    from .runner import plan_chunks
+    from .study.spec import load_study
+
+    study = load_study(args.study)
+    grid = ", ".join(f"{k} ({len(v)})" for k, v in study.grid) or "none"
+    print(f"study {study.name}: valid")
+    print(f"  robot:      {study.robot_path} ({study.robot.n_cables} cables)")
+    print(f"  grid:       {grid} -> {study.n_designs} design points")
+    print(f"  models:     {', '.join(study.models)}; objective {study.objective}; "
+          f"method {study.method}")
+    print(f"  workspace:  {study.workspace.size} poses per design")
+    print(f"  work:       {study.n_rows:,} pose-solves in {plan_chunks(study)} chunks of "
+          f"{study.chunk_size:,}")
+    return 0
+
+
+def _run(args) -> int:
+    from .runner import run_study
+    from .study.spec import load_study
+
+    study = load_study(args.study)
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be >= 1, got {args.workers}")
+    run = run_study(study, args.out, scheduler=args.scheduler, workers=args.workers,
+                    fresh=args.fresh)
+    rate = run.rows_solved / run.seconds if run.seconds > 0 else 0.0
+    print(f"{study.name}: {run.done} chunks solved, {run.skipped} skipped, "
+          f"{len(run.failed)} failed; {run.rows_solved:,} pose-solves in {run.seconds:.1f} s "
+          f"({rate:,.0f}/s); results in {run.out_dir / 'results'}", file=sys.stderr)
+    if run.failed:
+        print(f"explorer: error: chunks failed: "
+              f"{', '.join(str(k) for k in sorted(run.failed))} (see manifest.json); rerun "
+              "to retry them", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _schema(args) -> int:
+    from .study.spec import schema_markdown
+
+    print(schema_markdown())
     return 0
 
 
@@ -84,13 +135,40 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="parquet file to write (else print a table)")
     p.set_defaults(handler=_solve)
 
+    p = sub.add_parser("check", help="validate a study and print the size of its work",
+                       description="Validate a study file (and its robot and points) and "
+                                   "print the size of the work; run nothing.")
+    p.add_argument("study", type=Path)
+    p.set_defaults(handler=_check)
+
+    p = sub.add_parser("run", help="run (or resume) a study on dask",
+                       description="Run a study: solves on dask workers, results streamed to "
+                                   "DIR/results/*.parquet; a rerun resumes.")
+    p.add_argument("study", type=Path)
+    p.add_argument("--out", type=Path, help="output folder (default reports/<name>)")
+    p.add_argument("--scheduler", help="address of a running dask scheduler, tcp://HOST:PORT "
+                                       "(default: an embedded local cluster)")
+    p.add_argument("--workers", type=int, help="worker processes of the embedded cluster "
+                                               "(default: one per core)")
+    p.add_argument("--fresh", action="store_true", help="discard earlier results in DIR")
+    p.set_defaults(handler=_run)
+
+    p = sub.add_parser("schema", help="print the study file reference (Markdown)")
+    p.set_defaults(handler=_schema)
+
     p = sub.add_parser("bench", help="print the solver's speed table",
-                       description="Time the engine against the per-pose piqp loop.")
+                       description="Time the engine against the per-pose piqp loop, or "
+                                   "(--study) a sweep on the embedded cluster.")
     p.add_argument("--robot", type=Path, default=Path("configs/liu_qiu_2015_camera_robot.yaml"))
     p.add_argument("--poses", type=int, default=1_000_000, help="poses for the kernel rows")
     p.add_argument("--loop-poses", type=int, default=1_000, help="poses for the piqp loop row")
     p.add_argument("--no-end-to-end", action="store_true",
                    help="skip the parquet-to-parquet 'explorer solve' row")
+    p.add_argument("--study", action="store_true",
+                   help="benchmark a sweep end to end on the embedded dask cluster")
+    p.add_argument("--study-poses", type=int, default=2_400_000,
+                   help="pose-solves of the --study sweep")
+    p.add_argument("--workers", type=int, default=None, help="workers for --study")
     p.set_defaults(handler=_bench)
     return parser
 

@@ -1,0 +1,277 @@
+"""Run a study on dask: deterministic chunks, streamed to parquet, resumable.
+
+The work of a study is the flat sequence of (design point, model, pose) rows, pose fastest,
+then model, then design; chunk ``k`` is rows ``[k C, (k + 1) C)`` for the study's
+``chunk_size`` C. A chunk may span several (design, model) segments. Each chunk is one task;
+its file is written via a dot-prefixed temporary and ``os.replace``, so a chunk is either
+wholly on disk or not at all, and a rerun skips the chunks whose files exist.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import InputError
+from ..provenance import versions
+from ..solvers import STATUS_NAMES, solve_tensions
+from ..storage.study_tables import (chunk_path, finished_chunks, study_chunk_table,
+                                    write_chunk, write_json)
+from ..study.spec import GRID_KEYS, Study
+from .progress import Progress
+
+MANIFEST = "manifest.json"
+RESULTS = "results"
+# Test hooks (fault injection), read on the worker: a comma-separated list of chunk indices
+# that raise, and "chunk:marker-file" for a chunk that kills its worker process once.
+FAULT_RAISE = "EXPLORER_FAULT_RAISE"
+FAULT_KILL = "EXPLORER_FAULT_KILL"
+
+
+def plan_chunks(study: Study) -> int:
+    """Number of chunks of a study."""
+    return -(-study.n_rows // study.chunk_size)
+
+
+def chunk_segments(study: Study, chunk: int):
+    """(design_id, model, first pose, end pose) segments of one chunk."""
+    P = study.workspace.size
+    M = len(study.models)
+    start = chunk * study.chunk_size
+    end = min(start + study.chunk_size, study.n_rows)
+    r = start
+    while r < end:
+        design, rest = divmod(r, M * P)
+        model, pose = divmod(rest, P)
+        stop = min(end - r, P - pose)
+        yield design, study.models[model], pose, pose + stop
+        r += stop
+
+
+def _inject_faults(chunk: int) -> None:
+    raise_list = os.environ.get(FAULT_RAISE, "")
+    if raise_list and str(chunk) in raise_list.split(","):
+        raise RuntimeError(f"injected fault in chunk {chunk}")
+    kill = os.environ.get(FAULT_KILL, "")
+    if kill:
+        k, marker = kill.split(":", 1)
+        if int(k) == chunk and not os.path.exists(marker):
+            Path(marker).write_text("killed")
+            os._exit(1)
+
+
+def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
+    """Solve one chunk and write its file; returns the chunk's summary (runs on a worker)."""
+    _inject_faults(chunk)
+    start = time.perf_counter()
+    units = {k: GRID_KEYS[k][0] for k in study.grid_keys}
+    tables = []
+    counts: dict[str, dict[str, int]] = {}
+    rows = 0
+    for design, model, p0, p1 in chunk_segments(study, chunk):
+        robot = study.design_robot(design)
+        poses = study.workspace.poses(robot)[p0:p1]
+        result = solve_tensions(robot, poses, model=model, objective=study.objective,
+                                method=study.method)
+        tables.append(study_chunk_table(result, design, study.design_values(design), units))
+        c = counts.setdefault(str(design), {})
+        for name, n in result.counts().items():
+            if n:
+                c[name] = c.get(name, 0) + n
+        rows += p1 - p0
+    summary = {"chunk": chunk, "rows": rows, "counts": counts,
+               "seconds": time.perf_counter() - start}
+    write_chunk(tables, chunk_path(results_dir, chunk), summary)
+    return summary
+
+
+@dataclass
+class RunSummary:
+    """What a run did."""
+
+    out_dir: Path
+    chunks: int
+    skipped: int
+    done: int
+    failed: dict = field(default_factory=dict)      # chunk -> error text
+    seconds: float = 0.0
+    rows_solved: int = 0
+    interrupted: bool = False
+
+    @property
+    def complete(self) -> bool:
+        """True when every chunk is on disk."""
+        return not self.failed and not self.interrupted and \
+            self.skipped + self.done == self.chunks
+
+
+def _manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_solved,
+              state, scheduler):
+    per_design = {}
+    for s in summaries.values():
+        for design, c in s["counts"].items():
+            d = per_design.setdefault(design, {name: 0 for name in STATUS_NAMES})
+            for name, n in c.items():
+                d[name] += n
+    total_rows = sum(s["rows"] for s in summaries.values())
+    return {
+        "format_version": "1",
+        "state": state,
+        "study": study.name,
+        "hashes": hashes,
+        "versions": versions(),
+        "models": list(study.models),
+        "objective": study.objective,
+        "method": study.method,
+        "grid": [[k, list(v)] for k, v in study.grid],      # in file order: design_id order
+        "n_designs": study.n_designs,
+        "poses_per_design": study.workspace.size,
+        "rows_total": study.n_rows,
+        "rows_done": total_rows,
+        "chunk_size": study.chunk_size,
+        "chunks_total": n_chunks,
+        "chunks_done": sorted(summaries),
+        "chunks_failed": {str(k): v for k, v in sorted(failed.items())},
+        "status_counts_per_design": dict(sorted(per_design.items(), key=lambda kv: int(kv[0]))),
+        "started": started,
+        "wall_time_s": seconds,
+        "pose_solves_this_run": rows_solved,
+        "throughput_per_s": rows_solved / seconds if seconds > 0 else None,
+        "scheduler": scheduler,
+    }
+
+
+def prepare_output(study: Study, out_dir: Path, fresh: bool) -> dict:
+    """Check or reset the output folder; returns the current file hashes.
+
+    A folder that holds a run of a study whose file, or any file it uses, has since changed
+    is refused (InputError) unless ``fresh``, which removes the previous results first.
+    """
+    hashes = study.hashes()
+    manifest = out_dir / MANIFEST
+    if fresh:
+        shutil.rmtree(out_dir / RESULTS, ignore_errors=True)
+        manifest.unlink(missing_ok=True)
+    elif manifest.exists():
+        import json
+
+        try:
+            old = json.loads(manifest.read_text())
+        except ValueError:
+            raise InputError(f"{manifest}: unreadable manifest; rerun with --fresh") from None
+        old_hashes = {k: v.get("sha256") for k, v in old.get("hashes", {}).items()}
+        new_hashes = {k: v["sha256"] for k, v in hashes.items()}
+        if old_hashes != new_hashes or old.get("chunk_size") != study.chunk_size:
+            changed = sorted(k for k in set(old_hashes) | set(new_hashes)
+                             if old_hashes.get(k) != new_hashes.get(k)) or ["chunk_size"]
+            raise InputError(f"{out_dir}: holds results of a different version of this study "
+                             f"({', '.join(changed)} changed); rerun with --fresh to start over")
+    elif (out_dir / RESULTS).exists() and any((out_dir / RESULTS).iterdir()):
+        raise InputError(f"{out_dir / RESULTS}: not empty and no manifest; use --fresh or "
+                         "another --out")
+    return hashes
+
+
+def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
+              workers: int | None = None, fresh: bool = False, stream=None,
+              in_flight_per_worker: int = 2) -> RunSummary:
+    """Run (or resume) a study; returns its :class:`RunSummary`.
+
+    Parameters
+    ----------
+    study : Study
+    out_dir : path, optional
+        Default ``reports/<name>``.
+    scheduler : str, optional
+        Address of an existing dask scheduler (``tcp://HOST:PORT``); default: an embedded
+        local cluster of ``workers`` processes (default: one per core), one thread each.
+    fresh : bool
+        Discard previous results in ``out_dir``.
+    stream : file, optional
+        Where progress goes (default: stderr).
+    """
+    from distributed import Client, LocalCluster, as_completed
+
+    stream = stream or sys.stderr
+    out_dir = Path(out_dir) if out_dir is not None else Path("reports") / study.name
+    hashes = prepare_output(study, out_dir, fresh)
+    results_dir = out_dir / RESULTS
+    results_dir.mkdir(parents=True, exist_ok=True)
+    for tmp in results_dir.glob(".part-*"):
+        tmp.unlink(missing_ok=True)                  # temporaries of a killed run
+    n_chunks = plan_chunks(study)
+    summaries = {k: s for k, s in finished_chunks(results_dir).items() if k < n_chunks}
+    todo = [k for k in range(n_chunks) if k not in summaries]
+    run = RunSummary(out_dir=out_dir, chunks=n_chunks, skipped=len(summaries), done=0)
+    started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+    if run.skipped:
+        stream.write(f"resuming: {run.skipped} of {n_chunks} chunks already done, skipped\n")
+    where = scheduler or f"embedded local cluster ({workers or os.cpu_count()} workers)"
+    write_json(_manifest(study, hashes, n_chunks, summaries, {}, started, 0.0, 0, "running",
+                         where), out_dir / MANIFEST)
+    t0 = time.perf_counter()
+    progress = Progress(study.n_rows, stream,
+                        already=sum(s["rows"] for s in summaries.values()))
+    cluster = None
+    client = None
+    state = "running"
+    try:
+        if todo:
+            if scheduler:
+                client = Client(scheduler, timeout="30s")
+            else:
+                n = workers or os.cpu_count() or 1
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, host="127.0.0.1",
+                                       silence_logs=40)
+                client = Client(cluster)
+            n_workers = max(1, len(client.scheduler_info()["workers"]))
+            limit = max(2, in_flight_per_worker * n_workers)
+            pending = iter(todo)
+            ac = as_completed()
+            chunk_of = {}
+
+            def submit_next():
+                k = next(pending, None)
+                if k is not None:
+                    fut = client.submit(solve_chunk, study, k, str(results_dir), retries=2,
+                                        key=f"explorer-chunk-{study.name}-{k}-{time.time_ns()}",
+                                        pure=False)
+                    chunk_of[fut.key] = k
+                    ac.add(fut)
+
+            for _ in range(limit):
+                submit_next()
+            for fut in ac:
+                k = chunk_of.pop(fut.key)
+                if fut.status == "finished":
+                    s = fut.result()
+                    summaries[k] = s
+                    run.done += 1
+                    run.rows_solved += s["rows"]
+                    progress.update(s["rows"])
+                else:
+                    exc = fut.exception()
+                    run.failed[k] = f"{type(exc).__name__}: {exc}"
+                    stream.write(f"\nchunk {k} failed after retries: {run.failed[k]}\n")
+                fut.release()
+                submit_next()
+        state = "complete" if not run.failed else "failed"
+    except KeyboardInterrupt:
+        run.interrupted = True
+        state = "interrupted"
+        raise
+    finally:
+        run.seconds = time.perf_counter() - t0
+        progress.close()
+        write_json(_manifest(study, hashes, n_chunks, summaries, run.failed, started,
+                             run.seconds, run.rows_solved, state, where), out_dir / MANIFEST)
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    return run

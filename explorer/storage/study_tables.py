@@ -1,0 +1,84 @@
+"""Study results on disk: chunk tables, chunk files and the manifest.
+
+Each chunk is one parquet file ``DIR/results/part-<chunk>.parquet`` written atomically; its
+schema metadata carries the format version and the chunk's summary (rows, status counts per
+design), so that a resumed run knows what finished chunks hold without reading their rows.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .parquet import _VERSION_KEY, FORMAT_VERSION, atomic_write_table, result_table
+
+__all__ = ["chunk_path", "finished_chunks", "study_chunk_table", "write_chunk", "write_json"]
+
+_SUMMARY_KEY = b"explorer.chunk_summary"
+
+
+def chunk_path(results_dir, chunk: int) -> Path:
+    """Deterministic file name of a chunk."""
+    return Path(results_dir) / f"part-{chunk:06d}.parquet"
+
+
+def study_chunk_table(result, design_id: int, values: dict, units: dict) -> pa.Table:
+    """Result table of one (design, model) segment with the study's leading columns."""
+    table = result_table(result)
+    n = table.num_rows
+    lead = [(pa.field("design_id", pa.int32(), metadata={"unit": "", "description":
+                      "index of the design point in the grid's cartesian product"}),
+             pa.array(np.full(n, design_id, dtype=np.int32)))]
+    for key, v in values.items():
+        lead.append((pa.field(key, pa.float64(), metadata={"unit": units[key],
+                                                           "description": f"grid key {key}"}),
+                     pa.array(np.full(n, v, dtype=float))))
+    lead.append((pa.field("model", pa.string(), metadata={"unit": "", "description":
+                          "cable model"}), pa.array([result.model] * n, type=pa.string())))
+    fields = [f for f, _ in lead] + list(table.schema)
+    arrays = [a for _, a in lead] + list(table.columns)
+    meta = {k: v for k, v in (table.schema.metadata or {}).items()
+            if k in (_VERSION_KEY, b"explorer.objective", b"explorer.method")}
+    return pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=meta))
+
+
+def write_chunk(tables, path, summary: dict) -> None:
+    """Concatenate a chunk's segment tables and write them atomically with their summary."""
+    table = pa.concat_tables(tables)
+    meta = dict(table.schema.metadata or {})
+    meta[_VERSION_KEY] = FORMAT_VERSION.encode()
+    meta[_SUMMARY_KEY] = json.dumps(summary, sort_keys=True).encode()
+    atomic_write_table(table.replace_schema_metadata(meta), path)
+
+
+def finished_chunks(results_dir) -> dict:
+    """Chunk index -> summary of every complete chunk file (temporaries are ignored)."""
+    out = {}
+    results_dir = Path(results_dir)
+    if not results_dir.is_dir():
+        return out
+    for p in sorted(results_dir.glob("part-*.parquet")):
+        try:
+            meta = pq.read_schema(p).metadata or {}
+            summary = json.loads(meta[_SUMMARY_KEY])
+        except (OSError, KeyError, ValueError, pa.ArrowException):
+            continue   # not one of ours, or damaged: it will be redone
+        out[int(summary["chunk"])] = summary
+    return out
+
+
+def write_json(data, path) -> None:
+    """Write JSON atomically (dot-prefixed temporary, fsync, os.replace)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    with open(tmp, "w", encoding="utf-8") as fh:
+        json.dump(data, fh, indent=2, sort_keys=True, default=str)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
