@@ -96,3 +96,67 @@ def run_benchmarks(robot_path, n_poses=1_000_000, loop_poses=1_000, end_to_end=T
     per_loop = loop_s / loop_poses
     lines += ["", f"speed-up of the engine over the per-pose loop: {per_loop / per_kernel:,.0f}x"]
     return "\n".join(lines)
+
+
+def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=100_000) -> str:
+    """Time a sweep on the embedded cluster against the kernel's one-core rate x workers."""
+    import json
+
+    import yaml
+
+    from .solvers import solve_tensions
+    from .study import load_robot
+
+    workers = workers or os.cpu_count() or 1
+    robot = load_robot(robot_path)
+    masses = [25.0, 37.5, 50.0, 62.5, 75.0, 87.5, 100.0, 112.5]
+    per_design = -(-n_rows // len(masses))
+    nx = 50
+    ny = 40
+    nz = -(-per_design // (nx * ny))
+    rows = len(masses) * nx * ny * nz
+    with tempfile.TemporaryDirectory() as tmp:
+        study = {"name": "bench-sweep", "robot": str(Path(robot_path).resolve()),
+                 "models": ["catenary"], "objective": "min-variance",
+                 "grid": {"platform.mass": masses},
+                 "workspace": {"x": {"min": 15, "max": 85, "num": nx},
+                               "y": {"min": 15, "max": 75, "num": ny},
+                               "z": {"min": 2, "max": 19, "num": nz}},
+                 "chunk_size": chunk_size}
+        path = Path(tmp) / "bench.yaml"
+        path.write_text(yaml.safe_dump(study, sort_keys=False))
+        # the kernel's one-core rate on the same poses (first design), after warm-up
+        from .study.spec import load_study
+
+        spec = load_study(path)
+        solve_tensions(robot, spec.workspace.poses(robot, 0, 1000))
+        kernel_s = 0.0
+        for design in range(spec.n_designs):           # the same pose-solves, one core
+            design_robot = spec.design_robot(design)
+            poses = spec.workspace.poses(design_robot)
+            seconds, _ = _time(lambda: solve_tensions(design_robot, poses))
+            kernel_s += seconds
+        kernel_rate = rows / kernel_s
+        out = Path(tmp) / "out"
+        cmd = [sys.executable, "-m", "explorer.cli", "run", str(path), "--out", str(out),
+               "--workers", str(workers)]
+        start = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        wall = time.perf_counter() - start
+        manifest = json.loads((out / "manifest.json").read_text())
+    solve_phase = manifest["solve_s"]
+    ideal = kernel_rate * workers
+    lines = [f"# explorer bench --study: {rows:,} pose-solves ({len(masses)} designs x "
+             f"{nx * ny * nz:,} poses, catenary, min-variance), chunks of {chunk_size:,}, "
+             f"{workers} workers on {os.cpu_count()} cores", "",
+             "| what | time [s] | pose-solves/s | parallel efficiency |",
+             "|---|---:|---:|---:|",
+             f"| kernel, the same pose-solves on one core | {kernel_s:.2f} | {kernel_rate:,.0f} "
+             "| - |",
+             f"| sweep, solve phase (solve, tables, parquet writes, scheduling) | "
+             f"{solve_phase:.2f} | {rows / solve_phase:,.0f} | {rows / solve_phase / ideal:.0%} |",
+             f"| cluster start-up and worker warm-up | {manifest['startup_s']:.2f} | - | - |",
+             f"| whole command (process start, cluster, manifest) | {wall:.2f} | "
+             f"{rows / wall:,.0f} | {rows / wall / ideal:.0%} |",
+             "", f"driver peak RSS: {manifest['driver_peak_rss_mib']:.0f} MiB"]
+    return "\n".join(lines)

@@ -10,6 +10,7 @@ wholly on disk or not at all, and a rerun skips the chunks whose files exist.
 from __future__ import annotations
 
 import os
+import resource
 import shutil
 import sys
 import time
@@ -19,8 +20,13 @@ from pathlib import Path
 from ..errors import InputError
 from ..provenance import versions
 from ..solvers import STATUS_NAMES, solve_tensions
-from ..storage.study_tables import (chunk_path, finished_chunks, study_chunk_table,
-                                    write_chunk, write_json)
+from ..storage.study_tables import (
+    chunk_path,
+    finished_chunks,
+    study_chunk_table,
+    write_chunk,
+    write_json,
+)
 from ..study.spec import GRID_KEYS, Study
 from .progress import Progress
 
@@ -33,7 +39,7 @@ FAULT_KILL = "EXPLORER_FAULT_KILL"
 
 
 def plan_chunks(study: Study) -> int:
-    """Number of chunks of a study."""
+    """Count the chunks of a study."""
     return -(-study.n_rows // study.chunk_size)
 
 
@@ -74,7 +80,7 @@ def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
     rows = 0
     for design, model, p0, p1 in chunk_segments(study, chunk):
         robot = study.design_robot(design)
-        poses = study.workspace.poses(robot)[p0:p1]
+        poses = study.workspace.poses(robot, p0, p1)
         result = solve_tensions(robot, poses, model=model, objective=study.objective,
                                 method=study.method)
         tables.append(study_chunk_table(result, design, study.design_values(design), units))
@@ -101,6 +107,8 @@ class RunSummary:
     seconds: float = 0.0
     rows_solved: int = 0
     interrupted: bool = False
+    startup_seconds: float = 0.0
+    solve_seconds: float = 0.0
 
     @property
     def complete(self) -> bool:
@@ -109,8 +117,46 @@ class RunSummary:
             self.skipped + self.done == self.chunks
 
 
+def _peak_rss_mib() -> float:
+    """Return this process's peak resident memory [MiB].
+
+    VmHWM, because on Linux ru_maxrss inherits the parent's size at fork.
+    """
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def _warm_up():
+    """Import the solvers and load their compiled kernels on a worker.
+
+    Also keeps pyarrow to one thread there: a worker is one core's worth of work.
+    """
+    import numpy as np
+    import pyarrow as pa
+
+    pa.set_cpu_count(1)
+    pa.set_io_thread_count(1)
+
+    import tempfile
+
+    from ..physics.robot import Robot
+
+    robot = Robot(exit_points=[[0, 0, 10], [10, 0, 10], [10, 10, 10], [0, 10, 10]],
+                  platform_mass=1.0, cable_density=0.1, min_tension=0.0, max_tension=1e4)
+    result = solve_tensions(robot, np.array([[5.0, 5.0, 5.0], [1.0, 2.0, 3.0]]))
+    with tempfile.TemporaryDirectory() as tmp:              # first use of the writer
+        write_chunk([study_chunk_table(result, 0, {}, {})], Path(tmp) / "warm.parquet", {})
+    return True
+
+
 def _manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_solved,
-              state, scheduler):
+              state, scheduler, run=None):
     per_design = {}
     for s in summaries.values():
         for design, c in s["counts"].items():
@@ -141,7 +187,12 @@ def _manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows
         "wall_time_s": seconds,
         "pose_solves_this_run": rows_solved,
         "throughput_per_s": rows_solved / seconds if seconds > 0 else None,
+        "startup_s": run.startup_seconds if run else None,
+        "solve_s": run.solve_seconds if run else None,
+        "solve_throughput_per_s": (rows_solved / run.solve_seconds
+                                   if run and run.solve_seconds > 0 else None),
         "scheduler": scheduler,
+        "driver_peak_rss_mib": _peak_rss_mib(),
     }
 
 
@@ -178,7 +229,7 @@ def prepare_output(study: Study, out_dir: Path, fresh: bool) -> dict:
 
 def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
               workers: int | None = None, fresh: bool = False, stream=None,
-              in_flight_per_worker: int = 2) -> RunSummary:
+              in_flight_per_worker: int = 4) -> RunSummary:
     """Run (or resume) a study; returns its :class:`RunSummary`.
 
     Parameters
@@ -224,13 +275,24 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
             if scheduler:
                 client = Client(scheduler, timeout="30s")
             else:
+                import dask
+
                 n = workers or os.cpu_count() or 1
-                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, host="127.0.0.1",
-                                       silence_logs=40)
+                # send each worker its next chunk ahead (no root-task queuing): on a machine
+                # whose cores are all solving, the scheduler's round trip is otherwise idle
+                # time for the worker
+                with dask.config.set({"distributed.scheduler.worker-saturation": "inf"}):
+                    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                           dashboard_address=None, host="127.0.0.1",
+                                           silence_logs=40)
                 client = Client(cluster)
+            if not scheduler:
+                client.wait_for_workers(workers or os.cpu_count() or 1)
+            client.run(_warm_up)                      # import and load compiled kernels
             n_workers = max(1, len(client.scheduler_info()["workers"]))
             limit = max(2, in_flight_per_worker * n_workers)
+            run.startup_seconds = time.perf_counter() - t0
+            t_solve = time.perf_counter()
             pending = iter(todo)
             ac = as_completed()
             chunk_of = {}
@@ -260,6 +322,7 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
                     stream.write(f"\nchunk {k} failed after retries: {run.failed[k]}\n")
                 fut.release()
                 submit_next()
+            run.solve_seconds = time.perf_counter() - t_solve
         state = "complete" if not run.failed else "failed"
     except KeyboardInterrupt:
         run.interrupted = True
@@ -269,7 +332,8 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
         run.seconds = time.perf_counter() - t0
         progress.close()
         write_json(_manifest(study, hashes, n_chunks, summaries, run.failed, started,
-                             run.seconds, run.rows_solved, state, where), out_dir / MANIFEST)
+                             run.seconds, run.rows_solved, state, where, run),
+                   out_dir / MANIFEST)
         if client is not None:
             client.close()
         if cluster is not None:

@@ -28,7 +28,7 @@ def chunk_path(results_dir, chunk: int) -> Path:
 
 
 def study_chunk_table(result, design_id: int, values: dict, units: dict) -> pa.Table:
-    """Result table of one (design, model) segment with the study's leading columns."""
+    """Build the table of one (design, model) segment with the study's leading columns."""
     table = result_table(result)
     n = table.num_rows
     lead = [(pa.field("design_id", pa.int32(), metadata={"unit": "", "description":
@@ -38,8 +38,10 @@ def study_chunk_table(result, design_id: int, values: dict, units: dict) -> pa.T
         lead.append((pa.field(key, pa.float64(), metadata={"unit": units[key],
                                                            "description": f"grid key {key}"}),
                      pa.array(np.full(n, v, dtype=float))))
-    lead.append((pa.field("model", pa.string(), metadata={"unit": "", "description":
-                          "cable model"}), pa.array([result.model] * n, type=pa.string())))
+    model = pa.DictionaryArray.from_arrays(pa.array(np.zeros(n, dtype=np.int8)),
+                                           pa.array([result.model]))
+    lead.append((pa.field("model", model.type, metadata={"unit": "", "description":
+                          "cable model"}), model))
     fields = [f for f, _ in lead] + list(table.schema)
     arrays = [a for _, a in lead] + list(table.columns)
     meta = {k: v for k, v in (table.schema.metadata or {}).items()

@@ -1,0 +1,329 @@
+"""Studies: the schema and its validator, design ids, the dask runner, resume and faults."""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from explorer.cli import main
+from explorer.errors import InputError
+from explorer.runner import plan_chunks, run_study
+from explorer.runner.run import FAULT_KILL, FAULT_RAISE, chunk_segments
+from explorer.solvers import solve_tensions
+from explorer.study.spec import load_study, schema_markdown
+
+from .conftest import CAMERA_ROBOT, ROOT
+
+BASE = {
+    "name": "t",
+    "robot": str(CAMERA_ROBOT),
+    "models": ["catenary", "straight"],
+    "objective": "min-variance",
+    "grid": {"cable.density": [0.1, 0.3], "platform.mass": [25, 50, 100]},
+    "workspace": {"x": {"min": 20, "max": 80, "num": 7}, "y": {"min": 20, "max": 70, "num": 6},
+                  "z": {"min": 2, "max": 18, "num": 5}},
+    "chunk_size": 700,
+}
+
+
+def write_study(tmp_path, data=None, filename="study.yaml", **changes):
+    data = json.loads(json.dumps(data or BASE))
+    data.update(changes)
+    path = tmp_path / filename
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def test_studies_readme_is_generated_from_the_schema():
+    """studies/README.md is the validator's own schema rendered: the two cannot drift."""
+    assert (ROOT / "studies" / "README.md").read_text().strip() == schema_markdown().strip()
+
+
+def test_design_ids_last_key_fastest(tmp_path):
+    """design_id is the index in the cartesian product, keys in file order, last fastest."""
+    study = load_study(write_study(tmp_path))
+    assert study.n_designs == 6
+    assert study.design_values(0) == {"cable.density": 0.1, "platform.mass": 25.0}
+    assert study.design_values(1) == {"cable.density": 0.1, "platform.mass": 50.0}
+    assert study.design_values(3) == {"cable.density": 0.3, "platform.mass": 25.0}
+    assert study.n_rows == 6 * 2 * 210
+
+
+def test_chunks_cover_every_row_once(tmp_path):
+    """The deterministic chunking covers each (design, model, pose) row exactly once."""
+    study = load_study(write_study(tmp_path, chunk_size=333))
+    seen = []
+    for k in range(plan_chunks(study)):
+        for design, model, p0, p1 in chunk_segments(study, k):
+            seen += [(design, model, p) for p in range(p0, p1)]
+    assert len(seen) == study.n_rows == len(set(seen))
+
+
+def test_derived_grid_keys_and_relative_workspace(tmp_path):
+    """exits.height puts the highest exit at the value, exits.spread scales about the
+    centroid, and a relative workspace follows both."""
+    data = dict(BASE, grid={"exits.height": [30.0], "exits.spread": [0.5]},
+                workspace={"relative": True, "x": {"min": 0, "max": 1, "num": 3},
+                           "y": {"min": 0, "max": 1, "num": 3}, "z": {"min": 0.5, "max": 0.5,
+                                                                      "num": 1}})
+    study = load_study(write_study(tmp_path, data))
+    robot = study.design_robot(0)
+    assert robot.exit_points[:, 2].max() == 30.0
+    np.testing.assert_allclose(robot.exit_points[:, :2],
+                               [[25, 22.5], [75, 22.5], [75, 67.5], [25, 67.5]])
+    poses = study.workspace.poses(robot)
+    np.testing.assert_allclose(poses[0], [25, 22.5, 15.0])
+    np.testing.assert_allclose(poses[-1], [75, 67.5, 15.0])
+
+
+@pytest.mark.parametrize("change, words", [
+    (dict(colour="red"), "unknown key 'colour'"),
+    (dict(models=["elastic"]), "models[0]"),
+    (dict(models=[]), "models"),
+    (dict(objective="fastest"), "objective"),
+    (dict(grid={"cable.colour": [1]}), "grid.cable.colour"),
+    (dict(grid={"cable.density": []}), "grid.cable.density"),
+    (dict(grid={"cable.density": [-0.2]}), "grid.cable.density[0]"),
+    (dict(grid={"platform.mass": [".nan"]}), "grid.platform.mass[0]"),
+    (dict(grid={"platform.mass": ["heavy"]}), "grid.platform.mass[0]"),
+    (dict(grid={"cable.max_tension": [5.0]}), "max_tension"),
+    (dict(workspace={"x": {"min": 5, "max": 1, "num": 3}, "y": {"min": 0, "max": 1, "num": 2},
+                     "z": {"min": 0, "max": 1, "num": 2}}), "workspace.x"),
+    (dict(workspace={"x": {"min": 0, "max": 1, "num": 0}, "y": {"min": 0, "max": 1, "num": 2},
+                     "z": {"min": 0, "max": 1, "num": 2}}), "workspace.x.num"),
+    (dict(workspace={"x": {"min": 0, "max": 1, "num": 2}, "y": {"min": 0, "max": 1, "num": 2}}),
+     "workspace.z"),
+    (dict(workspace={"points": "nowhere.csv"}), "nowhere.csv"),
+    (dict(robot="missing-robot.yaml"), "missing-robot.yaml"),
+    (dict(chunk_size=0), "chunk_size"),
+    (dict(name="a b"), "name"),
+])
+def test_bad_studies_exit_2_and_write_nothing(tmp_path, capsys, change, words):
+    """Every bad study: a one-line message naming the key or file, exit code 2, and nothing
+    written, from both `explorer check` and `explorer run`."""
+    if "grid" in change and "platform.mass" in change["grid"] and change["grid"]["platform.mass"] \
+            == [".nan"]:
+        change = dict(grid={"platform.mass": [float("nan")]})
+    path = write_study(tmp_path, **change)
+    out = tmp_path / "out"
+    for argv in (["check", str(path)], ["run", str(path), "--out", str(out)]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert words in err and "\n" not in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_invalid_robot_and_yaml_syntax(tmp_path, capsys):
+    """A study whose robot file is invalid names that file; a YAML error gives the line."""
+    bad_robot = tmp_path / "robot.yaml"
+    bad_robot.write_text("name: r\nplatform: {mass: -1}\ncable: {density: 1, min_tension: 1, "
+                         "max_tension: 9}\nexits: [[0,0,1],[1,0,1],[0,1,1]]\n")
+    assert main(["check", str(write_study(tmp_path, robot=str(bad_robot)))]) == 2
+    assert "robot.yaml" in capsys.readouterr().err
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("name: x\nrobot: r.yaml\ngrid:\n  cable.density: [0.1\nworkspace: {}\n")
+    assert main(["check", str(broken)]) == 2
+    err = capsys.readouterr().err
+    assert "broken.yaml" in err and "line" in err
+
+
+def test_check_prints_the_size_of_the_work(tmp_path, capsys):
+    """`explorer check` validates and prints designs, poses and pose-solves; runs nothing."""
+    assert main(["check", str(write_study(tmp_path))]) == 0
+    out = capsys.readouterr().out
+    assert "6 design points" in out and "2,520 pose-solves" in out and "4 chunks" in out
+
+
+def _read(out):
+    frame = pd.read_parquet(Path(out) / "results")
+    frame["model"] = frame["model"].astype(str)
+    frame["status"] = frame["status"].astype(str)
+    return frame.sort_values(["design_id", "model", "x", "y", "z"]).reset_index(drop=True)
+
+
+@pytest.fixture(scope="module")
+def embedded_run(tmp_path_factory):
+    """One run of the base study on the embedded cluster (2 workers)."""
+    tmp = tmp_path_factory.mktemp("embedded")
+    study = load_study(write_study(tmp))
+    run = run_study(study, tmp / "out", workers=2)
+    assert run.complete and run.done == plan_chunks(study)
+    return study, tmp / "out", _read(tmp / "out")
+
+
+def test_results_are_the_engines_answers(embedded_run):
+    """Each row equals `explorer solve` for its design and model; every grid key is a column
+    under its exact name."""
+    study, out, frame = embedded_run
+    assert len(frame) == study.n_rows
+    for col in ("design_id", "cable.density", "platform.mass", "model", "x", "y", "z",
+                "status", "feasible", "residual", "tension_exit_4", "lowest_z_1"):
+        assert col in frame.columns
+    for design in (0, 4):
+        robot = study.design_robot(design)
+        for model in study.models:
+            rows = frame[(frame.design_id == design) & (frame.model == model)]
+            poses = rows[["x", "y", "z"]].to_numpy()
+            ref = solve_tensions(robot, poses, model=model)
+            np.testing.assert_array_equal(rows["tension_exit_1"].to_numpy(),
+                                          ref.tension_exit[:, 0])
+            assert rows["platform.mass"].iloc[0] == study.design_values(design)["platform.mass"]
+
+
+def test_manifest_records_the_run(embedded_run):
+    """manifest.json: hashes of the study and robot, versions, grid, chunks, counts, speed."""
+    study, out, frame = embedded_run
+    m = json.loads((out / "manifest.json").read_text())
+    assert m["state"] == "complete"
+    assert set(m["hashes"]) == {"study", "robot"}
+    assert m["chunks_done"] == list(range(plan_chunks(study))) and not m["chunks_failed"]
+    assert m["grid"] == [["cable.density", [0.1, 0.3]], ["platform.mass", [25.0, 50.0, 100.0]]]
+    counts = m["status_counts_per_design"]["0"]
+    assert sum(counts.values()) == 2 * study.workspace.size
+    assert counts["ok"] == int(((frame.design_id == 0) & (frame.status == "ok")).sum())
+    assert m["versions"]["numpy"] and m["throughput_per_s"] > 0
+
+
+def test_rerun_skips_finished_chunks_and_refuses_changed_studies(tmp_path, capsys):
+    """A rerun skips every finished chunk and leaves its file untouched; a changed study is
+    refused with exit code 2 unless --fresh."""
+    path = write_study(tmp_path, chunk_size=1000)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--workers", "1"]) == 0
+    files = sorted((out / "results").glob("part-*.parquet"))
+    stamps = [f.stat().st_mtime_ns for f in files]
+    capsys.readouterr()
+    assert main(["run", str(path), "--out", str(out), "--workers", "1"]) == 0
+    assert "3 of 3 chunks already done" in capsys.readouterr().err
+    assert [f.stat().st_mtime_ns for f in files] == stamps
+    write_study(tmp_path, chunk_size=1000, objective="min-norm")
+    assert main(["run", str(path), "--out", str(out), "--workers", "1"]) == 2
+    assert "--fresh" in capsys.readouterr().err
+    assert main(["run", str(path), "--out", str(out), "--workers", "1", "--fresh"]) == 0
+    assert json.loads((out / "manifest.json").read_text())["objective"] == "min-norm"
+
+
+def test_failed_chunk_is_recorded_and_the_rest_goes_on(tmp_path, capsys, monkeypatch):
+    """A chunk that raises is retried, then recorded as failed with its error; the other
+    chunks finish; the run ends non-zero naming it; a rerun completes it."""
+    monkeypatch.setenv(FAULT_RAISE, "1")
+    path = write_study(tmp_path)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--workers", "2"]) == 1
+    err = capsys.readouterr().err
+    assert "chunks failed: 1" in err
+    m = json.loads((out / "manifest.json").read_text())
+    assert "injected fault in chunk 1" in m["chunks_failed"]["1"]
+    assert m["chunks_done"] == [0, 2, 3]
+    monkeypatch.delenv(FAULT_RAISE)
+    assert main(["run", str(path), "--out", str(out), "--workers", "2"]) == 0
+    assert json.loads((out / "manifest.json").read_text())["chunks_done"] == [0, 1, 2, 3]
+
+
+def test_worker_killed_mid_run_loses_nothing(tmp_path, embedded_run, monkeypatch):
+    """A worker process that dies mid-chunk (os._exit) is replaced; its chunk is redone and
+    the results equal an uninterrupted run."""
+    monkeypatch.setenv(FAULT_KILL, f"2:{tmp_path / 'killed-once'}")
+    study = load_study(write_study(tmp_path))
+    run = run_study(study, tmp_path / "out", workers=2)
+    assert (tmp_path / "killed-once").exists()
+    assert run.complete
+    pd.testing.assert_frame_equal(_read(tmp_path / "out"), embedded_run[2])
+
+
+def test_sigkill_and_resume_equals_an_uninterrupted_run(tmp_path, embedded_run):
+    """SIGKILL of the whole run leaves a state that a rerun completes: no half-written file
+    is taken as whole, finished chunks are skipped, results equal an uninterrupted run."""
+    path = write_study(tmp_path, chunk_size=60)
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "explorer.cli", "run", str(path), "--out",
+                             str(out), "--workers", "2"], stderr=subprocess.PIPE,
+                            start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((out / "results").glob("part-*.parquet"))) < 5:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_before = len(list((out / "results").glob("part-*.parquet")))
+    assert 5 <= done_before < 42
+    result = subprocess.run([sys.executable, "-m", "explorer.cli", "run", str(path), "--out",
+                             str(out), "--workers", "2"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert "chunks already done, skipped" in result.stderr
+    pd.testing.assert_frame_equal(_read(out), embedded_run[2])
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_external_dask_cluster_equals_embedded(tmp_path, embedded_run):
+    """A real `dask scheduler` and two `dask worker` processes on 127.0.0.1: --scheduler
+    gives the same results as the embedded cluster."""
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    procs = [subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", str(port),
+                                      "--dashboard-address", ":0"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(2):
+            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker",
+                                           address, "--nthreads", "1", "--no-dashboard"],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        from distributed import Client
+
+        with Client(address, timeout="60s") as client:
+            client.wait_for_workers(2, timeout=60)
+        path = write_study(tmp_path)
+        assert main(["run", str(path), "--out", str(tmp_path / "out"), "--scheduler",
+                     address]) == 0
+        pd.testing.assert_frame_equal(_read(tmp_path / "out"), embedded_run[2])
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+
+
+def test_points_file_workspace(tmp_path):
+    """A workspace given as a CSV of points is solved in file order, and hashed."""
+    pts = tmp_path / "pts.csv"
+    pts.write_text("x,y,z\n50,45,10\n25,25,5\n")
+    study = load_study(write_study(tmp_path, workspace={"points": "pts.csv"}, grid={}))
+    assert study.n_designs == 1 and study.workspace.size == 2
+    assert set(study.hashes()) == {"study", "robot", "points"}
+    with pytest.raises(InputError):
+        load_study(write_study(tmp_path, workspace={"points": "pts.csv", "relative": True}))
+
+
+def test_ctrl_c_then_rerun_equals_an_uninterrupted_run(tmp_path, embedded_run):
+    """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) ends the run with
+    exit code 130 and an 'interrupted' manifest; a rerun completes it, equal to one run."""
+    path = write_study(tmp_path, chunk_size=60)
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "explorer.cli", "run", str(path), "--out",
+                             str(out), "--workers", "2"], stderr=subprocess.PIPE,
+                            start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((out / "results").glob("part-*.parquet"))) < 5:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)
+    assert proc.wait(timeout=60) == 130
+    assert json.loads((out / "manifest.json").read_text())["state"] == "interrupted"
+    assert not list((out / "results").glob(".*"))
+    result = subprocess.run([sys.executable, "-m", "explorer.cli", "run", str(path), "--out",
+                             str(out), "--workers", "2"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    pd.testing.assert_frame_equal(_read(out), embedded_run[2])
