@@ -281,7 +281,10 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
                 # send each worker its next chunk ahead (no root-task queuing): on a machine
                 # whose cores are all solving, the scheduler's round trip is otherwise idle
                 # time for the worker
-                with dask.config.set({"distributed.scheduler.worker-saturation": "inf"}):
+                # and poll the workers' memory once a second instead of ten times: on two
+                # cores every bit of the driver's CPU is taken from a worker
+                with dask.config.set({"distributed.scheduler.worker-saturation": "inf",
+                                      "distributed.worker.memory.monitor-interval": "1s"}):
                     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                            dashboard_address=None, host="127.0.0.1",
                                            silence_logs=40)

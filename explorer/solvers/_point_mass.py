@@ -739,7 +739,7 @@ def _dual_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, s
     return False
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", nogil=True)
 def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out, status_out,
                 iter_out, nu_out, out, residual_out):
     """Solve every pose of ``poses`` (N, 3) [m]; results are written into the ``*_out`` arrays.
