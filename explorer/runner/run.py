@@ -9,6 +9,7 @@ wholly on disk or not at all, and a rerun skips the chunks whose files exist.
 
 from __future__ import annotations
 
+import json
 import os
 import resource
 import shutil
@@ -32,6 +33,9 @@ from .progress import Progress
 
 MANIFEST = "manifest.json"
 RESULTS = "results"
+TRAJECTORY_CHUNKS = "trajectories"          # per (trajectory, design) parts
+TRAJECTORY_TABLE = "trajectories.parquet"
+TRAJECTORY_MCAP = "trajectories.mcap"
 # Test hooks (fault injection), read on the worker: a comma-separated list of chunk indices
 # that raise, and "chunk:marker-file" for a chunk that kills its worker process once.
 FAULT_RAISE = "EXPLORER_FAULT_RAISE"
@@ -58,14 +62,14 @@ def chunk_segments(study: Study, chunk: int):
         r += stop
 
 
-def _inject_faults(chunk: int) -> None:
+def _inject_faults(chunk) -> None:
     raise_list = os.environ.get(FAULT_RAISE, "")
     if raise_list and str(chunk) in raise_list.split(","):
         raise RuntimeError(f"injected fault in chunk {chunk}")
     kill = os.environ.get(FAULT_KILL, "")
     if kill:
         k, marker = kill.split(":", 1)
-        if int(k) == chunk and not os.path.exists(marker):
+        if k == str(chunk) and not os.path.exists(marker):
             Path(marker).write_text("killed")
             os._exit(1)
 
@@ -95,6 +99,64 @@ def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
     return summary
 
 
+def trajectory_chunk_id(index: int, design: int) -> str:
+    """Deterministic id (and file stem) of one trajectory x design task."""
+    return f"t{index:03d}-d{design:06d}"
+
+
+def solve_trajectory(study: Study, index: int, design: int, out_dir: str) -> dict:
+    """Solve one trajectory for one design, every model, and write its part (on a worker)."""
+    from ..storage.trajectories import trajectory_table
+
+    cid = trajectory_chunk_id(index, design)
+    _inject_faults(cid)
+    start = time.perf_counter()
+    traj = study.trajectories[index]
+    t, poses = traj.sample()
+    robot = study.design_robot(design)
+    results = {model: solve_tensions(robot, poses, model=model, objective=study.objective,
+                                     method=study.method) for model in study.models}
+    units = {k: GRID_KEYS[k][0] for k in study.grid_keys}
+    table = trajectory_table(traj.name, design, study.design_values(design), units, t, results)
+    counts = {}
+    for res in results.values():
+        for name, n in res.counts().items():
+            if n:
+                counts[name] = counts.get(name, 0) + n
+    summary = {"chunk": cid, "rows": table.num_rows, "counts": {str(design): counts},
+               "trajectory": traj.name, "seconds": time.perf_counter() - start}
+    write_chunk([table], Path(out_dir) / f"part-{cid}.parquet", summary)
+    return summary
+
+
+def assemble_trajectories(study: Study, out_dir: Path, hashes: dict) -> int:
+    """Join the trajectory parts into DIR/trajectories.parquet and DIR/trajectories.mcap."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from ..storage.parquet import atomic_write_table
+    from ..storage.trajectories import write_mcap
+
+    parts = []
+    for i in range(len(study.trajectories)):
+        for d in range(study.n_designs):
+            parts.append(pq.read_table(out_dir / TRAJECTORY_CHUNKS /
+                                       f"part-{trajectory_chunk_id(i, d)}.parquet"))
+    table = pa.concat_tables(parts)
+    meta = {k: v for k, v in (parts[0].schema.metadata or {}).items()
+            if k != b"explorer.chunk_summary"}
+    table = table.replace_schema_metadata(meta)
+    atomic_write_table(table, out_dir / TRAJECTORY_TABLE)
+    provenance = {"study": study.name, "explorer": versions()["cdpr-explorer"],
+                  "objective": study.objective, "method": study.method,
+                  "grid": json.dumps([[k, list(v)] for k, v in study.grid])}
+    for role, h in hashes.items():
+        provenance[f"sha256.{role}"] = h["sha256"]
+    attachments = [(study.path.name, "application/yaml", study.path.read_bytes())]
+    return write_mcap(table, out_dir / TRAJECTORY_MCAP, study.robot.n_cables, provenance,
+                      attachments)
+
+
 @dataclass
 class RunSummary:
     """What a run did."""
@@ -109,6 +171,7 @@ class RunSummary:
     interrupted: bool = False
     startup_seconds: float = 0.0
     solve_seconds: float = 0.0
+    trajectory_channels: int = 0
 
     @property
     def complete(self) -> bool:
@@ -156,7 +219,14 @@ def _warm_up():
 
 
 def _manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_solved,
-              state, scheduler, run=None):
+              state, scheduler, run=None, trajectory_summaries=None):
+    trajectory_summaries = trajectory_summaries or {}
+    traj_counts = {}
+    for s in trajectory_summaries.values():
+        for design, c in s["counts"].items():
+            d = traj_counts.setdefault(design, {name: 0 for name in STATUS_NAMES})
+            for name, n in c.items():
+                d[name] += n
     per_design = {}
     for s in summaries.values():
         for design, c in s["counts"].items():
@@ -192,6 +262,11 @@ def _manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows
         "solve_throughput_per_s": (rows_solved / run.solve_seconds
                                    if run and run.solve_seconds > 0 else None),
         "scheduler": scheduler,
+        "trajectories": [t.name for t in study.trajectories],
+        "trajectory_chunks_total": len(study.trajectories) * study.n_designs,
+        "trajectory_chunks_done": sorted(trajectory_summaries),
+        "trajectory_status_counts_per_design": dict(sorted(traj_counts.items(),
+                                                           key=lambda kv: int(kv[0]))),
         "driver_peak_rss_mib": _peak_rss_mib(),
     }
 
@@ -252,21 +327,39 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
     hashes = prepare_output(study, out_dir, fresh)
     results_dir = out_dir / RESULTS
     results_dir.mkdir(parents=True, exist_ok=True)
-    for tmp in results_dir.glob(".part-*"):
-        tmp.unlink(missing_ok=True)                  # temporaries of a killed run
+    traj_dir = out_dir / TRAJECTORY_CHUNKS
+    if fresh:
+        shutil.rmtree(traj_dir, ignore_errors=True)
+        for name in (TRAJECTORY_TABLE, TRAJECTORY_MCAP):
+            (out_dir / name).unlink(missing_ok=True)
+    if study.trajectories:
+        traj_dir.mkdir(parents=True, exist_ok=True)
+    for folder in (results_dir, traj_dir):
+        for tmp in folder.glob(".part-*"):
+            tmp.unlink(missing_ok=True)              # temporaries of a killed run
     n_chunks = plan_chunks(study)
-    summaries = {k: s for k, s in finished_chunks(results_dir).items() if k < n_chunks}
-    todo = [k for k in range(n_chunks) if k not in summaries]
-    run = RunSummary(out_dir=out_dir, chunks=n_chunks, skipped=len(summaries), done=0)
+    summaries = {k: s for k, s in finished_chunks(results_dir).items()
+                 if isinstance(k, int) and k < n_chunks}
+    wanted = [(i, d) for i in range(len(study.trajectories)) for d in range(study.n_designs)]
+    traj_summaries = {k: s for k, s in finished_chunks(traj_dir).items()
+                      if k in {trajectory_chunk_id(i, d) for i, d in wanted}}
+    todo = [("w", k) for k in range(n_chunks) if k not in summaries]
+    todo += [("t", i, d) for i, d in wanted if trajectory_chunk_id(i, d) not in traj_summaries]
+    total_tasks = n_chunks + len(wanted)
+    run = RunSummary(out_dir=out_dir, chunks=total_tasks,
+                     skipped=len(summaries) + len(traj_summaries), done=0)
     started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
     if run.skipped:
-        stream.write(f"resuming: {run.skipped} of {n_chunks} chunks already done, skipped\n")
+        stream.write(f"resuming: {run.skipped} of {total_tasks} chunks already done, "
+                     "skipped\n")
     where = scheduler or f"embedded local cluster ({workers or os.cpu_count()} workers)"
     write_json(_manifest(study, hashes, n_chunks, summaries, {}, started, 0.0, 0, "running",
                          where), out_dir / MANIFEST)
     t0 = time.perf_counter()
-    progress = Progress(study.n_rows, stream,
-                        already=sum(s["rows"] for s in summaries.values()))
+    traj_rows = sum(t.samples for t in study.trajectories) * study.n_designs * len(study.models)
+    progress = Progress(study.n_rows + traj_rows, stream,
+                        already=sum(s["rows"] for s in summaries.values())
+                        + sum(s["rows"] for s in traj_summaries.values()))
     cluster = None
     client = None
     state = "running"
@@ -301,13 +394,22 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
             chunk_of = {}
 
             def submit_next():
-                k = next(pending, None)
-                if k is not None:
+                task = next(pending, None)
+                if task is None:
+                    return
+                if task[0] == "w":
+                    k = task[1]
                     fut = client.submit(solve_chunk, study, k, str(results_dir), retries=2,
                                         key=f"explorer-chunk-{study.name}-{k}-{time.time_ns()}",
                                         pure=False)
-                    chunk_of[fut.key] = k
-                    ac.add(fut)
+                else:
+                    k = trajectory_chunk_id(task[1], task[2])
+                    fut = client.submit(solve_trajectory, study, task[1], task[2],
+                                        str(traj_dir), retries=2,
+                                        key=f"explorer-traj-{study.name}-{k}-{time.time_ns()}",
+                                        pure=False)
+                chunk_of[fut.key] = k
+                ac.add(fut)
 
             for _ in range(limit):
                 submit_next()
@@ -315,7 +417,7 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
                 k = chunk_of.pop(fut.key)
                 if fut.status == "finished":
                     s = fut.result()
-                    summaries[k] = s
+                    (summaries if isinstance(k, int) else traj_summaries)[k] = s
                     run.done += 1
                     run.rows_solved += s["rows"]
                     progress.update(s["rows"])
@@ -326,6 +428,8 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
                 fut.release()
                 submit_next()
             run.solve_seconds = time.perf_counter() - t_solve
+        if study.trajectories and len(traj_summaries) == len(wanted):
+            run.trajectory_channels = assemble_trajectories(study, out_dir, hashes)
         state = "complete" if not run.failed else "failed"
     except KeyboardInterrupt:
         run.interrupted = True
@@ -335,7 +439,7 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
         run.seconds = time.perf_counter() - t0
         progress.close()
         write_json(_manifest(study, hashes, n_chunks, summaries, run.failed, started,
-                             run.seconds, run.rows_solved, state, where, run),
+                             run.seconds, run.rows_solved, state, where, run, traj_summaries),
                    out_dir / MANIFEST)
         if client is not None:
             client.close()

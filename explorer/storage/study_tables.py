@@ -59,18 +59,19 @@ def write_chunk(tables, path, summary: dict) -> None:
 
 
 def finished_chunks(results_dir) -> dict:
-    """Chunk index -> summary of every complete chunk file (temporaries are ignored)."""
+    """Map chunk id to the summary of every complete chunk file (temporaries are ignored)."""
     out = {}
     results_dir = Path(results_dir)
     if not results_dir.is_dir():
         return out
-    for p in sorted(results_dir.glob("part-*.parquet")):
+    for p in sorted(results_dir.glob("part-*.parquet")):  # ids: int (workspace) or str
         try:
             meta = pq.read_schema(p).metadata or {}
             summary = json.loads(meta[_SUMMARY_KEY])
         except (OSError, KeyError, ValueError, pa.ArrowException):
             continue   # not one of ours, or damaged: it will be redone
-        out[int(summary["chunk"])] = summary
+        chunk = summary["chunk"]
+        out[chunk if isinstance(chunk, str) else int(chunk)] = summary
     return out
 
 

@@ -91,9 +91,28 @@ SCHEMA = (
     Key("workspace.points", "path",
         description="CSV or parquet file with columns x, y, z [m], relative to the study "
                     "file (instead of x, y, z)"),
+    Key("trajectories", "list of mapping", default=[],
+        description="paths to solve sample by sample; each a straight line (`from`, `to`, "
+                    "`duration`) or a waypoint path (`waypoints`)"),
+    Key("trajectories[].name", "str", required=True,
+        description="unique; part of the MCAP topic `/<name>/<design_id>/<model>` "
+                    "(letters, digits, `.`, `_`, `-`)"),
+    Key("trajectories[].from", "list of number", unit="m", description="start [x, y, z]"),
+    Key("trajectories[].to", "list of number", unit="m", description="end [x, y, z]"),
+    Key("trajectories[].duration", "number", unit="s", description="time from `from` to `to`, "
+                                                                   "> 0"),
+    Key("trajectories[].waypoints", "list of list", unit="s, m",
+        description="`[[t, x, y, z], ...]`, at least 2, t strictly increasing"),
+    Key("trajectories[].profile", "str", default="constant", allowed=("constant", "smooth"),
+        description="`constant`: constant speed on each segment (the paper's case); "
+                    "`smooth`: a quintic time law on each segment, at rest at its ends"),
+    Key("trajectories[].samples", "integer", required=True,
+        description="samples evenly spaced in time over the whole path, >= 3"),
     Key("chunk_size", "integer", default=DEFAULT_CHUNK_SIZE,
         description="pose-solves per task (>= 1); tasks should run for about a second"),
 )
+
+TRAJECTORY_KEYS = {"name", "from", "to", "duration", "waypoints", "profile", "samples"}
 
 _TOP = {k.path for k in SCHEMA if "." not in k.path}
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
@@ -164,6 +183,34 @@ class Workspace:
 
 
 @dataclass(frozen=True)
+class Trajectory:
+    """A path sampled in time: waypoints ``(t [s], x, y, z [m])`` and a time law.
+
+    ``constant`` moves at constant speed along each segment (the velocity jumps at a
+    waypoint); ``smooth`` follows ``s(u) = 10 u^3 - 15 u^4 + 6 u^5`` on each segment, so that
+    it starts and stops at rest with finite acceleration.
+    """
+
+    name: str
+    times: tuple
+    points: tuple
+    profile: str
+    samples: int
+
+    def sample(self):
+        """Sample times from the path's start (samples,) [s] and poses (samples, 3) [m]."""
+        times = np.asarray(self.times, float)
+        points = np.asarray(self.points, float)
+        t = np.linspace(times[0], times[-1], self.samples)
+        k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+        u = (t - times[k]) / (times[k + 1] - times[k])
+        if self.profile == "smooth":
+            u = u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
+        poses = points[k] + u[:, None] * (points[k + 1] - points[k])
+        return t - times[0], poses
+
+
+@dataclass(frozen=True)
 class Study:
     """A validated study (see :data:`SCHEMA`)."""
 
@@ -178,6 +225,7 @@ class Study:
     workspace: Workspace
     chunk_size: int
     files: dict = field(default_factory=dict)   # role -> Path, every file the study uses
+    trajectories: tuple = ()
 
     @property
     def grid_keys(self) -> tuple:
@@ -276,6 +324,66 @@ def _resolve(study_path, value, source, key):
     return p if p.is_absolute() else (study_path.parent / p)
 
 
+def _point3(src, path, value):
+    if not isinstance(value, list) or len(value) != 3:
+        _fail(src, f"{path} must be [x, y, z] in m, got {value!r}")
+    return tuple(_number(src, f"{path}[{j}]", v) for j, v in enumerate(value))
+
+
+def _trajectories(src, raw) -> tuple:
+    if not isinstance(raw, list):
+        _fail(src, "trajectories must be a list")
+    out = []
+    names = set()
+    for i, item in enumerate(raw):
+        where = f"trajectories[{i}]"
+        _mapping(src, where, item, TRAJECTORY_KEYS)
+        name = item.get("name")
+        if not isinstance(name, str) or not _NAME.match(name):
+            _fail(src, f"{where}.name must be letters, digits, '.', '_' or '-', got {name!r}")
+        if name in names:
+            _fail(src, f"{where}.name {name!r} is used twice")
+        names.add(name)
+        profile = _choice(src, f"{where}.profile", item.get("profile", "constant"),
+                          ("constant", "smooth"))
+        if "samples" not in item:
+            _fail(src, f"missing key '{where}.samples'")
+        samples = _number(src, f"{where}.samples", item["samples"], integer=True)
+        if samples < 3:
+            _fail(src, f"{where}.samples must be >= 3, got {samples}")
+        line = {"from", "to", "duration"} & set(item)
+        if "waypoints" in item:
+            if line:
+                _fail(src, f"{where}: waypoints cannot be combined with from, to or duration")
+            wps = item["waypoints"]
+            if not isinstance(wps, list) or len(wps) < 2:
+                _fail(src, f"{where}.waypoints must list at least 2 [t, x, y, z] points")
+            times, points = [], []
+            for j, wp in enumerate(wps):
+                if not isinstance(wp, list) or len(wp) != 4:
+                    _fail(src, f"{where}.waypoints[{j}] must be [t, x, y, z] (s, m), got {wp!r}")
+                values = [_number(src, f"{where}.waypoints[{j}][{c}]", v)
+                          for c, v in enumerate(wp)]
+                if times and values[0] <= times[-1]:
+                    _fail(src, f"{where}.waypoints[{j}]: t must increase, got {values[0]:g} "
+                               f"after {times[-1]:g} s")
+                times.append(values[0])
+                points.append(tuple(values[1:]))
+        else:
+            for k in ("from", "to", "duration"):
+                if k not in item:
+                    _fail(src, f"missing key '{where}.{k}' (or give waypoints)")
+            duration = _number(src, f"{where}.duration", item["duration"])
+            if duration <= 0:
+                _fail(src, f"{where}.duration must be > 0 s, got {duration:g}")
+            times = [0.0, duration]
+            points = [_point3(src, f"{where}.from", item["from"]),
+                      _point3(src, f"{where}.to", item["to"])]
+        out.append(Trajectory(name=name, times=tuple(times), points=tuple(points),
+                              profile=profile, samples=samples))
+    return tuple(out)
+
+
 def load_study(path) -> Study:
     """Read and validate a study file and everything it uses; raises InputError."""
     path = Path(path)
@@ -351,12 +459,14 @@ def load_study(path) -> Study:
                 _fail(src, f"workspace.{axis}: num = 1 needs min = max")
             axes.append((lo, hi, num))
         workspace = Workspace(axes=tuple(axes), relative=relative)
+    trajectories = _trajectories(src, data.get("trajectories") or [])
     chunk = _number(src, "chunk_size", data.get("chunk_size", DEFAULT_CHUNK_SIZE), integer=True)
     if chunk < 1:
         _fail(src, f"chunk_size must be >= 1, got {chunk}")
     study = Study(name=name, path=path, robot_path=robot_path, robot=robot,
                   models=tuple(models), objective=objective, method=method, grid=tuple(grid),
-                  workspace=workspace, chunk_size=chunk, files=files)
+                  workspace=workspace, chunk_size=chunk, files=files,
+                  trajectories=trajectories)
     # every design point must be a valid robot (e.g. max_tension above min_tension)
     for values in itertools.product(*[v for _, v in grid]):
         try:

@@ -1,0 +1,171 @@
+"""Trajectory results: the parquet table and its MCAP twin (Foxglove opens it directly).
+
+Cable speeds and accelerations are differentiated from the unstretched lengths sampled along
+the path with ``numpy.gradient(..., edge_order=2)``: second-order central differences inside,
+second-order one-sided differences at both ends (exact for lengths quadratic in time). Where a
+sample is not ``ok`` its length is NaN, and so are the derivatives that touch it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+
+from ..solvers.status import STATUS_NAMES
+
+__all__ = ["PER_CABLE", "cable_rates", "trajectory_table", "write_mcap"]
+
+# per-cable column stem -> (unit, description)
+PER_CABLE = {
+    "tension_platform": ("N", "tension at the platform end"),
+    "tension_exit": ("N", "tension at the exit (pulley) end"),
+    "length": ("m", "unstretched length"),
+    "speed": ("m/s", "cable speed dL/dt"),
+    "acceleration": ("m/s^2", "cable acceleration d2L/dt2"),
+    "epsilon": ("%", "Eq. (10): (T_platform catenary - straight) / straight, catenary rows"),
+    "omega": ("%", "Eq. (11): (T_exit - T_platform) / T_platform, catenary rows"),
+}
+
+
+def cable_rates(t, length):
+    """Cable speeds [m/s] and accelerations [m/s^2] from lengths (samples, m) at times t [s]."""
+    speed = np.gradient(length, t, axis=0, edge_order=2)
+    return speed, np.gradient(speed, t, axis=0, edge_order=2)
+
+
+def trajectory_table(name, design_id, values, units, t, results) -> pa.Table:
+    """Rows of one trajectory x design, every model of ``results`` (model -> TensionResult)."""
+    columns = {}
+    meta = {}
+
+    def add(col, array, unit, description, typ=None):
+        columns[col] = pa.array(array, type=typ)
+        meta[col] = {"unit": unit, "description": description}
+
+    straight = results.get("straight")
+    blocks = []
+    for model, res in results.items():
+        n = len(t)
+        speed, accel = cable_rates(t, res.length)
+        eps = np.full_like(res.length, np.nan)
+        omega = np.full_like(res.length, np.nan)
+        if model == "catenary":
+            omega = 100.0 * (res.tension_exit - res.tension_platform) / res.tension_platform
+            if straight is not None:
+                eps = 100.0 * (res.tension_platform - straight.tension_platform) \
+                    / straight.tension_platform
+        blocks.append((model, n, res, speed, accel, eps, omega))
+    total = sum(b[1] for b in blocks)
+    m = blocks[0][2].length.shape[1]
+    add("trajectory", [name] * total, "", "trajectory name", pa.string())
+    add("design_id", np.full(total, design_id, dtype=np.int32), "",
+        "index of the design point in the grid's cartesian product")
+    for key, v in values.items():
+        add(key, np.full(total, v, dtype=float), units[key], f"grid key {key}")
+    add("model", [b[0] for b in blocks for _ in range(b[1])], "", "cable model", pa.string())
+    add("t", np.concatenate([t for _ in blocks]), "s", "time from the path's start")
+    for k, axis in enumerate("xyz"):
+        add(axis, np.concatenate([b[2].poses[:, k] for b in blocks]), "m",
+            f"platform position, {axis}")
+    status = np.concatenate([b[2].status for b in blocks]).astype(np.int8)
+    columns["status"] = pa.DictionaryArray.from_arrays(pa.array(status), pa.array(STATUS_NAMES))
+    meta["status"] = {"unit": "", "description": "solver status"}
+    add("feasible", status == 0, "", "status is ok")
+    sources = {"tension_platform": lambda b: b[2].tension_platform,
+               "tension_exit": lambda b: b[2].tension_exit,
+               "length": lambda b: b[2].length, "speed": lambda b: b[3],
+               "acceleration": lambda b: b[4], "epsilon": lambda b: b[5],
+               "omega": lambda b: b[6]}
+    for stem, (unit, description) in PER_CABLE.items():
+        stacked = np.concatenate([sources[stem](b) for b in blocks])
+        for i in range(m):
+            add(f"{stem}_{i + 1}", np.ascontiguousarray(stacked[:, i]), unit,
+                f"cable {i + 1}: {description}")
+    fields = [pa.field(k, a.type, metadata=meta[k]) for k, a in columns.items()]
+    return pa.Table.from_arrays(list(columns.values()), schema=pa.schema(fields))
+
+
+def _json_number(v):
+    return None if v is None or (isinstance(v, float) and not math.isfinite(v)) else v
+
+
+def message_schema(m: int) -> dict:
+    """JSON Schema of one MCAP message (SI units in the descriptions)."""
+    per_cable = {"type": "array", "minItems": m, "maxItems": m,
+                 "items": {"type": ["number", "null"]}}
+    props = {"t": {"type": "number", "description": "time from the path's start [s]"},
+             "x": {"type": "number", "description": "platform x [m]"},
+             "y": {"type": "number", "description": "platform y [m]"},
+             "z": {"type": "number", "description": "platform z [m]"},
+             "feasible": {"type": "boolean"},
+             "status": {"type": "string", "enum": list(STATUS_NAMES)}}
+    for stem, (unit, description) in PER_CABLE.items():
+        if stem in ("epsilon", "omega"):
+            continue
+        props[stem] = dict(per_cable, description=f"{description}, per cable [{unit}]")
+    return {"type": "object", "title": "explorer.TrajectorySample", "properties": props,
+            "required": list(props)}
+
+
+def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) -> int:
+    """Write ``table`` (trajectory rows) as MCAP; returns the number of channels.
+
+    One channel per (trajectory, design_id, model), topic ``/<trajectory>/<design_id>/<model>``,
+    schema encoding ``jsonschema``, message encoding ``json``; log time = sample time in ns from
+    the path's start; a missing value is ``null``. ``metadata`` (str -> str) goes in a Metadata
+    record named ``provenance``; ``attachments`` are ``(name, media type, bytes)``. Written via
+    a dot-prefixed temporary and ``os.replace``.
+    """
+    from mcap.well_known import MessageEncoding, SchemaEncoding
+    from mcap.writer import CompressionType, Writer
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    data = table.to_pydict()
+    n = table.num_rows
+    per_cable = {stem: [data[f"{stem}_{i + 1}"] for i in range(m)]
+                 for stem in ("tension_platform", "tension_exit", "length", "speed",
+                              "acceleration")}
+    channels = {}
+    try:
+        with open(tmp, "wb") as fh:
+            writer = Writer(fh, compression=CompressionType.ZSTD)
+            writer.start(profile="", library="cdpr-explorer")
+            schema_id = writer.register_schema(
+                name="explorer.TrajectorySample", encoding=SchemaEncoding.JSONSchema,
+                data=json.dumps(message_schema(m)).encode())
+            writer.add_metadata("provenance", {str(k): str(v) for k, v in metadata.items()})
+            for name, media, blob in attachments:
+                writer.add_attachment(create_time=0, log_time=0, name=name, media_type=media,
+                                      data=blob)
+            sequence = {}
+            for r in range(n):
+                topic = f"/{data['trajectory'][r]}/{data['design_id'][r]}/{data['model'][r]}"
+                if topic not in channels:
+                    channels[topic] = writer.register_channel(
+                        topic=topic, message_encoding=MessageEncoding.JSON, schema_id=schema_id,
+                        metadata={"units": "SI"})
+                    sequence[topic] = 0
+                msg = {"t": data["t"][r], "x": data["x"][r], "y": data["y"][r], "z": data["z"][r],
+                       "feasible": bool(data["feasible"][r]), "status": data["status"][r]}
+                for stem, cols in per_cable.items():
+                    msg[stem] = [_json_number(c[r]) for c in cols]
+                t_ns = int(round(data["t"][r] * 1e9))
+                writer.add_message(channel_id=channels[topic], log_time=t_ns, publish_time=t_ns,
+                                   sequence=sequence[topic],
+                                   data=json.dumps(msg, separators=(",", ":"),
+                                                   allow_nan=False).encode())
+                sequence[topic] += 1
+            writer.finish()
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return len(channels)
