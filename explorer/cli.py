@@ -98,11 +98,25 @@ def _run(args) -> int:
     print(f"{study.name}: {run.done} chunks solved, {run.skipped} skipped, "
           f"{len(run.failed)} failed; {run.rows_solved:,} pose-solves in {run.seconds:.1f} s "
           f"({rate:,.0f}/s); results in {run.out_dir / 'results'}", file=sys.stderr)
+    if run.complete:
+        from .reporting import build_report
+
+        page = build_report(run.out_dir)
+        print(f"report: {page}", file=sys.stderr)
     if run.failed:
         print(f"explorer: error: chunks failed: "
               f"{', '.join(str(k) for k in sorted(run.failed))} (see manifest.json); rerun "
               "to retry them", file=sys.stderr)
         return 1
+    return 0
+
+
+def _report(args) -> int:
+    from .reporting import build_report
+
+    if not args.dir.is_dir():
+        raise InputError(f"{args.dir}: no such folder")
+    print(build_report(args.dir))
     return 0
 
 
@@ -152,6 +166,12 @@ def _parser() -> argparse.ArgumentParser:
                                                "(default: one per core)")
     p.add_argument("--fresh", action="store_true", help="discard earlier results in DIR")
     p.set_defaults(handler=_run)
+
+    p = sub.add_parser("report", help="rebuild a study's HTML report from its stored results",
+                       description="Rebuild DIR/index.html and DIR/figures/ from the results "
+                                   "stored in DIR (no solving).")
+    p.add_argument("dir", type=Path)
+    p.set_defaults(handler=_report)
 
     p = sub.add_parser("schema", help="print the study file reference (Markdown)")
     p.set_defaults(handler=_schema)

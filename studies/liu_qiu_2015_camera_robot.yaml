@@ -1,7 +1,7 @@
 # The camera robot of Liu & Qiu (2015): both cable models along the paper's sloping path
 # (section 4.1: (25, 25, 5) -> (65, 53, 18) m in 10 s), over a workspace grid, for a small
-# grid of platform masses and pulley heights. See shared PHYSICS.md section 4 for what the
-# paper's example really gives.
+# grid of platform masses and pulley heights; sizes the steel rope and the winch motors, and
+# sets the paper's claims beside what its parameters give (PHYSICS.md section 4).
 name: liu-qiu-2015-camera-robot
 robot: ../configs/liu_qiu_2015_camera_robot.yaml
 models: [catenary, straight]
@@ -9,10 +9,10 @@ objective: min-variance            # the paper's Eq. (8)
 grid:
   platform.mass: [25, 50, 100]     # kg; 50 is the paper's
   exits.height: [23, 30]           # m; 23 is the paper's
-workspace:
-  x: {min: 5, max: 95, num: 46}
-  y: {min: 5, max: 85, num: 41}
-  z: {min: 0, max: 20, num: 21}
+workspace:                         # the required workspace, m
+  x: {min: 10, max: 90, num: 41}
+  y: {min: 10, max: 80, num: 36}
+  z: {min: 1, max: 18, num: 18}
 trajectories:
   - name: sloping-line             # the paper's path, at constant speed
     from: [25, 25, 5]
@@ -23,3 +23,17 @@ trajectories:
     waypoints: [[0, 20, 20, 4], [6, 80, 20, 4], [12, 80, 70, 10]]
     profile: smooth
     samples: 121
+sizing:
+  safety_factor: 5                 # ISO 4308 / FEM general purpose; fibre tables quote 5:1
+  catalogue: ../configs/cables/steel_6x19_iwrc_1960.yaml
+  select_cable: true               # choose the rope, with density feedback
+  drum_radius: 0.1                 # m, to the rope axis
+  drum_ratio: 18                   # minimum D/d
+  gear_ratio: 10
+  efficiency: 0.9
+  motor_inertia: 2.0e-4            # kg m^2
+  drum_inertia: 2.0e-3             # kg m^2
+reference:
+  source: "Liu & Qiu, cable tension distributions of a cable-driven parallel robot with non-negligible cable mass, section 4.2"
+  trajectory: sloping-line
+  claims: {tension_ratio: 2.0, epsilon_max_percent: 186, epsilon_mean_percent: 155, omega_max_percent: 26}

@@ -157,6 +157,51 @@ def assemble_trajectories(study: Study, out_dir: Path, hashes: dict) -> int:
                       attachments)
 
 
+STUDY_JSON = "study.json"
+
+
+def study_description(study: Study) -> dict:
+    """The resolved study, as the report reads it (no paths needed to rebuild the report)."""
+    r = study.robot
+    out = {"name": study.name, "study_file": str(study.path),
+           "robot": {"name": r.name, "exits": r.exit_points.tolist(),
+                     "mass": r.platform_mass, "density": float(r.cable_density[0]),
+                     "min_tension": float(r.min_tension[0]),
+                     "max_tension": float(r.max_tension[0]), "gravity": r.gravity},
+           "models": list(study.models), "objective": study.objective, "method": study.method,
+           "grid": [[k, list(v)] for k, v in study.grid],
+           "grid_units": {k: GRID_KEYS[k][0] for k in study.grid_keys},
+           "trajectories": [t.name for t in study.trajectories],
+           "sizing": None, "reference": None}
+    if study.sizing is not None:
+        sz = study.sizing
+        out["sizing"] = {"safety_factor": sz.safety_factor, "catalogue": str(sz.catalogue_path),
+                         "select_cable": sz.select_cable, "drum_radius": sz.drum_radius,
+                         "drum_ratio": sz.drum_ratio, "gear_ratio": sz.gear_ratio,
+                         "efficiency": sz.efficiency}
+    if study.reference is not None:
+        ref = study.reference
+        out["reference"] = {"source": ref.source, "trajectory": ref.trajectory,
+                            "claims": [list(c) for c in ref.claims]}
+    return out
+
+
+SIZING_TABLE = "sizing.parquet"
+SIZING_CSV = "sizing.csv"
+
+
+def write_sizing(study: Study, out_dir: Path) -> None:
+    """Size the study (re-solving per candidate cable where asked) and write both tables."""
+    from ..storage.parquet import atomic_write_table
+    from .sizing import size_study
+
+    table = size_study(study)
+    atomic_write_table(table, out_dir / SIZING_TABLE)
+    tmp = out_dir / f".{SIZING_CSV}.tmp-{os.getpid()}"
+    table.to_pandas().to_csv(tmp, index=False)
+    os.replace(tmp, out_dir / SIZING_CSV)
+
+
 @dataclass
 class RunSummary:
     """What a run did."""
@@ -353,6 +398,7 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
         stream.write(f"resuming: {run.skipped} of {total_tasks} chunks already done, "
                      "skipped\n")
     where = scheduler or f"embedded local cluster ({workers or os.cpu_count()} workers)"
+    write_json(study_description(study), out_dir / STUDY_JSON)
     write_json(_manifest(study, hashes, n_chunks, summaries, {}, started, 0.0, 0, "running",
                          where), out_dir / MANIFEST)
     t0 = time.perf_counter()
@@ -430,6 +476,8 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
             run.solve_seconds = time.perf_counter() - t_solve
         if study.trajectories and len(traj_summaries) == len(wanted):
             run.trajectory_channels = assemble_trajectories(study, out_dir, hashes)
+        if study.sizing is not None and not run.failed:
+            write_sizing(study, out_dir)
         state = "complete" if not run.failed else "failed"
     except KeyboardInterrupt:
         run.interrupted = True

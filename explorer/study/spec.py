@@ -110,7 +110,40 @@ SCHEMA = (
         description="samples evenly spaced in time over the whole path, >= 3"),
     Key("chunk_size", "integer", default=DEFAULT_CHUNK_SIZE,
         description="pose-solves per task (>= 1); tasks should run for about a second"),
+    Key("sizing", "mapping",
+        description="size cables and motors from the worst-case tension over the workspace "
+                    "and trajectories (the required ones)"),
+    Key("sizing.safety_factor", "number", default=5.0,
+        description="required breaking load / worst tension, > 0 (ISO 4308 Z_p: 3.15-9)"),
+    Key("sizing.catalogue", "path", required=True,
+        description="cable catalogue file, relative to the study file"),
+    Key("sizing.select_cable", "bool", default=False,
+        description="choose the lightest acceptable catalogue cable, re-solving with its "
+                    "density and an upper bound min(cable.max_tension, breaking_load / "
+                    "safety_factor); refused together with a `cable.density` grid"),
+    Key("sizing.drum_radius", "number", unit="m", required=True,
+        description="drum radius to the rope axis, > 0"),
+    Key("sizing.drum_ratio", "number", default=18.0,
+        description="minimum drum diameter / rope diameter (D/d), > 0"),
+    Key("sizing.gear_ratio", "number", default=1.0, description="motor / drum speed, > 0"),
+    Key("sizing.efficiency", "number", default=1.0, description="drive efficiency, in (0, 1]"),
+    Key("sizing.motor_inertia", "number", unit="kg m^2", default=0.0,
+        description="rotor inertia, >= 0"),
+    Key("sizing.drum_inertia", "number", unit="kg m^2", default=0.0,
+        description="drum inertia, >= 0"),
+    Key("reference", "mapping",
+        description="published claims to compare with: `source`, `trajectory` (one of the "
+                    "study's; both models needed), `claims`"),
+    Key("reference.claims", "mapping",
+        allowed=("tension_ratio", "epsilon_max_percent", "epsilon_mean_percent",
+                 "omega_max_percent"),
+        description="claimed values: mean catenary/straight tension ratio, max and mean "
+                    "epsilon [%], max omega [%] along the trajectory"),
 )
+
+SIZING_KEYS = {"safety_factor", "catalogue", "select_cable", "drum_radius", "drum_ratio",
+               "gear_ratio", "efficiency", "motor_inertia", "drum_inertia"}
+CLAIMS = ("tension_ratio", "epsilon_max_percent", "epsilon_mean_percent", "omega_max_percent")
 
 TRAJECTORY_KEYS = {"name", "from", "to", "duration", "waypoints", "profile", "samples"}
 
@@ -211,6 +244,31 @@ class Trajectory:
 
 
 @dataclass(frozen=True)
+class Sizing:
+    """The sizing key (SI units); see :data:`SCHEMA`."""
+
+    catalogue: tuple          # CatalogueCable, lightest first
+    catalogue_path: Path
+    safety_factor: float = 5.0
+    select_cable: bool = False
+    drum_radius: float = 0.1
+    drum_ratio: float = 18.0
+    gear_ratio: float = 1.0
+    efficiency: float = 1.0
+    motor_inertia: float = 0.0
+    drum_inertia: float = 0.0
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Published claims to set beside the computed values."""
+
+    source: str
+    trajectory: str
+    claims: tuple             # ((name, value), ...)
+
+
+@dataclass(frozen=True)
 class Study:
     """A validated study (see :data:`SCHEMA`)."""
 
@@ -226,6 +284,8 @@ class Study:
     chunk_size: int
     files: dict = field(default_factory=dict)   # role -> Path, every file the study uses
     trajectories: tuple = ()
+    sizing: Sizing | None = None
+    reference: Reference | None = None
 
     @property
     def grid_keys(self) -> tuple:
@@ -384,6 +444,53 @@ def _trajectories(src, raw) -> tuple:
     return tuple(out)
 
 
+def _sizing(src, path, raw, files) -> Sizing:
+    from .catalogue import load_catalogue
+
+    _mapping(src, "sizing", raw, SIZING_KEYS)
+    for k in ("catalogue", "drum_radius"):
+        if k not in raw:
+            _fail(src, f"missing key 'sizing.{k}'")
+    cat_path = _resolve(path, raw["catalogue"], src, "sizing.catalogue")
+    catalogue = load_catalogue(cat_path)
+    files["catalogue"] = cat_path
+    kw = {}
+    for key, default, lower, strict in (("safety_factor", 5.0, 0.0, True),
+                                        ("drum_radius", None, 0.0, True),
+                                        ("drum_ratio", 18.0, 0.0, True),
+                                        ("gear_ratio", 1.0, 0.0, True),
+                                        ("efficiency", 1.0, 0.0, True),
+                                        ("motor_inertia", 0.0, 0.0, False),
+                                        ("drum_inertia", 0.0, 0.0, False)):
+        v = _number(src, f"sizing.{key}", raw.get(key, default))
+        if (v <= lower) if strict else (v < lower):
+            _fail(src, f"sizing.{key} must be {'>' if strict else '>='} {lower:g}, got {v:g}")
+        kw[key] = v
+    if kw["efficiency"] > 1:
+        _fail(src, f"sizing.efficiency must be <= 1, got {kw['efficiency']:g}")
+    select = raw.get("select_cable", False)
+    if not isinstance(select, bool):
+        _fail(src, f"sizing.select_cable must be true or false, got {select!r}")
+    return Sizing(catalogue=catalogue, catalogue_path=cat_path, select_cable=select, **kw)
+
+
+def _reference(src, raw, trajectories, models) -> Reference:
+    _mapping(src, "reference", raw, {"source", "trajectory", "claims"})
+    source = raw.get("source", "")
+    if not isinstance(source, str):
+        _fail(src, "reference.source must be a string")
+    names = [t.name for t in trajectories]
+    traj = raw.get("trajectory")
+    if traj not in names:
+        _fail(src, f"reference.trajectory must name one of the study's trajectories "
+                   f"({', '.join(names) or 'none'}), got {traj!r}")
+    if set(models) != {"catenary", "straight"}:
+        _fail(src, "reference needs both models (catenary and straight) to compare")
+    claims = _mapping(src, "reference.claims", raw.get("claims") or {}, set(CLAIMS))
+    values = tuple((k, _number(src, f"reference.claims.{k}", v)) for k, v in claims.items())
+    return Reference(source=source, trajectory=traj, claims=values)
+
+
 def load_study(path) -> Study:
     """Read and validate a study file and everything it uses; raises InputError."""
     path = Path(path)
@@ -460,13 +567,22 @@ def load_study(path) -> Study:
             axes.append((lo, hi, num))
         workspace = Workspace(axes=tuple(axes), relative=relative)
     trajectories = _trajectories(src, data.get("trajectories") or [])
+    sizing = None
+    if data.get("sizing") is not None:
+        sizing = _sizing(src, path, data["sizing"], files)
+        if sizing.select_cable and "cable.density" in dict(grid):
+            _fail(src, "sizing.select_cable chooses the cable's density: it cannot be combined "
+                       "with a grid over cable.density")
+    reference = None
+    if data.get("reference") is not None:
+        reference = _reference(src, data["reference"], trajectories, models)
     chunk = _number(src, "chunk_size", data.get("chunk_size", DEFAULT_CHUNK_SIZE), integer=True)
     if chunk < 1:
         _fail(src, f"chunk_size must be >= 1, got {chunk}")
     study = Study(name=name, path=path, robot_path=robot_path, robot=robot,
                   models=tuple(models), objective=objective, method=method, grid=tuple(grid),
                   workspace=workspace, chunk_size=chunk, files=files,
-                  trajectories=trajectories)
+                  trajectories=trajectories, sizing=sizing, reference=reference)
     # every design point must be a valid robot (e.g. max_tension above min_tension)
     for values in itertools.product(*[v for _, v in grid]):
         try:

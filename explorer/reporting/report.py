@@ -1,0 +1,310 @@
+"""The static HTML report of a study folder, rebuilt from what is stored (no solving).
+
+Reads ``DIR/study.json`` (the resolved study, written by the run), ``DIR/manifest.json``,
+``DIR/results/``, ``DIR/trajectories.parquet`` and ``DIR/sizing.parquet`` when present, and
+writes ``DIR/index.html`` with its figures in ``DIR/figures/*.png``. The page uses relative
+links only, so the folder works offline and can be copied whole.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow.dataset as ds
+
+from ..errors import InputError
+from ..solvers.status import STATUS_NAMES
+from . import figures
+
+STATUS_COLOURS = {"ok": "#2ca02c", "infeasible-reach": "#7f7f7f",
+                  "infeasible-bounds": "#d62728", "not-converged": "#ff7f0e",
+                  "diverged": "#9467bd"}
+
+_CSS = """
+body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; margin: 2em auto;
+       max-width: 1100px; color: #222; line-height: 1.45; padding: 0 1em; }
+h1 { border-bottom: 2px solid #444; padding-bottom: .2em; }
+h2 { margin-top: 2em; border-bottom: 1px solid #bbb; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: right; }
+th { background: #f0f0f0; } td.l, th.l { text-align: left; }
+img { max-width: 100%; border: 1px solid #ddd; margin: .5em 0; }
+.note { background: #fff8e1; border-left: 4px solid #f0b400; padding: .6em 1em; }
+.bad { color: #b00; font-weight: bold; } code { background: #f4f4f4; padding: 0 .2em; }
+"""
+
+
+def _read_json(path):
+    try:
+        return json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise InputError(f"{path}: missing; is this a study output folder?") from None
+
+
+def _table(frame: pd.DataFrame, units: dict | None = None, fmt=None) -> str:
+    units = units or {}
+    fmt = fmt or {}
+    head = "".join(f"<th>{html.escape(str(c))}" + (f" [{units[c]}]" if units.get(c) else "")
+                   + "</th>" for c in frame.columns)
+    rows = []
+    for _, r in frame.iterrows():
+        cells = []
+        for c in frame.columns:
+            v = r[c]
+            if isinstance(v, (float, np.floating)):
+                text = "-" if not np.isfinite(v) else fmt.get(c, "{:,.4g}").format(v)
+                cells.append(f"<td>{text}</td>")
+            elif v is None or (isinstance(v, float) and np.isnan(v)):
+                cells.append("<td>-</td>")
+            else:
+                cells.append(f"<td class='l'>{html.escape(str(v))}</td>")
+        rows.append("<tr>" + "".join(cells) + "</tr>")
+    return f"<table><tr>{head}</tr>{''.join(rows)}</table>"
+
+
+def _base_design(study):
+    """The design whose grid values are the robot file's own (else design 0)."""
+    robot = study["robot"]
+    base = {"cable.density": robot["density"], "cable.min_tension": robot["min_tension"],
+            "cable.max_tension": robot["max_tension"], "platform.mass": robot["mass"],
+            "gravity": robot["gravity"], "exits.height": max(p[2] for p in robot["exits"]),
+            "exits.spread": 1.0}
+    sizes = [len(v) for _, v in study["grid"]]
+    for design in range(int(np.prod(sizes)) if sizes else 1):
+        values, rest = {}, design
+        for (key, options), n in zip(reversed(study["grid"]), reversed(sizes)):
+            rest, k = divmod(rest, n)
+            values[key] = options[k]
+        if all(np.isclose(values[k], base[k]) for k in values):
+            return design
+    return 0
+
+
+def _worst_by_design(results_dir, m):
+    """Per (design_id, model): worst upper-end tension over ok rows, and status counts."""
+    cols = ["design_id", "model", "status"] + [f"tension_exit_{i}" for i in range(1, m + 1)] \
+        + [f"tension_platform_{i}" for i in range(1, m + 1)]
+    dataset = ds.dataset(results_dir, format="parquet")
+    parts = []
+    for batch in dataset.to_batches(columns=cols, batch_size=1_000_000):
+        f = batch.to_pandas()
+        f["model"] = f["model"].astype(str)
+        f["status"] = f["status"].astype(str)
+        upper = np.maximum(f[[f"tension_exit_{i}" for i in range(1, m + 1)]].to_numpy(),
+                           f[[f"tension_platform_{i}" for i in range(1, m + 1)]].to_numpy())
+        f["upper"] = np.where(f["status"].to_numpy() == "ok", np.nanmax(upper, axis=1), np.nan)
+        parts.append(f.groupby(["design_id", "model"]).agg(
+            worst=("upper", "max"), rows=("status", "size"),
+            ok=("status", lambda s: int((s == "ok").sum()))))
+    agg = pd.concat(parts).groupby(level=[0, 1]).agg({"worst": "max", "rows": "sum",
+                                                      "ok": "sum"})
+    return agg.reset_index()
+
+
+def build_report(out_dir) -> Path:
+    """Write ``DIR/index.html`` and ``DIR/figures/*.png`` from the stored results."""
+    out_dir = Path(out_dir)
+    study = _read_json(out_dir / "study.json")
+    manifest = _read_json(out_dir / "manifest.json")
+    fig_dir = out_dir / "figures"
+    fig_dir.mkdir(exist_ok=True)
+    m = len(study["robot"]["exits"])
+    grid_keys = [k for k, _ in study["grid"]]
+    base = _base_design(study)
+    sections = []
+    images = []
+
+    def figure(fig, name):
+        figures.save(fig, fig_dir / name)
+        images.append(name)
+        return f"<img src='figures/{name}' alt='{html.escape(name)}'>"
+
+    # -- summary ---------------------------------------------------------------------------
+    counts = {name: 0 for name in STATUS_NAMES}
+    for c in manifest.get("status_counts_per_design", {}).values():
+        for name, n in c.items():
+            counts[name] += n
+    robot = study["robot"]
+    grid_text = ", ".join(f"{k} = {v}" for k, v in study["grid"]) or "none"
+    summary = [
+        f"<p>Robot <b>{html.escape(robot['name'])}</b>: {m} cables, platform "
+        f"{robot['mass']:g} kg, cable {robot['density']:g} kg/m, bounds "
+        f"[{robot['min_tension']:g}, {robot['max_tension']:g}] N, g = {robot['gravity']:g} "
+        f"m/s². Models: {', '.join(study['models'])}; objective <code>{study['objective']}"
+        f"</code>; method <code>{study['method']}</code>.</p>",
+        f"<p>Grid: {html.escape(grid_text)} → {manifest['n_designs']} design points × "
+        f"{manifest['poses_per_design']:,} workspace poses; {manifest['rows_total']:,} "
+        f"pose-solves in {manifest['chunks_total']} chunks. Run state: "
+        f"<b>{manifest['state']}</b>, wall time {manifest['wall_time_s']:.1f} s this run.</p>",
+        _table(pd.DataFrame([counts]), fmt={}),
+        "<p>Provenance: " + ", ".join(f"{html.escape(k)} <code>{v['sha256'][:12]}</code>"
+                                      for k, v in manifest["hashes"].items())
+        + "; " + ", ".join(f"{k} {v}" for k, v in manifest["versions"].items()) + ".</p>",
+    ]
+    sections.append(("Summary", "".join(summary)))
+
+    # -- trajectories ----------------------------------------------------------------------
+    traj_path = out_dir / "trajectories.parquet"
+    traj = None
+    if traj_path.exists():
+        traj = pd.read_parquet(traj_path)
+        traj["model"] = traj["model"].astype(str)
+        parts = [f"<p>Design point {base} (the robot file's own parameters where the grid has "
+                 "them). Tensions are NaN (gaps) where a sample is not ok.</p>"]
+        for name in traj["trajectory"].unique():
+            rows = traj[(traj.trajectory == name) & (traj.design_id == base)]
+            cat = rows[rows.model == "catenary"]
+            st = rows[rows.model == "straight"]
+            tp = [f"tension_platform_{i}" for i in range(1, m + 1)]
+            te = [f"tension_exit_{i}" for i in range(1, m + 1)]
+            if len(cat):
+                t = cat["t"].to_numpy()
+                parts.append(f"<h3>{html.escape(name)}</h3>")
+                parts.append(figure(figures.trajectory_tensions(
+                    t, cat[tp].to_numpy(), st[tp].to_numpy() if len(st) else None,
+                    f"{name}: cable tensions (design {base})"), f"traj-{name}-tensions.png"))
+                parts.append(figure(figures.trajectory_exit_tensions(
+                    t, cat[tp].to_numpy(), cat[te].to_numpy(),
+                    f"{name}: exit vs platform end, catenary (design {base})"),
+                    f"traj-{name}-exit.png"))
+        sections.append(("Trajectories", "".join(parts)))
+
+    # -- reference claims ------------------------------------------------------------------
+    ref = study.get("reference")
+    if ref and traj is not None:
+        rows = traj[(traj.trajectory == ref["trajectory"]) & (traj.design_id == base)]
+        cat = rows[rows.model == "catenary"]
+        st = rows[rows.model == "straight"]
+        tp = [f"tension_platform_{i}" for i in range(1, m + 1)]
+        te = [f"tension_exit_{i}" for i in range(1, m + 1)]
+        c, s_ = cat[tp].to_numpy(), st[tp].to_numpy()
+        eps = 100 * (c - s_) / s_
+        omega = 100 * (cat[te].to_numpy() - c) / c
+        computed = {"tension_ratio": float(np.nanmean(c / s_)),
+                    "epsilon_max_percent": float(np.nanmax(eps)),
+                    "epsilon_mean_percent": float(np.nanmean(eps)),
+                    "omega_max_percent": float(np.nanmax(omega))}
+        table = pd.DataFrame([{"quantity": k, "claimed": v, "computed": computed[k]}
+                              for k, v in ref["claims"]])
+        w = robot["density"] * robot["gravity"]
+        rise = float(np.max(np.array(robot["exits"])[:, 2]) - cat["z"].min())
+        text = (f"<p>Source: {html.escape(ref['source'])}; trajectory "
+                f"<code>{html.escape(ref['trajectory'])}</code>, design {base}.</p>"
+                + _table(table) +
+                "<p class='note'>The claimed and computed values differ. Along a catenary the "
+                "tension grows linearly with height, T_B − T_A = w h, so the exit-end tension "
+                f"can exceed the platform-end one by at most w h ≤ {w:.2f} N/m × "
+                f"{rise:.1f} m = {w * rise:.0f} N, while the platform-end tensions here are "
+                f"at least {np.nanmin(c):.0f} N: ω cannot exceed "
+                f"{100 * w * rise / np.nanmin(c):.1f} %. The sag raises the tensions because "
+                "each cable hangs about half its own weight on the platform, which predicts "
+                "a ratio near 1 + Σ w L / (2 m g) = "
+                f"{1 + np.nanmean(np.sum(w * cat[[f'length_{i}' for i in range(1, m + 1)]].to_numpy(), axis=1)) / (2 * robot['mass'] * robot['gravity']):.2f}"  # noqa: E501
+                ", not 2. These figures follow from the stated parameters; the paper's do "
+                "not (shared PHYSICS.md §4).</p>")
+        sections.append(("Comparison with the published claims", text))
+
+    # -- workspace maps --------------------------------------------------------------------
+    worst = _worst_by_design(out_dir / "results", m)
+    cat_worst = worst[worst.model == "catenary"] if "catenary" in set(worst.model) else worst
+    governing = int(cat_worst.sort_values("worst", ascending=False)["design_id"].iloc[0]) \
+        if cat_worst["worst"].notna().any() else base
+    model = "catenary" if "catenary" in study["models"] else study["models"][0]
+    dataset = ds.dataset(out_dir / "results", format="parquet")
+    cols = ["x", "y", "z", "status"] + [f"tension_exit_{i}" for i in range(1, m + 1)] \
+        + [f"tension_platform_{i}" for i in range(1, m + 1)] \
+        + [f"lowest_z_{i}" for i in range(1, m + 1)]
+    f = dataset.to_table(columns=cols + ["model"],
+                         filter=(ds.field("design_id") == governing)).to_pandas()
+    f = f[f["model"].astype(str) == model]
+    zs = np.unique(f["z"])
+    slices = [zs[0], zs[len(zs) // 2], zs[-1]] if len(zs) >= 3 else list(zs)
+    x, y, z = f["x"].to_numpy(), f["y"].to_numpy(), f["z"].to_numpy()
+    status = f["status"].astype(str).to_numpy()
+    codes = np.array([STATUS_NAMES.index(s) for s in status])
+    upper = np.nanmax(np.maximum(f[[f"tension_exit_{i}" for i in range(1, m + 1)]].to_numpy(),
+                                 f[[f"tension_platform_{i}" for i in range(1, m + 1)]]
+                                 .to_numpy()), axis=1)
+    lowest = np.nanmin(f[[f"lowest_z_{i}" for i in range(1, m + 1)]].to_numpy(), axis=1)
+    parts = [f"<p>Governing design point {governing} (the largest worst-case tension, "
+             f"{model} model), on three z slices.</p>"]
+    parts.append(figure(figures.workspace_maps(
+        x, y, z, codes, slices, "status", f"Feasibility, design {governing} ({model})",
+        categorical=[(k, n, STATUS_COLOURS[n]) for k, n in enumerate(STATUS_NAMES)]),
+        "workspace-status.png"))
+    parts.append(figure(figures.workspace_maps(
+        x, y, z, upper, slices, "largest tension along any cable [N]",
+        f"Worst tension per pose, design {governing} ({model})", cmap="magma"),
+        "workspace-tension.png"))
+    parts.append(figure(figures.workspace_maps(
+        x, y, z, lowest, slices, "lowest point of any cable [m]",
+        f"Clearance: lowest cable point, design {governing} ({model})", cmap="cividis"),
+        "workspace-clearance.png"))
+    sections.append(("Workspace", "".join(parts)))
+
+    # -- sensitivity -----------------------------------------------------------------------
+    if grid_keys:
+        sizes = [len(v) for _, v in study["grid"]]
+        per_key = {}
+        for j, (key, options) in enumerate(study["grid"]):
+            stride = int(np.prod(sizes[j + 1:])) if j + 1 < len(sizes) else 1
+            idx = (worst["design_id"].to_numpy() // stride) % sizes[j]
+            per_model = {}
+            for mdl in study["models"]:
+                sel = worst["model"].to_numpy() == mdl
+                ws = [float(np.nanmax(np.where(sel & (idx == k), worst["worst"], np.nan)))
+                      if np.any(sel & (idx == k) & worst["worst"].notna()) else np.nan
+                      for k in range(len(options))]
+                per_model[mdl] = (options, ws)
+            per_key[key] = {"unit": study["grid_units"][key], "models": per_model}
+        sections.append(("Sensitivity", "<p>Worst-case tension over the workspace against "
+                         "each grid parameter (the largest over the other parameters).</p>"
+                         + figure(figures.sensitivity(per_key, "Sensitivity of the worst "
+                                                      "tension"), "sensitivity.png")))
+
+    # -- sizing ----------------------------------------------------------------------------
+    sizing_path = out_dir / "sizing.parquet"
+    if sizing_path.exists():
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(sizing_path)
+        units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in table.schema}
+        frame = table.to_pandas()
+        sz = study["sizing"]
+        shown = ["design_id"] + grid_keys + ["model", "meets_workspace", "infeasible_count",
+                                             "cable", "worst_tension", "worst_cable",
+                                             "required_breaking_load", "breaking_load",
+                                             "shortfall", "min_drum_radius", "drum_radius_ok",
+                                             "drum_capacity", "drum_torque", "motor_torque",
+                                             "motor_torque_rms", "motor_speed_rpm", "power"]
+        text = (f"<p>Safety factor {sz['safety_factor']:g}; catalogue "
+                f"<code>{html.escape(sz['catalogue'])}</code>"
+                f"{' (cable selected with density feedback)' if sz['select_cable'] else ''}; "
+                f"drum radius {sz['drum_radius']:g} m, D/d ≥ {sz['drum_ratio']:g}, gear ratio "
+                f"{sz['gear_ratio']:g}, efficiency {sz['efficiency']:g}. A design that leaves "
+                "any required pose or sample infeasible does not meet its workspace and is "
+                "not sized.</p>" + _table(frame[shown], units))
+        not_met = frame[~frame["meets_workspace"]]
+        if len(not_met):
+            text += (f"<p class='bad'>{len(not_met)} design/model rows do not meet their "
+                     "workspace.</p>")
+        sections.append(("Sizing", text))
+
+    body = "".join(f"<h2>{html.escape(t)}</h2>{c}" for t, c in sections)
+    page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(study['name'])}"
+            f" — explorer report</title><style>{_CSS}</style></head><body>"
+            f"<h1>{html.escape(study['name'])}</h1>{body}"
+            "<p style='color:#888;font-size:.8em'>Written by explorer from the stored results "
+            "of this folder; units SI unless named.</p></body></html>")
+    tmp = out_dir / f".index.html.tmp-{os.getpid()}"
+    tmp.write_text(page, encoding="utf-8")
+    os.replace(tmp, out_dir / "index.html")
+    for stale in fig_dir.glob("*.png"):
+        if stale.name not in images:
+            stale.unlink()
+    return out_dir / "index.html"
