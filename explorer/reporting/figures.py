@@ -16,8 +16,10 @@ def _cable_colour(i):
 
 
 def trajectory_tensions(t, catenary, straight, title):
-    """The paper's Fig. 3 for our numbers: platform-end tensions of both models along the
-    path, and epsilon (Eq. 10) per cable. ``catenary``/``straight``: (samples, m) [N].
+    """Draw the paper's Fig. 3 for our numbers.
+
+    Platform-end tensions of both models along the path, and epsilon (Eq. 10) per cable.
+    ``catenary``/``straight``: (samples, m) [N].
     """
     fig, (ax, ax_eps) = plt.subplots(2, 1, figsize=(8, 6.4), sharex=True,
                                      gridspec_kw={"height_ratios": [3, 2]})
@@ -46,8 +48,10 @@ def trajectory_tensions(t, catenary, straight, title):
 
 
 def trajectory_exit_tensions(t, platform, exit_, title):
-    """The paper's Fig. 4 for our numbers: tension at the exit and at the platform end of the
-    catenary, and omega (Eq. 11) per cable. Arrays (samples, m) [N].
+    """Draw the paper's Fig. 4 for our numbers.
+
+    Tension at the exit and at the platform end of the catenary, and omega (Eq. 11) per
+    cable. Arrays (samples, m) [N].
     """
     fig, (ax, ax_om) = plt.subplots(2, 1, figsize=(8, 6.4), sharex=True,
                                     gridspec_kw={"height_ratios": [3, 2]})
@@ -71,7 +75,7 @@ def trajectory_exit_tensions(t, platform, exit_, title):
 
 
 def workspace_maps(x, y, z, values, slices, label, title, cmap="viridis", categorical=None):
-    """Maps of ``values`` over (x, y) on a few z slices [m]; NaN shown blank.
+    """Map ``values`` over (x, y) on a few z slices [m]; NaN shown blank.
 
     ``categorical``: list of (code, name, colour) to draw a status map instead.
     """

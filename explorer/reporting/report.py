@@ -68,7 +68,7 @@ def _table(frame: pd.DataFrame, units: dict | None = None, fmt=None) -> str:
 
 
 def _base_design(study):
-    """The design whose grid values are the robot file's own (else design 0)."""
+    """Find the design whose grid values are the robot file's own (else design 0)."""
     robot = study["robot"]
     base = {"cable.density": robot["density"], "cable.min_tension": robot["min_tension"],
             "cable.max_tension": robot["max_tension"], "platform.mass": robot["mass"],

@@ -161,7 +161,7 @@ STUDY_JSON = "study.json"
 
 
 def study_description(study: Study) -> dict:
-    """The resolved study, as the report reads it (no paths needed to rebuild the report)."""
+    """Describe the resolved study, as the report reads it (no paths needed to rebuild it)."""
     r = study.robot
     out = {"name": study.name, "study_file": str(study.path),
            "robot": {"name": r.name, "exits": r.exit_points.tolist(),

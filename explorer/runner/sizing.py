@@ -148,7 +148,7 @@ def size_design(study: Study, design: int, model: str) -> dict:
 
 
 def size_study(study: Study) -> pa.Table:
-    """The sizing table of a study, one row per design point x model."""
+    """Size a study: one row per design point x model."""
     rows = [size_design(study, d, m) for d in range(study.n_designs) for m in study.models]
     fields = [pa.field("design_id", pa.int32(), metadata={"unit": ""})]
     fields += [pa.field(k, pa.float64(), metadata={"unit": GRID_KEYS[k][0]})

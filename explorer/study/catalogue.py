@@ -1,5 +1,6 @@
-"""Cable catalogues: ``cables: [{name, diameter [m], density [kg/m], breaking_load [N],
-stiffness [N, optional]}]``.
+"""Cable catalogues.
+
+``cables: [{name, diameter [m], density [kg/m], breaking_load [N], stiffness [N, optional]}]``
 """
 
 from __future__ import annotations
