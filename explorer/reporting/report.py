@@ -27,16 +27,24 @@ STATUS_COLOURS = {"ok": "#2ca02c", "infeasible-reach": "#7f7f7f",
 
 _CSS = """
 body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; margin: 2em auto;
-       max-width: 1100px; color: #222; line-height: 1.45; padding: 0 1em; }
+       max-width: 1300px; color: #222; line-height: 1.45; padding: 0 1em; }
+.scroll { overflow-x: auto; }
 h1 { border-bottom: 2px solid #444; padding-bottom: .2em; }
 h2 { margin-top: 2em; border-bottom: 1px solid #bbb; }
 table { border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }
-th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: right; }
+th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: right; white-space: nowrap; }
+th { white-space: normal; }
 th { background: #f0f0f0; } td.l, th.l { text-align: left; }
 img { max-width: 100%; border: 1px solid #ddd; margin: .5em 0; }
 .note { background: #fff8e1; border-left: 4px solid #f0b400; padding: .6em 1em; }
 .bad { color: #b00; font-weight: bold; } code { background: #f4f4f4; padding: 0 .2em; }
 """
+
+
+# number formats by unit
+_UNIT_FORMATS = {"N": "{:,.0f}", "m": "{:,.3f}", "N m": "{:,.2f}", "rpm": "{:,.0f}",
+                 "W": "{:,.0f}", "rad/s": "{:,.1f}", "kg": "{:g}", "kg/m": "{:g}",
+                 "m/s^2": "{:g}", "-": "{:g}"}
 
 
 def _read_json(path):
@@ -64,7 +72,7 @@ def _table(frame: pd.DataFrame, units: dict | None = None, fmt=None) -> str:
             else:
                 cells.append(f"<td class='l'>{html.escape(str(v))}</td>")
         rows.append("<tr>" + "".join(cells) + "</tr>")
-    return f"<table><tr>{head}</tr>{''.join(rows)}</table>"
+    return f"<div class='scroll'><table><tr>{head}</tr>{''.join(rows)}</table></div>"
 
 
 def _base_design(study):
@@ -276,19 +284,21 @@ def build_report(out_dir) -> Path:
         units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in table.schema}
         frame = table.to_pandas()
         sz = study["sizing"]
-        shown = ["design_id"] + grid_keys + ["model", "meets_workspace", "infeasible_count",
-                                             "cable", "worst_tension", "worst_cable",
-                                             "required_breaking_load", "breaking_load",
-                                             "shortfall", "min_drum_radius", "drum_radius_ok",
-                                             "drum_capacity", "drum_torque", "motor_torque",
-                                             "motor_torque_rms", "motor_speed_rpm", "power"]
+        lead = ["design_id"] + grid_keys + ["model"]
+        rope = lead + ["meets_workspace", "infeasible_count", "cable", "worst_tension",
+                       "worst_cable", "worst_x", "worst_y", "worst_z", "required_breaking_load",
+                       "breaking_load", "shortfall"]
+        winch = lead + ["min_drum_radius", "drum_radius_ok", "drum_capacity", "drum_torque",
+                        "motor_torque", "motor_torque_rms", "motor_speed_rpm", "power"]
+        fmt = {c: _UNIT_FORMATS.get(u, "{:,.4g}") for c, u in units.items()}
         text = (f"<p>Safety factor {sz['safety_factor']:g}; catalogue "
                 f"<code>{html.escape(sz['catalogue'])}</code>"
                 f"{' (cable selected with density feedback)' if sz['select_cable'] else ''}; "
                 f"drum radius {sz['drum_radius']:g} m, D/d ≥ {sz['drum_ratio']:g}, gear ratio "
                 f"{sz['gear_ratio']:g}, efficiency {sz['efficiency']:g}. A design that leaves "
                 "any required pose or sample infeasible does not meet its workspace and is "
-                "not sized.</p>" + _table(frame[shown], units))
+                "not sized.</p><h3>Rope</h3>" + _table(frame[rope], units, fmt)
+                + "<h3>Drum and motor</h3>" + _table(frame[winch], units, fmt))
         not_met = frame[~frame["meets_workspace"]]
         if len(not_met):
             text += (f"<p class='bad'>{len(not_met)} design/model rows do not meet their "
