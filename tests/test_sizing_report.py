@@ -139,6 +139,17 @@ def test_motor_figures_follow_the_formulas(tmp_path):
     assert row["drum_radius_ok"] is True            # 0.1 m >= 18 x 10 mm / 2 = 0.09 m
 
 
+def test_design_density_is_checked_against_the_named_rope(tmp_path):
+    """Without select_cable: the lightest rope whose breaking load covers SF x worst is named,
+    and density_ok says whether it is no heavier than the density the design assumed."""
+    cables = [{"name": "light", "diameter": 0.004, "density": 0.1, "breaking_load": 9000.0},
+              {"name": "heavy", "diameter": 0.008, "density": 0.3, "breaking_load": 60000.0}]
+    study = sized_study(tmp_path, cables, select=False)       # the robot assumes 0.188 kg/m
+    row = size_design(study, 0, "catenary")
+    assert row["required_breaking_load"] > 9000.0
+    assert row["cable"] == "heavy" and row["density_ok"] is False
+
+
 def test_drum_smaller_than_d_over_d_is_flagged(tmp_path):
     """A 12 mm rope needs a drum radius of at least 18 x 12 mm / 2 = 0.108 m: 0.1 m is flagged."""
     study = sized_study(tmp_path, [{"name": "a", "diameter": 0.012, "density": 0.188,
@@ -179,6 +190,7 @@ def test_sizing_files(paper_like_run):
     csv = pd.read_csv(paper_like_run / "sizing.csv")
     assert len(frame) == len(csv) == 2 * 2
     for col in ("platform.mass", "model", "meets_workspace", "infeasible_count", "cable",
+                "density_ok",
                 "worst_tension", "worst_cable", "worst_x", "worst_y", "worst_z",
                 "required_breaking_load", "breaking_load", "min_drum_radius", "drum_capacity",
                 "drum_torque", "motor_torque", "motor_torque_rms", "motor_speed",

@@ -285,7 +285,8 @@ def build_report(out_dir) -> Path:
         frame = table.to_pandas()
         sz = study["sizing"]
         lead = ["design_id"] + grid_keys + ["model"]
-        rope = lead + ["meets_workspace", "infeasible_count", "cable", "worst_tension",
+        rope = lead + ["meets_workspace", "infeasible_count", "cable", "density_ok",
+                       "worst_tension",
                        "worst_cable", "worst_x", "worst_y", "worst_z", "required_breaking_load",
                        "breaking_load", "shortfall"]
         winch = lead + ["min_drum_radius", "drum_radius_ok", "drum_capacity", "drum_torque",

@@ -7,7 +7,9 @@ sample not ``ok`` does not meet its workspace: its row says so, with the count, 
 nothing. With ``select_cable`` each catalogue cable, lightest first, is re-solved with its own
 density and the upper bound ``min(cable.max_tension, breaking_load / safety_factor)``; the
 first for which every required pose and sample is ``ok`` is chosen (so it is, by construction,
-stable under re-solving with its own density).
+stable under re-solving with its own density). Without it, the lightest rope whose breaking
+load covers ``safety_factor`` x the worst tension is named, and ``density_ok`` says whether
+that rope is no heavier than the density the design was solved with.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ __all__ = ["COLUMNS", "size_study"]
 # column -> unit
 COLUMNS = {
     "meets_workspace": "", "infeasible_count": "", "cable": "", "cable_density": "kg/m",
+    "density_ok": "",
     "worst_tension": "N", "worst_cable": "", "worst_x": "m", "worst_y": "m", "worst_z": "m",
     "required_breaking_load": "N", "breaking_load": "N", "shortfall": "N",
     "min_drum_radius": "m", "drum_radius_ok": "", "drum_capacity": "m", "drum_torque": "N m",
@@ -93,7 +96,8 @@ def _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories,
     row.update(design_id=design, model=model, meets_workspace=bad == 0, infeasible_count=bad)
     nan = np.nan
     if bad:
-        row.update(cable=None, cable_density=nan, worst_tension=nan, worst_cable=None,
+        row.update(cable=None, cable_density=nan, density_ok=None, worst_tension=nan,
+                   worst_cable=None,
                    worst_x=nan, worst_y=nan, worst_z=nan, required_breaking_load=nan,
                    breaking_load=nan, shortfall=shortfall, min_drum_radius=nan,
                    drum_radius_ok=None, drum_capacity=nan, drum_torque=nan, motor_torque=nan,
@@ -102,8 +106,13 @@ def _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories,
     required = sizing.safety_factor * worst
     drum_torque, motor_torque, rms, speed, power = _motor(sizing, trajectories, worst)
     min_r = sizing.drum_ratio * cable.diameter / 2 if cable else nan
+    # the rope's density must not exceed the one the design was solved with, or its sag (and
+    # so its worst tension) was underestimated; a selected rope was solved with its own
+    density_ok = (bool(cable.density <= float(np.max(study.design_robot(design).cable_density))
+                       * (1 + 1e-12)) or sizing.select_cable) if cable else None
     row.update(cable=cable.name if cable else None,
-               cable_density=cable.density if cable else nan, worst_tension=worst,
+               cable_density=cable.density if cable else nan, density_ok=density_ok,
+               worst_tension=worst,
                worst_cable=cable_i, worst_x=float(pose[0]), worst_y=float(pose[1]),
                worst_z=float(pose[2]), required_breaking_load=required,
                breaking_load=cable.breaking_load if cable else nan, shortfall=shortfall,
@@ -155,7 +164,8 @@ def size_study(study: Study) -> pa.Table:
                for k in study.grid_keys]
     fields += [pa.field("model", pa.string(), metadata={"unit": ""})]
     types = {"meets_workspace": pa.bool_(), "infeasible_count": pa.int64(),
-             "cable": pa.string(), "worst_cable": pa.int32(), "drum_radius_ok": pa.bool_()}
+             "cable": pa.string(), "worst_cable": pa.int32(), "drum_radius_ok": pa.bool_(),
+             "density_ok": pa.bool_()}
     fields += [pa.field(k, types.get(k, pa.float64()), metadata={"unit": u})
                for k, u in COLUMNS.items()]
     schema = pa.schema(fields, metadata={b"explorer.format_version": b"1"})
