@@ -240,9 +240,8 @@ def test_worker_killed_mid_run_loses_nothing(tmp_path, embedded_run, monkeypatch
     pd.testing.assert_frame_equal(_read(tmp_path / "out"), embedded_run[2])
 
 
-def test_sigkill_and_resume_equals_an_uninterrupted_run(tmp_path, embedded_run):
-    """SIGKILL of the whole run leaves a state that a rerun completes: no half-written file
-    is taken as whole, finished chunks are skipped, results equal an uninterrupted run."""
+def _run_then_signal(tmp_path, sig):
+    """Start `explorer run` in its own process group; signal the group after 5 chunks."""
     path = write_study(tmp_path, chunk_size=60)
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "explorer.cli", "run", str(path), "--out",
@@ -251,7 +250,14 @@ def test_sigkill_and_resume_equals_an_uninterrupted_run(tmp_path, embedded_run):
     deadline = time.time() + 120
     while time.time() < deadline and len(list((out / "results").glob("part-*.parquet"))) < 5:
         time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)
+    os.killpg(proc.pid, sig)
+    return path, out, proc
+
+
+def test_sigkill_and_resume_equals_an_uninterrupted_run(tmp_path, embedded_run):
+    """SIGKILL of the whole run leaves a state that a rerun completes: no half-written file
+    is taken as whole, finished chunks are skipped, results equal an uninterrupted run."""
+    path, out, proc = _run_then_signal(tmp_path, signal.SIGKILL)
     proc.wait()
     done_before = len(list((out / "results").glob("part-*.parquet")))
     assert 5 <= done_before < 42
@@ -311,15 +317,7 @@ def test_points_file_workspace(tmp_path):
 def test_ctrl_c_then_rerun_equals_an_uninterrupted_run(tmp_path, embedded_run):
     """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) ends the run with
     exit code 130 and an 'interrupted' manifest; a rerun completes it, equal to one run."""
-    path = write_study(tmp_path, chunk_size=60)
-    out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "explorer.cli", "run", str(path), "--out",
-                             str(out), "--workers", "2"], stderr=subprocess.PIPE,
-                            start_new_session=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and len(list((out / "results").glob("part-*.parquet"))) < 5:
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGINT)
+    path, out, proc = _run_then_signal(tmp_path, signal.SIGINT)
     assert proc.wait(timeout=60) == 130
     assert json.loads((out / "manifest.json").read_text())["state"] == "interrupted"
     assert not list((out / "results").glob(".*"))
