@@ -241,15 +241,16 @@ def test_worker_killed_mid_run_loses_nothing(tmp_path, embedded_run, monkeypatch
 
 
 def _run_then_signal(tmp_path, sig):
-    """Start `explorer run` in its own process group; signal the group after 5 chunks."""
-    path = write_study(tmp_path, chunk_size=60)
+    """Start `explorer run` in its own process group; signal the group after 5 of its 126
+    chunks (polled every 10 ms, so the signal lands long before the last chunk)."""
+    path = write_study(tmp_path, chunk_size=20)
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "explorer.cli", "run", str(path), "--out",
                              str(out), "--workers", "2"], stderr=subprocess.PIPE,
                             start_new_session=True)
     deadline = time.time() + 120
     while time.time() < deadline and len(list((out / "results").glob("part-*.parquet"))) < 5:
-        time.sleep(0.05)
+        time.sleep(0.01)
     os.killpg(proc.pid, sig)
     return path, out, proc
 
@@ -260,7 +261,7 @@ def test_sigkill_and_resume_equals_an_uninterrupted_run(tmp_path, embedded_run):
     path, out, proc = _run_then_signal(tmp_path, signal.SIGKILL)
     proc.wait()
     done_before = len(list((out / "results").glob("part-*.parquet")))
-    assert 5 <= done_before < 42
+    assert 5 <= done_before < 126
     result = subprocess.run([sys.executable, "-m", "explorer.cli", "run", str(path), "--out",
                              str(out), "--workers", "2"], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
