@@ -161,3 +161,33 @@ def test_reader_refuses_unknown_format_versions(tmp_path):
 
     with pytest.raises(InputError, match="format version 99"):
         read_table(path)
+
+
+def test_per_cable_ropes(tmp_path, capsys):
+    """`cable` as a list, one rope per exit: equal ropes give the same answers as the single
+    mapping; a heavier rope on cable 3 changes its tensions; a wrong count is refused."""
+    from explorer import load_robot, solve_tensions
+
+    data = json.loads(json.dumps(ROBOT))
+    rope = data["cable"]
+    data["cable"] = [dict(rope) for _ in range(4)]
+    same = load_robot(_write_robot(tmp_path, data, "same.yaml"))
+    base = load_robot(CAMERA_ROBOT)
+    poses = pd.read_csv(PAPER_PATH)[["x", "y", "z"]].to_numpy()
+    np.testing.assert_array_equal(solve_tensions(same, poses).tension_exit,
+                                  solve_tensions(base, poses).tension_exit)
+    data["cable"][2]["density"] = 0.6
+    heavy = load_robot(_write_robot(tmp_path, data, "heavy.yaml"))
+    assert list(heavy.cable_density) == [0.188, 0.188, 0.6, 0.188]
+    res = solve_tensions(heavy, poses)
+    assert np.all(res.status == 0)
+    w = heavy.weight_per_length
+    rise = heavy.exit_points[2, 2] - poses[:, 2]
+    np.testing.assert_allclose(res.tension_exit[:, 2] - res.tension_platform[:, 2], w[2] * rise)
+    data["cable"] = data["cable"][:3]
+    err = _bad(tmp_path, capsys, robot=_write_robot(tmp_path, data, "robot.yaml"))
+    assert "3 ropes for 4 exits" in err
+    data["cable"] = [dict(rope) for _ in range(4)]
+    data["cable"][1]["density"] = -1
+    err = _bad(tmp_path, capsys, robot=_write_robot(tmp_path, data, "robot.yaml"))
+    assert "cable[1].density" in err

@@ -139,10 +139,19 @@ def build_report(out_dir) -> Path:
             counts[name] += n
     robot = study["robot"]
     grid_text = ", ".join(f"{k} = {v}" for k, v in study["grid"]) or "none"
+    per = robot.get("per_cable") or {}
+    if per and len(set(per["density"])) + len(set(per["min_tension"])) \
+            + len(set(per["max_tension"])) > 3:
+        ropes = "ropes per cable: " + "; ".join(
+            f"{i + 1}: {d:g} kg/m, [{lo:g}, {hi:g}] N"
+            for i, (d, lo, hi) in enumerate(zip(per["density"], per["min_tension"],
+                                                per["max_tension"])))
+    else:
+        ropes = (f"cable {robot['density']:g} kg/m, bounds [{robot['min_tension']:g}, "
+                 f"{robot['max_tension']:g}] N")
     summary = [
         f"<p>Robot <b>{html.escape(robot['name'])}</b>: {m} cables, platform "
-        f"{robot['mass']:g} kg, cable {robot['density']:g} kg/m, bounds "
-        f"[{robot['min_tension']:g}, {robot['max_tension']:g}] N, g = {robot['gravity']:g} "
+        f"{robot['mass']:g} kg, {ropes}, g = {robot['gravity']:g} "
         f"m/s². Models: {', '.join(study['models'])}; objective <code>{study['objective']}"
         f"</code>; method <code>{study['method']}</code>.</p>",
         f"<p>Grid: {html.escape(grid_text)} → {manifest['n_designs']} design points × "

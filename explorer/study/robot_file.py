@@ -13,6 +13,9 @@ The contract::
     exits:                  # one [x, y, z] per cable, m
       - [0, 0, 23]
       - ...
+
+``cable`` may also be a list with one such mapping per exit, for frames with different ropes
+or winches.
 """
 
 from __future__ import annotations
@@ -79,6 +82,27 @@ def _section(where, data, key, allowed):
     return section
 
 
+def _rope(where, name, holder, key):
+    """Validate one rope mapping: (density [kg/m], min_tension [N], max_tension [N])."""
+    section = holder[key]
+    if not isinstance(section, dict):
+        raise InputError(f"{where}{name} must be a mapping, got {type(section).__name__}")
+    unknown = sorted(set(map(str, section)) - _CABLE)
+    if unknown:
+        raise InputError(f"{where}unknown key '{name}.{unknown[0]}' (allowed: "
+                         f"{', '.join(sorted(_CABLE))})")
+    for k in sorted(_CABLE):
+        if k not in section:
+            raise InputError(f"{where}missing key '{name}.{k}'")
+    density = _number(where, f"{name}.density", section["density"], "kg/m", positive=True)
+    tmin = _number(where, f"{name}.min_tension", section["min_tension"], "N", non_negative=True)
+    tmax = _number(where, f"{name}.max_tension", section["max_tension"], "N", positive=True)
+    if tmax <= tmin:
+        raise InputError(f"{where}{name}.max_tension ({tmax:g} N) must be above "
+                         f"{name}.min_tension ({tmin:g} N)")
+    return density, tmin, tmax
+
+
 def robot_from_mapping(data, source: str = "robot") -> Robot:
     """Validate a robot mapping (as loaded from YAML) and build the Robot.
 
@@ -98,13 +122,6 @@ def robot_from_mapping(data, source: str = "robot") -> Robot:
                       positive=True)
     platform = _section(where, data, "platform", _PLATFORM)
     mass = _number(where, "platform.mass", platform["mass"], "kg", positive=True)
-    cable = _section(where, data, "cable", _CABLE)
-    density = _number(where, "cable.density", cable["density"], "kg/m", positive=True)
-    tmin = _number(where, "cable.min_tension", cable["min_tension"], "N", non_negative=True)
-    tmax = _number(where, "cable.max_tension", cable["max_tension"], "N", positive=True)
-    if tmax <= tmin:
-        raise InputError(f"{where}cable.max_tension ({tmax:g} N) must be above "
-                         f"cable.min_tension ({tmin:g} N)")
     if "exits" not in data:
         raise InputError(f"{where}missing key 'exits'")
     exits = data["exits"]
@@ -121,6 +138,23 @@ def robot_from_mapping(data, source: str = "robot") -> Robot:
         for j in range(i):
             if points[i] == points[j]:
                 raise InputError(f"{where}exits[{i}] repeats exits[{j}]")
+    if "cable" not in data:
+        raise InputError(f"{where}missing key 'cable'")
+    if isinstance(data["cable"], list):
+        # one rope per exit: frames with different ropes or winches
+        ropes = data["cable"]
+        if len(ropes) != len(points):
+            raise InputError(f"{where}cable lists {len(ropes)} ropes for {len(points)} exits "
+                             "(one per exit, or a single mapping for all)")
+        values = [_rope(where, f"cable[{i}]", {"cable": r}, "cable")
+                  for i, r in enumerate(ropes)]
+    else:
+        values = [_rope(where, "cable", data, "cable")]
+    density = [v[0] for v in values]
+    tmin = [v[1] for v in values]
+    tmax = [v[2] for v in values]
+    if len(values) == 1:
+        density, tmin, tmax = density[0], tmin[0], tmax[0]
     try:
         return Robot(exit_points=points, platform_mass=mass, cable_density=density,
                      min_tension=tmin, max_tension=tmax, gravity=gravity, name=name)
