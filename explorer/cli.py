@@ -82,6 +82,17 @@ def _check(args) -> int:
     print(f"  workspace:  {study.workspace.size} poses per design")
     print(f"  work:       {study.n_rows:,} pose-solves in {plan_chunks(study)} chunks of "
           f"{study.chunk_size:,}")
+    if study.trajectories:
+        samples = sum(t.samples for t in study.trajectories)
+        print(f"  trajectories: {', '.join(t.name for t in study.trajectories)} ({samples} "
+              f"samples; {samples * study.n_designs * len(study.models):,} pose-solves)")
+    if study.sizing is not None:
+        sz = study.sizing
+        print(f"  sizing:     {len(sz.catalogue)} catalogue cables, safety factor "
+              f"{sz.safety_factor:g}{', selecting the cable' if sz.select_cable else ''}")
+    if study.reference is not None:
+        print(f"  reference:  {len(study.reference.claims)} claims on "
+              f"{study.reference.trajectory}")
     return 0
 
 
