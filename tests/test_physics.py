@@ -162,3 +162,57 @@ def test_bad_parameters_raise():
         catenary(10.0, 1.0, 1.0, 0.0)
     with pytest.raises(ValueError, match="unstretched_length"):
         catenary_from_length(10.0, 0.0, 1.0, 9.0)
+
+
+@pytest.mark.parametrize("l, h, L0, EA, expected", [
+    (35.3553, 18, 39.70, 1e7, {"H": 443.372114, "V_A": 189.562649, "T_A": 482.195841,
+                               "T_B": 515.357387}),
+    (35.3553, 18, 39.60, 1e7, {"H": 16575.0476, "V_A": 8402.17719, "T_B": 18616.1258}),
+    (0.01, 18, 18.5, 1e7, {"H": 1.0303e-3, "V_A": -0.46062769, "V_B": 33.6237723}),
+    (100, 0, 100.5, 1e6, {"H": 506.709429, "V_A": -92.5806, "V_B": 92.5806}),
+])
+def test_elastic_vectors(l, h, L0, EA, expected):
+    """PHYSICS.md section 1, the four elastic rows (taut, near-vertical slack, level)."""
+    from explorer.physics import elastic_catenary
+
+    s = elastic_catenary(l, h, W, L0, EA)
+    assert s.converged
+    got = {"H": s.horizontal_tension, "V_A": s.vertical_platform, "V_B": s.vertical_exit,
+           "T_A": s.tension_platform, "T_B": s.tension_exit}
+    for key, value in expected.items():
+        # the table's values carry 6-9 significant digits
+        assert got[key] == pytest.approx(value, rel=5e-6, abs=1e-7), key
+    assert s.stretched_length > L0
+
+
+def test_elastic_against_moorpy():
+    """MoorPy's catenary() with a finite EA, on random elastic cables (slack and taut)."""
+    moorpy_catenary = pytest.importorskip("moorpy.Catenary").catenary
+    from explorer.physics import elastic_catenary
+
+    rng = np.random.default_rng(9)
+    for _ in range(30):
+        l = rng.uniform(5, 150)
+        h = rng.uniform(0.5, 40)
+        w = rng.uniform(0.2, 5)
+        EA = 10 ** rng.uniform(5, 8)
+        L0 = np.hypot(l, h) * rng.uniform(0.9995, 1.2)
+        fa_h, fa_v, _, fb_v, _ = moorpy_catenary(l, h, L0, EA, w, CB=-1e6, Tol=1e-12)
+        s = elastic_catenary(l, h, w, L0, EA)
+        assert s.converged
+        assert s.horizontal_tension == pytest.approx(fa_h, rel=1e-6)
+        assert s.vertical_platform == pytest.approx(fa_v, rel=1e-6, abs=1e-6 * fa_h)
+        assert s.vertical_exit == pytest.approx(-fb_v, rel=1e-6)
+
+
+def test_elastic_tends_to_inextensible():
+    """EA -> oo recovers the inextensible catenary of the same unstretched length."""
+    from explorer.physics import elastic_catenary
+
+    span, rise, w = np.array([35.3553, 80.0, 10.0]), np.array([18.0, 3.0, -4.0]), 1.8424
+    L0 = np.hypot(span, rise) * 1.05
+    stiff = elastic_catenary(span, rise, w, L0, 1e15)
+    rigid = catenary_from_length(span, rise, w, L0)
+    np.testing.assert_allclose(stiff.horizontal_tension, rigid.horizontal_tension, rtol=1e-7)
+    np.testing.assert_allclose(stiff.vertical_platform, rigid.vertical_platform, rtol=1e-7,
+                               atol=1e-7)
