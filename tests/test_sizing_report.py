@@ -70,6 +70,9 @@ def test_select_cable_takes_the_lightest_acceptable_and_is_stable(tmp_path):
     assert row["worst_tension"] == pytest.approx(worst, rel=1e-12)
     assert row["required_breaking_load"] == pytest.approx(5 * worst)
     assert row["breaking_load"] == 30000.0
+    # the lowest point of any cable over the required poses and samples (floor at z = 0)
+    assert row["min_clearance"] == pytest.approx(min(np.nanmin(ws.lowest_z),
+                                                     np.nanmin(tr.lowest_z)))
     # stable: the same choice when the robot already has the chosen rope's density
     again = sized_study(tmp_path, cables, robot=str(_robot_with_density(tmp_path, 0.15)))
     assert size_design(again, 0, "catenary")["cable"] == "mid"
@@ -192,7 +195,8 @@ def test_sizing_files(paper_like_run):
     for col in ("platform.mass", "model", "meets_workspace", "infeasible_count", "cable",
                 "density_ok",
                 "worst_tension", "worst_cable", "worst_x", "worst_y", "worst_z",
-                "required_breaking_load", "breaking_load", "min_drum_radius", "drum_capacity",
+                "required_breaking_load", "breaking_load", "min_clearance", "min_drum_radius",
+                "drum_capacity",
                 "drum_torque", "motor_torque", "motor_torque_rms", "motor_speed",
                 "motor_speed_rpm", "power"):
         assert col in frame.columns and col in csv.columns

@@ -298,7 +298,8 @@ def build_report(out_dir) -> Path:
                        "worst_tension",
                        "worst_cable", "worst_x", "worst_y", "worst_z", "required_breaking_load",
                        "breaking_load", "shortfall"]
-        winch = lead + ["min_drum_radius", "drum_radius_ok", "drum_capacity", "drum_torque",
+        winch = lead + ["min_clearance", "min_drum_radius", "drum_radius_ok", "drum_capacity",
+                        "drum_torque",
                         "motor_torque", "motor_torque_rms", "motor_speed_rpm", "power"]
         fmt = {c: _UNIT_FORMATS.get(u, "{:,.4g}") for c, u in units.items()}
         text = (f"<p>Safety factor {sz['safety_factor']:g}; catalogue "

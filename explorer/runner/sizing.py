@@ -31,6 +31,7 @@ COLUMNS = {
     "density_ok": "",
     "worst_tension": "N", "worst_cable": "", "worst_x": "m", "worst_y": "m", "worst_z": "m",
     "required_breaking_load": "N", "breaking_load": "N", "shortfall": "N",
+    "min_clearance": "m",
     "min_drum_radius": "m", "drum_radius_ok": "", "drum_capacity": "m", "drum_torque": "N m",
     "motor_torque": "N m", "motor_torque_rms": "N m", "motor_speed": "rad/s",
     "motor_speed_rpm": "rpm", "power": "W",
@@ -46,6 +47,12 @@ def _solve_all(study: Study, robot, model):
         t, poses = traj.sample()
         trajectories.append((t, solve_tensions(robot, poses, **kw)))
     return ws, trajectories
+
+
+def _clearance(results):
+    """Lowest point of any cable over the ok rows of TensionResults [m] (floor at z = 0)."""
+    low = [np.nanmin(r.lowest_z[r.status == 0]) for r in results if np.any(r.status == 0)]
+    return float(min(low)) if low else np.nan
 
 
 def _worst(results):
@@ -90,7 +97,7 @@ def _motor(sizing, trajectories, worst):
 
 
 def _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories, cable,
-         shortfall=np.nan):
+         shortfall=np.nan, clearance=np.nan):
     sizing = study.sizing
     row = dict(study.design_values(design))
     row.update(design_id=design, model=model, meets_workspace=bad == 0, infeasible_count=bad)
@@ -99,7 +106,8 @@ def _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories,
         row.update(cable=None, cable_density=nan, density_ok=None, worst_tension=nan,
                    worst_cable=None,
                    worst_x=nan, worst_y=nan, worst_z=nan, required_breaking_load=nan,
-                   breaking_load=nan, shortfall=shortfall, min_drum_radius=nan,
+                   breaking_load=nan, shortfall=shortfall, min_clearance=nan,
+                   min_drum_radius=nan,
                    drum_radius_ok=None, drum_capacity=nan, drum_torque=nan, motor_torque=nan,
                    motor_torque_rms=nan, motor_speed=nan, motor_speed_rpm=nan, power=nan)
         return row
@@ -116,7 +124,7 @@ def _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories,
                worst_cable=cable_i, worst_x=float(pose[0]), worst_y=float(pose[1]),
                worst_z=float(pose[2]), required_breaking_load=required,
                breaking_load=cable.breaking_load if cable else nan, shortfall=shortfall,
-               min_drum_radius=min_r,
+               min_clearance=clearance, min_drum_radius=min_r,
                drum_radius_ok=bool(sizing.drum_radius >= min_r) if cable else None,
                drum_capacity=longest, drum_torque=drum_torque, motor_torque=motor_torque,
                motor_torque_rms=rms, motor_speed=speed,
@@ -135,7 +143,7 @@ def size_design(study: Study, design: int, model: str) -> dict:
         cable = next((c for c in sizing.catalogue if c.breaking_load >= required), None)
         shortfall = np.nan if cable or bad else required - sizing.catalogue[-1].breaking_load
         return _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories,
-                    cable, shortfall)
+                    cable, shortfall, _clearance([ws] + [r for _, r in trajectories]))
     for cable in sizing.catalogue:
         bound = np.minimum(robot.max_tension, cable.breaking_load / sizing.safety_factor)
         if np.any(bound <= robot.min_tension):
@@ -145,7 +153,7 @@ def size_design(study: Study, design: int, model: str) -> dict:
         bad, worst, cable_i, pose, longest = _worst([ws] + [r for _, r in trajectories])
         if bad == 0:
             return _row(study, design, model, 0, worst, cable_i, pose, longest, trajectories,
-                        cable)
+                        cable, clearance=_clearance([ws] + [r for _, r in trajectories]))
     # none acceptable: the strongest rope with its breaking bound lifted, and its shortfall
     strongest = max(sizing.catalogue, key=lambda c: c.breaking_load)
     ws, trajectories = _solve_all(study, replace(robot, cable_density=strongest.density),
@@ -153,7 +161,7 @@ def size_design(study: Study, design: int, model: str) -> dict:
     bad, worst, cable_i, pose, longest = _worst([ws] + [r for _, r in trajectories])
     shortfall = sizing.safety_factor * worst - strongest.breaking_load if bad == 0 else np.nan
     return _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories, None,
-                shortfall)
+                shortfall, _clearance([ws] + [r for _, r in trajectories]))
 
 
 def size_study(study: Study) -> pa.Table:
