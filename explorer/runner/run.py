@@ -266,21 +266,22 @@ def _warm_up():
     return True
 
 
-def _manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_solved,
-              state, scheduler, run=None, trajectory_summaries=None):
-    trajectory_summaries = trajectory_summaries or {}
-    traj_counts = {}
-    for s in trajectory_summaries.values():
-        for design, c in s["counts"].items():
-            d = traj_counts.setdefault(design, {name: 0 for name in STATUS_NAMES})
-            for name, n in c.items():
-                d[name] += n
+def _counts_per_design(summaries) -> dict:
+    """Sum the chunk summaries' status counts per design id."""
     per_design = {}
     for s in summaries.values():
         for design, c in s["counts"].items():
             d = per_design.setdefault(design, {name: 0 for name in STATUS_NAMES})
             for name, n in c.items():
                 d[name] += n
+    return per_design
+
+
+def _manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_solved,
+              state, scheduler, run=None, trajectory_summaries=None):
+    trajectory_summaries = trajectory_summaries or {}
+    traj_counts = _counts_per_design(trajectory_summaries)
+    per_design = _counts_per_design(summaries)
     total_rows = sum(s["rows"] for s in summaries.values())
     return {
         "format_version": "1",

@@ -66,34 +66,29 @@ def _number(where, key, value, unit, *, positive=False, non_negative=False):
     return v
 
 
-def _section(where, data, key, allowed):
-    if key not in data:
-        raise InputError(f"{where}missing key '{key}'")
-    section = data[key]
+def _checked_mapping(where, name, section, allowed):
+    """Check that ``section`` is a mapping holding exactly the keys ``allowed``."""
     if not isinstance(section, dict):
-        raise InputError(f"{where}{key} must be a mapping, got {type(section).__name__}")
+        raise InputError(f"{where}{name} must be a mapping, got {type(section).__name__}")
     unknown = sorted(set(map(str, section)) - allowed)
     if unknown:
-        raise InputError(f"{where}unknown key '{key}.{unknown[0]}' (allowed: "
+        raise InputError(f"{where}unknown key '{name}.{unknown[0]}' (allowed: "
                          f"{', '.join(sorted(allowed))})")
     for k in sorted(allowed):
         if k not in section:
-            raise InputError(f"{where}missing key '{key}.{k}'")
+            raise InputError(f"{where}missing key '{name}.{k}'")
     return section
 
 
-def _rope(where, name, holder, key):
+def _section(where, data, key, allowed):
+    if key not in data:
+        raise InputError(f"{where}missing key '{key}'")
+    return _checked_mapping(where, key, data[key], allowed)
+
+
+def _rope(where, name, section):
     """Validate one rope mapping: (density [kg/m], min_tension [N], max_tension [N])."""
-    section = holder[key]
-    if not isinstance(section, dict):
-        raise InputError(f"{where}{name} must be a mapping, got {type(section).__name__}")
-    unknown = sorted(set(map(str, section)) - _CABLE)
-    if unknown:
-        raise InputError(f"{where}unknown key '{name}.{unknown[0]}' (allowed: "
-                         f"{', '.join(sorted(_CABLE))})")
-    for k in sorted(_CABLE):
-        if k not in section:
-            raise InputError(f"{where}missing key '{name}.{k}'")
+    _checked_mapping(where, name, section, _CABLE)
     density = _number(where, f"{name}.density", section["density"], "kg/m", positive=True)
     tmin = _number(where, f"{name}.min_tension", section["min_tension"], "N", non_negative=True)
     tmax = _number(where, f"{name}.max_tension", section["max_tension"], "N", positive=True)
@@ -146,10 +141,9 @@ def robot_from_mapping(data, source: str = "robot") -> Robot:
         if len(ropes) != len(points):
             raise InputError(f"{where}cable lists {len(ropes)} ropes for {len(points)} exits "
                              "(one per exit, or a single mapping for all)")
-        values = [_rope(where, f"cable[{i}]", {"cable": r}, "cable")
-                  for i, r in enumerate(ropes)]
+        values = [_rope(where, f"cable[{i}]", r) for i, r in enumerate(ropes)]
     else:
-        values = [_rope(where, "cable", data, "cable")]
+        values = [_rope(where, "cable", data["cable"])]
     density = [v[0] for v in values]
     tmin = [v[1] for v in values]
     tmax = [v[2] for v in values]
