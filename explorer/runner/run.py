@@ -193,12 +193,12 @@ SIZING_TABLE = "sizing.parquet"
 SIZING_CSV = "sizing.csv"
 
 
-def write_sizing(study: Study, out_dir: Path) -> None:
+def write_sizing(study: Study, out_dir: Path, client=None) -> None:
     """Size the study (re-solving per candidate cable where asked) and write both tables."""
     from ..storage.parquet import atomic_write_table
     from .sizing import size_study
 
-    table = size_study(study)
+    table = size_study(study, client)
     atomic_write_table(table, out_dir / SIZING_TABLE)
     tmp = out_dir / f".{SIZING_CSV}.tmp-{os.getpid()}"
     table.to_pandas().to_csv(tmp, index=False)
@@ -481,7 +481,7 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
         if study.trajectories and len(traj_summaries) == len(wanted):
             run.trajectory_channels = assemble_trajectories(study, out_dir, hashes)
         if study.sizing is not None and not run.failed:
-            write_sizing(study, out_dir)
+            write_sizing(study, out_dir, client)
         state = "complete" if not run.failed else "failed"
     except KeyboardInterrupt:
         run.interrupted = True

@@ -164,9 +164,24 @@ def size_design(study: Study, design: int, model: str) -> dict:
                 shortfall, _clearance([ws] + [r for _, r in trajectories]))
 
 
-def size_study(study: Study) -> pa.Table:
-    """Size a study: one row per design point x model."""
-    rows = [size_design(study, d, m) for d in range(study.n_designs) for m in study.models]
+def size_study(study: Study, client=None) -> pa.Table:
+    """Size a study: one row per design point x model.
+
+    With a dask ``client`` each row is one task on the workers (a row re-solves the workspace
+    and trajectories once per candidate rope); without one, they run here, in order.
+    """
+    cases = [(d, m) for d in range(study.n_designs) for m in study.models]
+    if client is not None:
+        futures = client.map(size_design, [study] * len(cases), [d for d, _ in cases],
+                             [m for _, m in cases], pure=False)
+        rows = client.gather(futures)
+    else:
+        rows = [size_design(study, d, m) for d, m in cases]
+    return sizing_table(study, rows)
+
+
+def sizing_table(study: Study, rows) -> pa.Table:
+    """Arrow table of sizing rows, with units in the field metadata."""
     fields = [pa.field("design_id", pa.int32(), metadata={"unit": ""})]
     fields += [pa.field(k, pa.float64(), metadata={"unit": GRID_KEYS[k][0]})
                for k in study.grid_keys]
