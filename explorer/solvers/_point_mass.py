@@ -167,6 +167,20 @@ def _residual(x, st, ux, uy, W):
     return c0, c1, c2
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _put_constraint_gradient(K, a, n, jx, jy, jz):
+    """Put variable a's equilibrium gradients into the KKT matrix.
+
+    (jx, jy, jz) go into row a, columns n..n+2, and symmetrically into column a.
+    """
+    K[a, n] = jx
+    K[a, n + 1] = jy
+    K[a, n + 2] = jz
+    K[n, a] = jx
+    K[n + 1, a] = jy
+    K[n + 2, a] = jz
+
+
 @numba.njit(cache=True, error_model="numpy")
 def _newton(x, l, h, w, ux, uy, W, objective, lo, hi, bounded, max_iter, K, r, st, active,
             nu_out, grad, Bd, d, free):
@@ -254,12 +268,7 @@ def _newton(x, l, h, w, ux, uy, W, objective, lo, hi, bounded, max_iter, K, r, s
                 Jd2 += dV[i] * d[i]
         for a in range(nf):
             i = free[a]
-            K[a, nf] = alpha[i] * ux[i]
-            K[a, nf + 1] = alpha[i] * uy[i]
-            K[a, nf + 2] = dV[i]
-            K[nf, a] = alpha[i] * ux[i]
-            K[nf + 1, a] = alpha[i] * uy[i]
-            K[nf + 2, a] = dV[i]
+            _put_constraint_gradient(K, a, nf, alpha[i] * ux[i], alpha[i] * uy[i], dV[i])
             r[a] = -grad[i] - Bd[i]
         r[nf] = -c0 - Jd0
         r[nf + 1] = -c1 - Jd1
@@ -421,12 +430,7 @@ def _barrier(x, l, h, w, ux, uy, W, objective, lo, hi, max_iter, K, r, st, nu, g
                 grad[i] = 2.0 * alpha[i] * H[i] + 2.0 * V[i] * dV[i]
                 K[i, i] = (2.0 * alpha[i] * alpha[i] + 2.0 * dV[i] * dV[i]
                            + max((2.0 * V[i] + nu_z) * d2V[i], 0.0) + bar_h)
-            K[i, m] = alpha[i] * ux[i]
-            K[i, m + 1] = alpha[i] * uy[i]
-            K[i, m + 2] = dV[i]
-            K[m, i] = alpha[i] * ux[i]
-            K[m + 1, i] = alpha[i] * uy[i]
-            K[m + 2, i] = dV[i]
+            _put_constraint_gradient(K, i, m, alpha[i] * ux[i], alpha[i] * uy[i], dV[i])
             r[i] = -grad[i] - bar_g
             grad[i] += bar_g                      # gradient of objective + barrier
         r[m] = -c0
