@@ -156,7 +156,7 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
              f"| sweep, solve phase (solve, tables, parquet writes, scheduling) | "
              f"{solve_phase:.2f} | {rows / solve_phase:,.0f} | {rows / solve_phase / ideal:.0%} |",
              f"| cluster start-up and worker warm-up | {manifest['startup_s']:.2f} | - | - |",
-             f"| whole command (process start, cluster, manifest) | {wall:.2f} | "
+             f"| whole command (process start, cluster, manifest, HTML report) | {wall:.2f} | "
              f"{rows / wall:,.0f} | {rows / wall / ideal:.0%} |",
              "", f"driver peak RSS: {manifest['driver_peak_rss_mib']:.0f} MiB"]
     return "\n".join(lines)
