@@ -17,7 +17,9 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-__all__ = ["ElasticState", "elastic_catenary"]
+from .catenary import cable_kernel
+
+__all__ = ["ElasticState", "elastic_catenary", "elastic_kernel"]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -169,3 +171,120 @@ def elastic_catenary(span, rise, weight_per_length, unstretched_length, stiffnes
         / (2 * w_ * EA_)
     out = [a.reshape(shape) for a in (H, va, vb, ta, tb, L0_, L0_ + stretch, ok)]
     return ElasticState(*out)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _irvine(l, h, w, ea, H, va, L0):
+    """Irvine's equations minus the geometry at fixed H, and their Jacobian in (V_A, L0)."""
+    vb = va + w * L0
+    a = va / H
+    b = vb / H
+    ra = math.sqrt(1.0 + a * a)
+    rb = math.sqrt(1.0 + b * b)
+    f1 = H * L0 / ea + (H / w) * (math.asinh(b) - math.asinh(a)) - l
+    f2 = (va * L0 + 0.5 * w * L0 * L0) / ea + (H / w) * (rb - ra) - h
+    return (f1, f2, (1.0 / rb - 1.0 / ra) / w, H / ea + 1.0 / rb,
+            L0 / ea + (b / rb - a / ra) / w, vb / ea + b / rb)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def elastic_kernel(l, h, w, ea, x):
+    """Evaluate one elastic cable for a chord tension ``x`` (the solvers' unknown).
+
+    The horizontal tension is ``H = x l / c`` as for the inextensible cable
+    (:func:`explorer.physics.catenary.cable_kernel`); given ``H`` and the geometry, Irvine's two
+    equations [1]_ fix ``V_A`` and the unstretched length ``L0``, found by Newton's method in
+    ``(V_A, L0)`` from the inextensible cable of the same ``H``.
+
+    Parameters
+    ----------
+    l, h : float
+        Span and rise [m].
+    w : float
+        Weight per length [N/m], > 0.
+    ea : float
+        Axial stiffness [N], > 0; ``inf`` gives the inextensible cable.
+    x : float
+        Chord tension [N], > 0.
+
+    Returns
+    -------
+    tuple of float
+        The 11 values of :func:`~explorer.physics.catenary.cable_kernel` (``L0`` unstretched;
+        ``d2V`` is the inextensible cable's, used only as curvature by the solvers) followed by
+        the stretched length [m].
+
+    Notes
+    -----
+    ``dV/dx`` is exact, by implicit differentiation of Irvine's equations. A vertical cable
+    (``l = 0``) keeps the inextensible tensions of its chord tension and stretches under them:
+    ``L0 (1 + T_low / EA) + w L0^2 / (2 EA) = |h|``.
+    """
+    r = cable_kernel(l, h, w, x)
+    if not math.isfinite(ea) or w == 0.0:
+        if not math.isfinite(ea):
+            return r + (r[6],)
+        # massless elastic cable: straight, tension x, stretched to the chord
+        return r[:6] + (r[6] / (1.0 + x / ea),) + r[7:] + (r[6],)
+    H, va, vb, ta, tb, t_low, L0, z_low, dv, d2v, alpha = r
+    if l == 0.0:
+        # L0 (1 + t_low / EA) + w L0^2 / (2 EA) = |h|, the smaller positive root
+        p = 1.0 + t_low / ea
+        q = w / (2.0 * ea)
+        L0 = 2.0 * abs(h) / (p + math.sqrt(p * p + 4.0 * q * abs(h)))
+        return H, va, vb, ta, tb, t_low, L0, z_low, dv, d2v, alpha, abs(h)
+    # Newton on Irvine's equations in (V_A, L0) at fixed H, from the inextensible cable,
+    # with step halving on |f1| + |f2|; NaN everywhere if it fails
+    L0 = L0 / (1.0 + 0.5 * (ta + tb) / ea)
+    scale = l + abs(h)
+    f1, f2, j11, j12, j21, j22 = _irvine(l, h, w, ea, H, va, L0)
+    norm = abs(f1) + abs(f2)
+    for _ in range(60):
+        if norm <= 1e-13 * scale:
+            break
+        det = j11 * j22 - j12 * j21
+        if det == 0.0 or not math.isfinite(det):
+            break
+        dva = (-f1 * j22 + f2 * j12) / det
+        dl0 = (-f2 * j11 + f1 * j21) / det
+        t = 1.0
+        for _ in range(50):
+            if L0 + t * dl0 > 0.0:
+                r2 = _irvine(l, h, w, ea, H, va + t * dva, L0 + t * dl0)
+                n2 = abs(r2[0]) + abs(r2[1])
+                if n2 < norm:
+                    break
+            t *= 0.5
+        else:
+            break
+        va += t * dva
+        L0 += t * dl0
+        f1, f2, j11, j12, j21, j22 = r2
+        norm = n2
+    if not (norm <= 1e-9 * scale):
+        nan = math.nan
+        return nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, alpha, nan
+    vb = va + w * L0
+    a = va / H
+    b = vb / H
+    ra = math.sqrt(1.0 + a * a)
+    rb = math.sqrt(1.0 + b * b)
+    j11 = (1.0 / rb - 1.0 / ra) / w
+    j12 = H / ea + 1.0 / rb
+    j21 = L0 / ea + (b / rb - a / ra) / w
+    j22 = vb / ea + b / rb
+    f1h = L0 / ea + (math.asinh(b) - math.asinh(a) - b / rb + a / ra) / w
+    f2h = (1.0 / rb - 1.0 / ra) / w
+    det = j11 * j22 - j12 * j21
+    dva_dh = (-f1h * j22 + f2h * j12) / det
+    ta = H * ra
+    tb = H * rb
+    if va < 0.0 < vb:
+        t_low = H
+        s = -va / w                                 # unstretched arc length to the low point
+        z_low = (va * s + 0.5 * w * s * s) / ea + (H / w) * (1.0 - ra)
+    else:
+        t_low = min(ta, tb)
+        z_low = min(0.0, h)
+    stretch = (vb * tb - va * ta + H * H * (math.asinh(b) - math.asinh(a))) / (2.0 * w * ea)
+    return (H, va, vb, ta, tb, t_low, L0, z_low, alpha * dva_dh, d2v, alpha, L0 + stretch)

@@ -21,7 +21,7 @@ def _positive(name, value, unit):
 
 @dataclass(frozen=True)
 class Robot:
-    """A cable robot with a point-mass platform.
+    """A cable robot: frame exits, cables and a point-mass or rigid platform.
 
     Attributes
     ----------
@@ -36,7 +36,17 @@ class Robot:
     gravity : float
         [m/s^2], > 0.
     external_force : ndarray, shape (3,)
-        Constant force on the platform in addition to gravity [N].
+        Constant force on the platform in addition to gravity [N], world frame.
+    external_moment : ndarray, shape (3,)
+        Constant moment on the platform about its reference point [N m], world frame; zero
+        for a point mass.
+    attachments : ndarray, shape (m, 3), or None
+        Body-frame attachment point of each cable [m] (a rigid platform, 6 DOF); None for a
+        point mass (3 DOF).
+    centre_of_mass : ndarray, shape (3,)
+        Body-frame centre of mass [m] (rigid platform; zero for a point mass).
+    cable_stiffness : ndarray, shape (m,)
+        Axial stiffness EA of each cable [N]; ``inf`` for inextensible cables.
     name : str
     """
 
@@ -47,6 +57,10 @@ class Robot:
     max_tension: np.ndarray
     gravity: float = STANDARD_GRAVITY
     external_force: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    external_moment: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    attachments: np.ndarray | None = None
+    centre_of_mass: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    cable_stiffness: np.ndarray = field(default_factory=lambda: np.array(np.inf))
     name: str = "robot"
 
     def __post_init__(self):
@@ -76,8 +90,30 @@ class Robot:
             raise ValueError("cable.max_tension must be above cable.min_tension, got "
                              f"{self.max_tension!r} <= {self.min_tension!r}")
         force = np.array(np.broadcast_to(np.asarray(self.external_force, float), (3,)))
-        if not np.all(np.isfinite(force)):
-            raise ValueError("external force must be finite")
+        moment = np.array(np.broadcast_to(np.asarray(self.external_moment, float), (3,)))
+        com = np.array(np.broadcast_to(np.asarray(self.centre_of_mass, float), (3,)))
+        if not (np.all(np.isfinite(force)) and np.all(np.isfinite(moment))):
+            raise ValueError("platform.wrench must be finite")
+        if not np.all(np.isfinite(com)):
+            raise ValueError("platform.centre_of_mass must be finite")
+        stiffness = np.array(np.broadcast_to(np.asarray(self.cable_stiffness, float), (m,)))
+        if np.any(np.isnan(stiffness)) or np.any(stiffness <= 0):
+            raise ValueError(f"cable.stiffness must be > 0 N, got {self.cable_stiffness!r}")
+        attach = None
+        if self.attachments is not None:
+            attach = np.array(self.attachments, dtype=float)
+            if attach.shape != (m, 3) or not np.all(np.isfinite(attach)):
+                raise ValueError(f"platform.attachments must hold one finite [x, y, z] per "
+                                 f"exit ({m}), got shape {attach.shape}")
+            if m < 6:
+                raise ValueError(f"a rigid platform (platform.attachments) needs at least 6 "
+                                 f"cables, got {m}")
+        else:
+            if np.any(moment != 0):
+                raise ValueError("platform.wrench has a moment, but a point-mass platform "
+                                 "cannot take one (give platform.attachments)")
+            if np.any(com != 0):
+                raise ValueError("platform.centre_of_mass needs platform.attachments")
         object.__setattr__(self, "exit_points", exits)
         object.__setattr__(self, "platform_mass",
                            _positive("platform.mass", self.platform_mass, "kg"))
@@ -86,8 +122,33 @@ class Robot:
         object.__setattr__(self, "min_tension", tmin)
         object.__setattr__(self, "max_tension", tmax)
         object.__setattr__(self, "external_force", force)
-        for a in (exits, density, tmin, tmax, force):
-            a.setflags(write=False)
+        object.__setattr__(self, "external_moment", moment)
+        object.__setattr__(self, "centre_of_mass", com)
+        object.__setattr__(self, "cable_stiffness", stiffness)
+        object.__setattr__(self, "attachments", attach)
+        for a in (exits, density, tmin, tmax, force, moment, com, stiffness, attach):
+            if a is not None:
+                a.setflags(write=False)
+
+    @property
+    def rigid(self) -> bool:
+        """True for a rigid (6-DOF) platform, False for a point mass."""
+        return self.attachments is not None
+
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom n of the platform: 3 or 6."""
+        return 6 if self.rigid else 3
+
+    @property
+    def elastic(self) -> bool:
+        """True when some cable has a finite stiffness."""
+        return bool(np.any(np.isfinite(self.cable_stiffness)))
+
+    @property
+    def external_wrench(self) -> np.ndarray:
+        """``[Fx, Fy, Fz, Mx, My, Mz]`` [N, N m]: the external wrench besides gravity."""
+        return np.concatenate([self.external_force, self.external_moment])
 
     @property
     def n_cables(self) -> int:

@@ -1,12 +1,16 @@
-"""Batched tension distribution for a point-mass platform: the public entry point.
+"""Batched tension distribution: the public entry point.
 
-:func:`solve_tensions` takes a :class:`~explorer.physics.Robot` and ``(N, 3)`` poses and
-returns a :class:`TensionResult` with one status per pose (:mod:`explorer.solvers.status`).
-Methods (``method=``):
+:func:`solve_tensions` takes a :class:`~explorer.physics.Robot` and poses, ``(N, 3)`` positions
+for a point mass or ``(N, 6)`` ``x, y, z, roll, pitch, yaw`` [m, rad] for a rigid platform,
+and returns a :class:`TensionResult` with one status per pose
+(:mod:`explorer.solvers.status`). Methods (``method=``):
 
 ``newton-kkt`` (default)
     Equilibrium and optimality solved together (Newton on the KKT conditions of the nonlinear
     problem, exact Hessian, bounds by an active set), compiled with numba; the true optimum.
+    Inextensible point-mass robots with ``min-variance`` or ``min-norm`` use the specialised
+    3-row kernel (:mod:`._point_mass`); rigid platforms, elastic cables and the
+    ``mid-range`` and ``min-max`` objectives use the general kernel (:mod:`._general`).
 ``liu-qiu-2015``
     The paper's steps 1-8, faithfully: fixed point ``H <- J(H)^+ W`` from the straight-line
     solution, then one QP with ``J`` frozen there (piqp). Its rows carry the equilibrium
@@ -21,14 +25,23 @@ import numpy as np
 
 from ..physics.catenary import cable_state
 from ..physics.robot import Robot
-from . import _point_mass
+from . import _general, _point_mass
 from .status import NOT_CONVERGED, OK, STATUS_NAMES
 
-__all__ = ["METHODS", "MODELS", "OBJECTIVES", "TensionResult", "equilibrium_residual",
-           "solve_tensions"]
+__all__ = ["METHODS", "MODELS", "OBJECTIVES", "OBJECTIVE_DESCRIPTIONS", "TensionResult",
+           "equilibrium_residual", "rotation_matrices", "solve_tensions"]
 
 MODELS = ("catenary", "straight")
-OBJECTIVES = {"min-variance": _point_mass.MIN_VARIANCE, "min-norm": _point_mass.MIN_NORM}
+# name -> general kernel code; the point-mass kernel shares the first two codes
+OBJECTIVES = {"min-variance": _general.MIN_VARIANCE, "min-norm": _general.MIN_NORM,
+              "mid-range": _general.MID_RANGE, "min-max": _general.MIN_MAX}
+OBJECTIVE_DESCRIPTIONS = {
+    "min-variance": "variance of the horizontal tensions (Eq. 8 of Liu & Qiu)",
+    "min-norm": "sum of the squared platform-end tensions",
+    "mid-range": "sum of squared distances of the chord tensions from the middle of "
+                 "[T_min, T_max] (Pott's closed form for straight cables)",
+    "min-max": "the largest tension along any cable (what sizing needs)",
+}
 
 # An 'ok' answer must hold the platform to this fraction of |W| (the issue's 1e-9 m g).
 RESIDUAL_LIMIT = 1e-9
@@ -40,8 +53,8 @@ class TensionResult:
 
     Attributes
     ----------
-    poses : ndarray (N, 3)
-        Platform positions [m].
+    poses : ndarray (N, 3) or (N, 6)
+        Platform positions [m] (and roll, pitch, yaw [rad] for a rigid platform).
     status : ndarray (N,) int8
         Status codes, see :mod:`explorer.solvers.status`.
     horizontal : ndarray (N, m)
@@ -52,10 +65,13 @@ class TensionResult:
         Tension at the platform end and at the exit [N].
     length : ndarray (N, m)
         Unstretched length [m].
+    stretched_length : ndarray (N, m)
+        Length under load [m] (equal to ``length`` for inextensible cables).
     lowest_z : ndarray (N, m)
         Height of the cable's lowest point [m] (clearance over the floor z = 0).
     residual : ndarray (N,)
-        Largest equilibrium residual ``|sum f_i - W|`` over the three axes [N].
+        Largest equilibrium residual ``|sum f_i - W|`` over the rows [N; N m for the moment
+        rows of a rigid platform].
     iterations : ndarray (N,)
         Newton (or fixed-point) iterations used.
     model, objective, method : str
@@ -70,6 +86,7 @@ class TensionResult:
     length: np.ndarray
     lowest_z: np.ndarray
     residual: np.ndarray
+    stretched_length: np.ndarray
     iterations: np.ndarray
     model: str
     objective: str
@@ -99,24 +116,57 @@ def _geometry(exits, poses):
     return span, d[..., 2], ux, uy
 
 
+def rotation_matrices(poses) -> np.ndarray:
+    """Rotation matrices ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (N, 3, 3) of (N, 6) poses.
+
+    Body-frame vectors map to the world frame as ``R b``: roll about the world x axis first,
+    then pitch about world y, then yaw about world z (extrinsic x-y-z; the aerospace and
+    ROS REP 103 convention). Three-column poses have R = I.
+    """
+    from scipy.spatial.transform import Rotation
+
+    poses = np.asarray(poses, float)
+    if poses.shape[1] < 6:
+        return np.broadcast_to(np.eye(3), (poses.shape[0], 3, 3)).copy()
+    return Rotation.from_euler("xyz", poses[:, 3:6]).as_matrix()
+
+
 def equilibrium_residual(robot: Robot, poses, horizontal, vertical):
-    """Largest residual of the platform's force balance [N], per pose.
+    """Largest residual of the platform's equilibrium [N; N m for moments], per pose.
+
+    Computed from the cables' pulls alone, independently of the solvers: forces
+    ``sum_i f_i + m g + F_ext`` and, for a rigid platform, moments about the reference point
+    ``sum_i (R b_i) x f_i + (R c) x m g + M_ext`` (PHYSICS.md section 2), with
+    ``f_i = H_i u_i + V_i e_z``.
 
     Parameters
     ----------
     robot : Robot
-    poses : array_like (N, 3)
-        [m].
+    poses : array_like (N, 3) or (N, 6)
+        [m, rad].
     horizontal, vertical : array_like (N, m)
         H and V_A of each cable [N].
     """
     poses = np.asarray(poses, float)
-    _, _, ux, uy = _geometry(robot.exit_points, poses)
-    W = robot.wrench
-    r = np.stack([np.sum(horizontal * ux, axis=1) - W[0],
-                  np.sum(horizontal * uy, axis=1) - W[1],
-                  np.sum(vertical, axis=1) - W[2]], axis=1)
-    return np.max(np.abs(r), axis=1)
+    horizontal = np.asarray(horizontal, float)
+    vertical = np.asarray(vertical, float)
+    if robot.rigid:
+        arms = np.einsum("nij,mj->nmi", rotation_matrices(poses), robot.attachments)
+    else:
+        arms = np.zeros((poses.shape[0], robot.n_cables, 3))
+    d = robot.exit_points[None] - poses[:, None, :3] - arms
+    span = np.hypot(d[..., 0], d[..., 1])
+    safe = np.where(span > 0, span, 1.0)
+    f = np.stack([np.where(span > 0, horizontal * d[..., 0] / safe, 0.0),
+                  np.where(span > 0, horizontal * d[..., 1] / safe, 0.0), vertical], axis=-1)
+    gravity = np.array([0.0, 0.0, -robot.platform_mass * robot.gravity])
+    rows = f.sum(axis=1) + gravity + robot.external_force
+    if robot.rigid:
+        com = rotation_matrices(poses) @ robot.centre_of_mass
+        moments = (np.cross(arms, f).sum(axis=1) + np.cross(com, gravity)
+                   + robot.external_moment)
+        rows = np.concatenate([rows, moments], axis=1)
+    return np.max(np.abs(rows), axis=1)
 
 
 def _weights(robot, model):
@@ -137,6 +187,7 @@ def result_from_chord(robot, poses, model, x, status, iterations, objective, met
     xs = np.where(ok[:, None], x, 1.0)
     st = cable_state(span, rise, w, xs)
     fields = {
+        "stretched_length": st.unstretched_length,
         "horizontal": st.horizontal_tension,
         "vertical": st.vertical_platform,
         "tension_platform": st.tension_platform,
@@ -177,20 +228,54 @@ def _solve_newton(robot, poses, model, objective, max_iterations):
                             out, residual)
     return TensionResult(poses=poses, status=status.astype(np.int8), horizontal=out[0].T,
                          vertical=out[1].T, tension_platform=out[2].T, tension_exit=out[3].T,
-                         length=out[4].T, lowest_z=out[5].T, residual=residual,
-                         iterations=iterations, model=model, objective=objective,
-                         method="newton-kkt")
+                         length=out[4].T, lowest_z=out[5].T, stretched_length=out[4].T,
+                         residual=residual, iterations=iterations, model=model,
+                         objective=objective, method="newton-kkt")
+
+
+def _solve_general(robot, poses, model, objective, max_iterations):
+    N, m = poses.shape[0], robot.n_cables
+    full = np.zeros((N, 6))
+    full[:, :poses.shape[1]] = poses
+    x = np.empty((N, m))
+    status = np.empty(N, dtype=np.int64)
+    iterations = np.empty(N, dtype=np.int64)
+    out = np.empty((7, m, N))
+    residual = np.empty(N)
+    attach = robot.attachments if robot.rigid else np.zeros((m, 3))
+    _general.solve_batch(full, robot.exit_points, np.ascontiguousarray(attach),
+                         robot.centre_of_mass, robot.platform_mass * robot.gravity,
+                         robot.external_wrench, robot.rigid, _weights(robot, model),
+                         robot.cable_stiffness, robot.min_tension, robot.max_tension,
+                         OBJECTIVES[objective], max_iterations, x, status, iterations, out,
+                         residual)
+    return TensionResult(poses=poses, status=status.astype(np.int8), horizontal=out[0].T,
+                         vertical=out[1].T, tension_platform=out[2].T, tension_exit=out[3].T,
+                         length=out[4].T, lowest_z=out[5].T, stretched_length=out[6].T,
+                         residual=residual, iterations=iterations, model=model,
+                         objective=objective, method="newton-kkt")
+
+
+def _solve_engine(robot, poses, model, objective, max_iterations):
+    if (robot.rigid or objective not in ("min-variance", "min-norm")
+            or (robot.elastic and model == "catenary")):
+        return _solve_general(robot, poses, model, objective, max_iterations)
+    return _solve_newton(robot, poses, model, objective, max_iterations)
 
 
 def _solve_liu_qiu(robot, poses, model, objective, max_iterations):
     from ._liu_qiu import solve_liu_qiu
+
+    if robot.rigid or robot.elastic or objective not in ("min-variance", "min-norm"):
+        raise ValueError("method liu-qiu-2015 is the paper's algorithm: a point-mass platform, "
+                         "inextensible cables, min-variance or min-norm")
 
     return solve_liu_qiu(robot, poses, model, objective, max_iterations)
 
 
 # method name -> (function, default max_iterations)
 METHODS = {
-    "newton-kkt": (_solve_newton, 50),
+    "newton-kkt": (_solve_engine, 50),
     "liu-qiu-2015": (_solve_liu_qiu, 200),
 }
 
@@ -203,13 +288,14 @@ def solve_tensions(robot: Robot, poses, *, model: str = "catenary",
     Parameters
     ----------
     robot : Robot
-    poses : array_like (N, 3)
-        Platform positions [m]; a non-finite row gets ``not-converged``.
+    poses : array_like (N, 3) or (N, 6)
+        Platform positions [m]; for a rigid platform also roll, pitch, yaw [rad]
+        (``R = Rz(yaw) Ry(pitch) Rx(roll)``; three columns mean zero orientation). A
+        non-finite row gets ``not-converged``.
     model : {'catenary', 'straight'}
-        Sagging inextensible cables, or massless straight ones.
-    objective : {'min-variance', 'min-norm'}
-        Variance of the horizontal tensions (Eq. 8 in [1]_) or the sum of squared
-        platform-end tensions.
+        Sagging cables (elastic where the robot gives a stiffness), or massless straight ones.
+    objective : {'min-variance', 'min-norm', 'mid-range', 'min-max'}
+        See ``OBJECTIVE_DESCRIPTIONS``.
     method : {'newton-kkt', 'liu-qiu-2015'}
         See the module notes.
     max_iterations : int, optional
@@ -236,8 +322,10 @@ def solve_tensions(robot: Robot, poses, *, model: str = "catenary",
     if int(max_iterations) < 1:
         raise ValueError(f"max_iterations must be >= 1, got {max_iterations}")
     poses = np.ascontiguousarray(np.asarray(poses, dtype=float))
-    if poses.ndim != 2 or poses.shape[1] != 3:
-        raise ValueError(f"poses must have shape (N, 3), got {poses.shape}")
+    columns = (3, 6) if robot.rigid else (3,)
+    if poses.ndim != 2 or poses.shape[1] not in columns:
+        raise ValueError(f"poses must have shape (N, {' or '.join(map(str, columns))}) for "
+                         f"this robot, got {poses.shape}")
     finite = np.all(np.isfinite(poses), axis=1)
     if not np.all(finite):
         safe = np.where(finite[:, None], poses, 0.0)
@@ -251,7 +339,7 @@ def _mask_rows(res: TensionResult, bad, poses):
     status[bad] = NOT_CONVERGED
     fields = {}
     for k in ("horizontal", "vertical", "tension_platform", "tension_exit", "length",
-              "lowest_z"):
+              "lowest_z", "stretched_length"):
         a = getattr(res, k).copy()
         a[bad] = np.nan
         fields[k] = a
