@@ -31,6 +31,43 @@ def _time(function, repeat=1):
     return best, out
 
 
+RIGID_ROBOT = Path(__file__).resolve().parents[1] / "configs" / "field_robot_8_cable_rigid.yaml"
+
+
+def rigid_poses(n, seed=6):
+    """Draw ``n`` poses of the 8-cable field robot (a fixed seed).
+
+    x in [-24, 24], y in [-15, 15], z in [2, 20] m, roll, pitch, yaw in [-0.1, 0.1] rad.
+    """
+    rng = np.random.default_rng(seed)
+    return np.column_stack([rng.uniform(-24, 24, n), rng.uniform(-15, 15, n),
+                            rng.uniform(2, 20, n), rng.uniform(-0.1, 0.1, (n, 3))])
+
+
+def _rigid_rows(rows, n_poses):
+    """Rows for the 8-cable rigid platform (configs/field_robot_8_cable_rigid.yaml)."""
+    from dataclasses import replace
+
+    from .solvers import solve_tensions
+    from .study import load_robot
+
+    if not RIGID_ROBOT.is_file():
+        return
+    elastic = load_robot(RIGID_ROBOT)
+    robot = replace(elastic, cable_stiffness=np.inf)
+    n = max(1000, n_poses // 5)
+    poses = rigid_poses(n)
+    solve_tensions(elastic, poses[:100])                      # load the compiled kernel
+    for label, rb, kw, count in (
+            ("8-cable rigid platform, catenary, min-variance", robot, {}, n),
+            ("8-cable rigid platform, elastic catenary, min-variance", elastic, {}, n),
+            ("8-cable rigid platform, catenary, min-max", robot, {"objective": "min-max"},
+             max(100, n // 100))):
+        seconds, res = _time(lambda: solve_tensions(rb, poses[:count], **kw))
+        rows.append((label, count, seconds, f"ok {res.counts()['ok']}/{count}, max residual "
+                     f"{np.nanmax(res.residual):.1e} N"))
+
+
 def run_benchmarks(robot_path, n_poses=1_000_000, loop_poses=1_000, end_to_end=True) -> str:
     """Run the benchmark rows and return the table as text."""
     from .solvers import solve_tensions
@@ -54,6 +91,8 @@ def run_benchmarks(robot_path, n_poses=1_000_000, loop_poses=1_000, end_to_end=T
     kernel_row("newton-kkt, straight, min-variance", model="straight")
     kernel_row("newton-kkt, catenary, min-norm", objective="min-norm")
 
+    _rigid_rows(rows, n_poses)
+
     sub = poses[:loop_poses]
     loop_s, (H_loop, rounds) = _time(lambda: frozen_qp_loop(robot, sub))
     diff = np.nanmax(np.abs(H_loop - result.horizontal[:loop_poses]))
@@ -64,7 +103,7 @@ def run_benchmarks(robot_path, n_poses=1_000_000, loop_poses=1_000, end_to_end=T
     write_s, _ = _time(lambda: atomic_write_table(result_table(result), scratch))
     scratch.unlink()
     rows.append(("parquet writer (result_table + atomic write)", n_poses, write_s,
-                 f"{robot.n_cables * 6 + 7} columns"))
+                 f"{len(result_table(result).column_names)} columns"))
 
     e2e = None
     if end_to_end:

@@ -16,9 +16,13 @@ def _solve(args) -> int:
     from .study import load_robot, read_poses
 
     robot = load_robot(args.robot)
-    poses = read_poses(args.poses)
+    poses = read_poses(args.poses, orientation=robot.rigid)
     if args.out is not None and args.out.suffix.lower() != ".parquet":
         raise InputError(f"{args.out}: --out must name a .parquet file")
+    if args.method != "newton-kkt" and (robot.rigid or robot.elastic
+                                        or args.objective not in ("min-variance", "min-norm")):
+        raise InputError(f"--method {args.method} is the paper's algorithm: it takes a "
+                         "point-mass platform, inextensible cables and min-variance or min-norm")
     start = time.perf_counter()
     result = solve_tensions(robot, poses, model=args.model, objective=args.objective,
                             method=args.method)
@@ -41,7 +45,11 @@ def _table(result, limit=50) -> str:
 
     m = result.horizontal.shape[1]
     frame = pd.DataFrame({"x [m]": result.poses[:, 0], "y [m]": result.poses[:, 1],
-                          "z [m]": result.poses[:, 2], "status": result.status_names})
+                          "z [m]": result.poses[:, 2]})
+    if result.poses.shape[1] == 6:
+        for k, angle in enumerate(("roll", "pitch", "yaw")):
+            frame[f"{angle} [rad]"] = result.poses[:, 3 + k]
+    frame["status"] = result.status_names
     for i in range(m):
         frame[f"T_platform_{i + 1} [N]"] = result.tension_platform[:, i]
     for i in range(m):

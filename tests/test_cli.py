@@ -31,7 +31,7 @@ def test_solve_writes_the_contract(tmp_path):
     table = pd.read_parquet(out)
     expected = ["x", "y", "z", "status", "feasible", "residual", "iterations"]
     for stem in ("horizontal", "vertical", "tension_platform", "tension_exit", "length",
-                 "lowest_z"):
+                 "lowest_z", "stretched_length"):
         expected += [f"{stem}_{i}" for i in range(1, 5)]
     assert list(table.columns) == expected
     poses = pd.read_csv(PAPER_PATH)

@@ -308,6 +308,6 @@ def test_bad_parameters_raise(camera_robot):
     with pytest.raises(ValueError, match="model"):
         solve_tensions(camera_robot, [[1, 2, 3]], model="elastic")
     with pytest.raises(ValueError, match="objective"):
-        solve_tensions(camera_robot, [[1, 2, 3]], objective="min-max")
+        solve_tensions(camera_robot, [[1, 2, 3]], objective="max-min")
     with pytest.raises(ValueError, match="poses"):
         solve_tensions(camera_robot, [[1, 2]])

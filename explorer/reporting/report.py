@@ -81,14 +81,14 @@ def _base_design(study):
     base = {"cable.density": robot["density"], "cable.min_tension": robot["min_tension"],
             "cable.max_tension": robot["max_tension"], "platform.mass": robot["mass"],
             "gravity": robot["gravity"], "exits.height": max(p[2] for p in robot["exits"]),
-            "exits.spread": 1.0}
+            "exits.spread": 1.0, "cable.stiffness": robot.get("stiffness")}
     sizes = [len(v) for _, v in study["grid"]]
     for design in range(int(np.prod(sizes)) if sizes else 1):
         values, rest = {}, design
         for (key, options), n in zip(reversed(study["grid"]), reversed(sizes)):
             rest, k = divmod(rest, n)
             values[key] = options[k]
-        if all(np.isclose(values[k], base[k]) for k in values):
+        if all(base[k] is not None and np.isclose(values[k], base[k]) for k in values):
             return design
     return 0
 
@@ -149,8 +149,11 @@ def build_report(out_dir) -> Path:
     else:
         ropes = (f"cable {robot['density']:g} kg/m, bounds [{robot['min_tension']:g}, "
                  f"{robot['max_tension']:g}] N")
+    if robot.get("stiffness") is not None:
+        ropes += f", elastic (EA {robot['stiffness']:.4g} N)"
+    platform = "rigid platform (6 DOF)" if robot.get("rigid") else "point-mass platform"
     summary = [
-        f"<p>Robot <b>{html.escape(robot['name'])}</b>: {m} cables, platform "
+        f"<p>Robot <b>{html.escape(robot['name'])}</b>: {m} cables, {platform} "
         f"{robot['mass']:g} kg, {ropes}, g = {robot['gravity']:g} "
         f"m/s². Models: {', '.join(study['models'])}; objective <code>{study['objective']}"
         f"</code>; method <code>{study['method']}</code>.</p>",

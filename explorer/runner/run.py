@@ -112,8 +112,8 @@ def solve_trajectory(study: Study, index: int, design: int, out_dir: str) -> dic
     _inject_faults(cid)
     start = time.perf_counter()
     traj = study.trajectories[index]
-    t, poses = traj.sample()
     robot = study.design_robot(design)
+    t, poses = traj.sample_poses(robot)
     results = {model: solve_tensions(robot, poses, model=model, objective=study.objective,
                                      method=study.method) for model in study.models}
     units = {k: GRID_KEYS[k][0] for k in study.grid_keys}
@@ -168,6 +168,11 @@ def study_description(study: Study) -> dict:
                      "mass": r.platform_mass, "density": float(r.cable_density.max()),
                      "min_tension": float(r.min_tension.max()),
                      "max_tension": float(r.max_tension.min()), "gravity": r.gravity,
+                     "stiffness": (float(r.cable_stiffness.min()) if r.elastic else None),
+                     "rigid": r.rigid,
+                     "attachments": None if r.attachments is None else r.attachments.tolist(),
+                     "centre_of_mass": r.centre_of_mass.tolist(),
+                     "wrench": r.external_wrench.tolist(),
                      "per_cable": {"density": r.cable_density.tolist(),
                                    "min_tension": r.min_tension.tolist(),
                                    "max_tension": r.max_tension.tolist()}},

@@ -40,11 +40,12 @@ COLUMNS = {
 
 def _solve_all(study: Study, robot, model):
     """Solve the workspace and every trajectory; returns the arrays the sizing needs."""
-    kw = dict(model=model, objective=study.objective, method=study.method)
+    objective = study.sizing.objective or study.objective
+    kw = dict(model=model, objective=objective, method=study.method)
     ws = solve_tensions(robot, study.workspace.poses(robot), **kw)
     trajectories = []
     for traj in study.trajectories:
-        t, poses = traj.sample()
+        t, poses = traj.sample_poses(robot)
         trajectories.append((t, solve_tensions(robot, poses, **kw)))
     return ws, trajectories
 

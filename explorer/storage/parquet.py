@@ -1,9 +1,12 @@
 """Parquet tables of solve results: columns, units, format version, atomic writes.
 
-A result table has, in input order, the columns ``x, y, z`` [m], ``status`` (a name from
+A result table has, in input order, the columns ``x, y, z`` [m] (then ``roll, pitch, yaw``
+[rad] for a rigid platform), ``status`` (a name from
 :mod:`explorer.solvers.status`), ``feasible`` (status is ``ok``), ``residual`` [N],
 ``iterations`` and, for each cable ``i = 1..m``, ``horizontal_i``, ``vertical_i``,
-``tension_platform_i``, ``tension_exit_i`` [N], ``length_i`` [m] and ``lowest_z_i`` [m].
+``tension_platform_i``, ``tension_exit_i`` [N], ``length_i`` (unstretched) [m],
+``lowest_z_i`` [m] and ``stretched_length_i`` [m] (equal to ``length_i`` for inextensible
+cables).
 Each field carries its unit in the field metadata (key ``unit``); the schema metadata carries
 ``explorer.format_version`` and the provenance given by the writer.
 """
@@ -34,6 +37,7 @@ PER_CABLE = {
     "tension_exit": ("tension_exit", "N", "tension at the exit (pulley) end"),
     "length": ("length", "m", "unstretched length"),
     "lowest_z": ("lowest_z", "m", "height of the cable's lowest point"),
+    "stretched_length": ("stretched_length", "m", "length under load (elastic cables)"),
 }
 
 
@@ -54,6 +58,10 @@ def result_table(result, provenance: dict | None = None) -> pa.Table:
     for k, axis in enumerate("xyz"):
         add(axis, pa.array(np.ascontiguousarray(result.poses[:, k])), "m",
             f"platform position, {axis}")
+    if result.poses.shape[1] == 6:
+        for k, angle in enumerate(("roll", "pitch", "yaw")):
+            add(angle, pa.array(np.ascontiguousarray(result.poses[:, 3 + k])), "rad",
+                f"platform orientation, {angle} (R = Rz(yaw) Ry(pitch) Rx(roll))")
     status = pa.DictionaryArray.from_arrays(pa.array(result.status.astype(np.int8)),
                                             pa.array(STATUS_NAMES))
     add("status", status, "", "solver status: " + ", ".join(STATUS_NAMES))

@@ -1,4 +1,4 @@
-"""Pose files: CSV or parquet with columns ``x, y, z`` [m]."""
+"""Pose files: CSV or parquet with columns ``x, y, z`` [m] (and ``roll, pitch, yaw`` [rad])."""
 
 from __future__ import annotations
 
@@ -11,11 +11,14 @@ from ..errors import InputError
 __all__ = ["read_poses"]
 
 
-def read_poses(path) -> np.ndarray:
-    """Read poses (N, 3) [m] from a ``.csv`` or ``.parquet`` file with columns x, y, z.
+def read_poses(path, orientation: bool = False) -> np.ndarray:
+    """Read poses from a ``.csv`` or ``.parquet`` file with columns x, y, z [m].
 
-    Other columns are ignored. A missing column, a non-numeric or non-finite value, or an
-    empty file raises :class:`InputError` naming the file (and the row, for a bad value).
+    With ``orientation`` (a rigid platform) the result is (N, 6): ``x, y, z, roll, pitch,
+    yaw`` [m, rad], the angles from columns of those names, zero when the file has none of
+    them (all three or none). Otherwise (N, 3). Other columns are ignored. A missing column,
+    a non-numeric or non-finite value, or an empty file raises :class:`InputError` naming the
+    file (and the row, for a bad value).
     """
     import pandas as pd
 
@@ -41,13 +44,24 @@ def read_poses(path) -> np.ndarray:
         raise InputError(f"{path}: missing column(s) {', '.join(missing)} (need x, y, z in m)")
     if len(frame) == 0:
         raise InputError(f"{path}: no poses")
+    names = ["x", "y", "z"]
+    if orientation:
+        angles = [c for c in ("roll", "pitch", "yaw") if c in frame.columns]
+        if angles and len(angles) < 3:
+            missing = [c for c in ("roll", "pitch", "yaw") if c not in angles]
+            raise InputError(f"{path}: has {', '.join(angles)} but not {', '.join(missing)} "
+                             "(give roll, pitch, yaw in rad, or none of them)")
+        names += angles
     columns = []
-    for c in ("x", "y", "z"):
+    for c in names:
         values = pd.to_numeric(frame[c], errors="coerce").to_numpy(dtype=float)
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             row = int(bad[0])
+            unit = "m" if c in "xyz" else "rad"
             raise InputError(f"{path}: row {row + 1}: {c} = {frame[c].iloc[row]!r} is not a "
-                             "finite number [m]")
+                             f"finite number [{unit}]")
         columns.append(values)
+    if orientation and len(columns) == 3:
+        columns += [np.zeros(len(frame))] * 3
     return np.ascontiguousarray(np.column_stack(columns))

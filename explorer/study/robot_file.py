@@ -6,21 +6,32 @@ The contract::
     gravity: 9.8            # m/s^2, optional, default 9.80665
     platform:
       mass: 50.0            # kg
+      # optional:
+      wrench: [0, 0, 0, 0, 0, 0]   # [Fx, Fy, Fz] N, [Mx, My, Mz] N m: world frame, at the
+                                   # reference point, besides gravity (moments: rigid only)
+      attachments:          # rigid platform (6 DOF): one body-frame [x, y, z] per exit, m
+        - [-0.5, -0.5, 0.5]
+        - ...
+      centre_of_mass: [0, 0, 0]    # body frame, m (rigid only; default the reference point)
     cable:
       density: 0.188        # kg/m
       min_tension: 10.0     # N
       max_tension: 10000.0  # N
+      stiffness: 2.0e7      # N, axial stiffness EA; optional, absent or null: inextensible
     exits:                  # one [x, y, z] per cable, m
       - [0, 0, 23]
       - ...
 
 ``cable`` may also be a list with one such mapping per exit, for frames with different ropes
-or winches.
+or winches. With ``platform.attachments`` the poses are ``x, y, z, roll, pitch, yaw`` (m, rad):
+the platform's reference point and ``R = Rz(yaw) Ry(pitch) Rx(roll)``, see
+:func:`explorer.solvers._general.rotation`.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import yaml
@@ -32,7 +43,23 @@ __all__ = ["load_robot", "read_yaml", "robot_from_mapping"]
 
 _TOP = {"name", "gravity", "platform", "cable", "exits"}
 _PLATFORM = {"mass"}
+_PLATFORM_OPTIONAL = {"attachments", "centre_of_mass", "wrench"}
 _CABLE = {"density", "min_tension", "max_tension"}
+_CABLE_OPTIONAL = {"stiffness"}
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, reading ``2.6e6`` as a float as YAML 1.2 does (1.1: a string)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                   |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                   |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                   |[-+]?\.(?:inf|Inf|INF)
+                   |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
 
 
 def read_yaml(path) -> object:
@@ -45,7 +72,7 @@ def read_yaml(path) -> object:
     except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: cannot read ({exc.__class__.__name__})") from None
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -66,36 +93,62 @@ def _number(where, key, value, unit, *, positive=False, non_negative=False):
     return v
 
 
-def _checked_mapping(where, name, section, allowed):
-    """Check that ``section`` is a mapping holding exactly the keys ``allowed``."""
+def _checked_mapping(where, name, section, required, optional=frozenset()):
+    """Check that ``section`` is a mapping holding the keys ``required`` and no unknown key."""
     if not isinstance(section, dict):
         raise InputError(f"{where}{name} must be a mapping, got {type(section).__name__}")
+    allowed = set(required) | set(optional)
     unknown = sorted(set(map(str, section)) - allowed)
     if unknown:
         raise InputError(f"{where}unknown key '{name}.{unknown[0]}' (allowed: "
                          f"{', '.join(sorted(allowed))})")
-    for k in sorted(allowed):
+    for k in sorted(required):
         if k not in section:
             raise InputError(f"{where}missing key '{name}.{k}'")
     return section
 
 
-def _section(where, data, key, allowed):
+def _section(where, data, key, required, optional=frozenset()):
     if key not in data:
         raise InputError(f"{where}missing key '{key}'")
-    return _checked_mapping(where, key, data[key], allowed)
+    return _checked_mapping(where, key, data[key], required, optional)
+
+
+def _points(where, name, value, count=None):
+    """Validate a list of [x, y, z] points [m]."""
+    if not isinstance(value, list):
+        raise InputError(f"{where}{name} must be a list of [x, y, z] points [m]")
+    if count is not None and len(value) != count:
+        raise InputError(f"{where}{name} lists {len(value)} points for {count} exits (one "
+                         "per exit)")
+    points = []
+    for i, point in enumerate(value):
+        if not isinstance(point, list) or len(point) != 3:
+            raise InputError(f"{where}{name}[{i}] must be [x, y, z] in m, got {point!r}")
+        points.append([_number(where, f"{name}[{i}][{j}]", v, "m") for j, v in enumerate(point)])
+    return points
+
+
+def _vector(where, name, value, size, unit):
+    if not isinstance(value, list) or len(value) != size:
+        raise InputError(f"{where}{name} must be a list of {size} numbers [{unit}], got "
+                         f"{value!r}")
+    return [_number(where, f"{name}[{j}]", v, unit) for j, v in enumerate(value)]
 
 
 def _rope(where, name, section):
-    """Validate one rope mapping: (density [kg/m], min_tension [N], max_tension [N])."""
-    _checked_mapping(where, name, section, _CABLE)
+    """Validate one rope mapping: (density [kg/m], min_tension [N], max_tension [N], EA [N])."""
+    _checked_mapping(where, name, section, _CABLE, _CABLE_OPTIONAL)
     density = _number(where, f"{name}.density", section["density"], "kg/m", positive=True)
     tmin = _number(where, f"{name}.min_tension", section["min_tension"], "N", non_negative=True)
     tmax = _number(where, f"{name}.max_tension", section["max_tension"], "N", positive=True)
     if tmax <= tmin:
         raise InputError(f"{where}{name}.max_tension ({tmax:g} N) must be above "
                          f"{name}.min_tension ({tmin:g} N)")
-    return density, tmin, tmax
+    stiffness = section.get("stiffness")
+    stiffness = math.inf if stiffness is None else _number(where, f"{name}.stiffness",
+                                                           stiffness, "N", positive=True)
+    return density, tmin, tmax, stiffness
 
 
 def robot_from_mapping(data, source: str = "robot") -> Robot:
@@ -115,20 +168,32 @@ def robot_from_mapping(data, source: str = "robot") -> Robot:
         raise InputError(f"{where}name must be a non-empty string, got {name!r}")
     gravity = _number(where, "gravity", data.get("gravity", STANDARD_GRAVITY), "m/s^2",
                       positive=True)
-    platform = _section(where, data, "platform", _PLATFORM)
+    platform = _section(where, data, "platform", _PLATFORM, _PLATFORM_OPTIONAL)
     mass = _number(where, "platform.mass", platform["mass"], "kg", positive=True)
     if "exits" not in data:
         raise InputError(f"{where}missing key 'exits'")
-    exits = data["exits"]
-    if not isinstance(exits, list):
-        raise InputError(f"{where}exits must be a list of [x, y, z] points [m]")
-    if len(exits) < 3:
-        raise InputError(f"{where}exits must hold at least 3 points, got {len(exits)}")
-    points = []
-    for i, point in enumerate(exits):
-        if not isinstance(point, list) or len(point) != 3:
-            raise InputError(f"{where}exits[{i}] must be [x, y, z] in m, got {point!r}")
-        points.append([_number(where, f"exits[{i}][{j}]", v, "m") for j, v in enumerate(point)])
+    points = _points(where, "exits", data["exits"])
+    if len(points) < 3:
+        raise InputError(f"{where}exits must hold at least 3 points, got {len(points)}")
+    wrench = [0.0] * 6
+    if "wrench" in platform:
+        wrench = _vector(where, "platform.wrench", platform["wrench"], 6, "N, N m")
+    attachments = None
+    if "attachments" in platform:
+        attachments = _points(where, "platform.attachments", platform["attachments"],
+                              len(points))
+        if len(points) < 6:
+            raise InputError(f"{where}platform.attachments: a rigid platform needs at least 6 "
+                             f"cables, got {len(points)} exits")
+    elif any(wrench[3:]):
+        raise InputError(f"{where}platform.wrench: a point-mass platform takes no moment "
+                         "(Mx, My, Mz must be 0; give platform.attachments for a rigid one)")
+    com = [0.0, 0.0, 0.0]
+    if "centre_of_mass" in platform:
+        if attachments is None:
+            raise InputError(f"{where}platform.centre_of_mass needs platform.attachments "
+                             "(a rigid platform)")
+        com = _vector(where, "platform.centre_of_mass", platform["centre_of_mass"], 3, "m")
     for i in range(len(points)):
         for j in range(i):
             if points[i] == points[j]:
@@ -144,14 +209,14 @@ def robot_from_mapping(data, source: str = "robot") -> Robot:
         values = [_rope(where, f"cable[{i}]", r) for i, r in enumerate(ropes)]
     else:
         values = [_rope(where, "cable", data["cable"])]
-    density = [v[0] for v in values]
-    tmin = [v[1] for v in values]
-    tmax = [v[2] for v in values]
+    density, tmin, tmax, stiffness = ([v[k] for v in values] for k in range(4))
     if len(values) == 1:
-        density, tmin, tmax = density[0], tmin[0], tmax[0]
+        density, tmin, tmax, stiffness = density[0], tmin[0], tmax[0], stiffness[0]
     try:
         return Robot(exit_points=points, platform_mass=mass, cable_density=density,
-                     min_tension=tmin, max_tension=tmax, gravity=gravity, name=name)
+                     min_tension=tmin, max_tension=tmax, gravity=gravity, name=name,
+                     external_force=wrench[:3], external_moment=wrench[3:],
+                     attachments=attachments, centre_of_mass=com, cable_stiffness=stiffness)
     except ValueError as exc:
         raise InputError(f"{where}{exc}") from None
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..physics.robot import Robot
-from ..solvers.tension import METHODS, MODELS, OBJECTIVES
+from ..solvers.tension import METHODS, MODELS, OBJECTIVE_DESCRIPTIONS, OBJECTIVES
 from .poses import read_poses
 from .robot_file import load_robot, read_yaml
 
@@ -45,6 +45,7 @@ GRID_KEYS = {
     "cable.density": ("kg/m", 0.0, True, "linear mass of every cable"),
     "cable.min_tension": ("N", 0.0, False, "lower tension bound of every cable"),
     "cable.max_tension": ("N", 0.0, True, "upper tension bound of every cable"),
+    "cable.stiffness": ("N", 0.0, True, "axial stiffness EA of every cable (elastic catenary)"),
     "platform.mass": ("kg", 0.0, True, "platform mass"),
     "gravity": ("m/s^2", 0.0, True, "gravitational acceleration"),
     "exits.height": ("m", None, False,
@@ -63,7 +64,8 @@ SCHEMA = (
     Key("models", "list of str", default=["catenary"], allowed=MODELS,
         description="cable models to solve; each is a column value `model` of the results"),
     Key("objective", "str", default="min-variance", allowed=tuple(OBJECTIVES),
-        description="tension distribution objective"),
+        description="tension distribution objective: "
+                    + "; ".join(f"`{k}`: {v}" for k, v in OBJECTIVE_DESCRIPTIONS.items())),
     Key("method", "str", default="newton-kkt", allowed=tuple(METHODS),
         description="solver method"),
     Key("grid", "mapping", default={},
@@ -88,9 +90,14 @@ SCHEMA = (
         description="x and y as fractions of the exits' horizontal bounding box, z as a "
                     "fraction of the lowest exit's height above z = 0, so that the workspace "
                     "follows `exits.spread` and `exits.height`"),
+    Key("workspace.orientation", "list of number", unit="rad", default=[0, 0, 0],
+        description="rigid platform: `[roll, pitch, yaw]` of every grid pose, "
+                    "R = Rz(yaw) Ry(pitch) Rx(roll) (roll about world x first, then pitch "
+                    "about world y, then yaw about world z)"),
     Key("workspace.points", "path",
-        description="CSV or parquet file with columns x, y, z [m], relative to the study "
-                    "file (instead of x, y, z)"),
+        description="CSV or parquet file with columns x, y, z [m] (and, for a rigid platform, "
+                    "roll, pitch, yaw [rad]; zero when absent), relative to the study file "
+                    "(instead of x, y, z)"),
     Key("trajectories", "list of mapping", default=[],
         description="paths to solve sample by sample; each a straight line (`from`, `to`, "
                     "`duration`) or a waypoint path (`waypoints`)"),
@@ -108,11 +115,16 @@ SCHEMA = (
                     "`smooth`: a quintic time law on each segment, at rest at its ends"),
     Key("trajectories[].samples", "integer", required=True,
         description="samples evenly spaced in time over the whole path, >= 3"),
+    Key("trajectories[].orientation", "list of number", unit="rad", default=[0, 0, 0],
+        description="rigid platform: `[roll, pitch, yaw]` held along the path"),
     Key("chunk_size", "integer", default=DEFAULT_CHUNK_SIZE,
         description="pose-solves per task (>= 1); tasks should run for about a second"),
     Key("sizing", "mapping",
         description="size cables and motors from the worst-case tension over the workspace "
                     "and trajectories (the required ones)"),
+    Key("sizing.objective", "str", allowed=tuple(OBJECTIVES),
+        description="objective of the sizing pass (default: the study's `objective`); "
+                    "`min-max` gives the smallest worst-case tension any distribution allows"),
     Key("sizing.safety_factor", "number", default=5.0,
         description="required breaking load / worst tension, > 0 (ISO 4308 Z_p: 3.15-9)"),
     Key("sizing.catalogue", "path", required=True,
@@ -142,10 +154,11 @@ SCHEMA = (
 )
 
 SIZING_KEYS = {"safety_factor", "catalogue", "select_cable", "drum_radius", "drum_ratio",
-               "gear_ratio", "efficiency", "motor_inertia", "drum_inertia"}
+               "gear_ratio", "efficiency", "motor_inertia", "drum_inertia", "objective"}
 CLAIMS = ("tension_ratio", "epsilon_max_percent", "epsilon_mean_percent", "omega_max_percent")
 
-TRAJECTORY_KEYS = {"name", "from", "to", "duration", "waypoints", "profile", "samples"}
+TRAJECTORY_KEYS = {"name", "from", "to", "duration", "waypoints", "profile", "samples",
+                   "orientation"}
 
 _TOP = {k.path for k in SCHEMA if "." not in k.path}
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
@@ -178,22 +191,34 @@ def schema_markdown() -> str:
     return "\n".join(lines)
 
 
+def with_orientation(robot: Robot, positions, orientation) -> np.ndarray:
+    """Append a constant ``orientation`` (roll, pitch, yaw [rad]) for a rigid platform."""
+    if not robot.rigid:
+        return positions
+    angles = np.broadcast_to(np.asarray(orientation, float), (len(positions), 3))
+    return np.column_stack([positions, angles])
+
+
 @dataclass(frozen=True)
 class Workspace:
     """The poses of a study: a regular (maybe relative) grid, or fixed points [m]."""
 
     axes: tuple = ()             # ((min, max, num) for x, y, z) when a grid
     relative: bool = False
-    points: np.ndarray | None = None
+    points: np.ndarray | None = None      # (N, 3), or (N, 6) for a rigid platform
+    orientation: tuple = (0.0, 0.0, 0.0)  # roll, pitch, yaw [rad] of grid poses
 
     def poses(self, robot: Robot, start: int = 0, stop: int | None = None) -> np.ndarray:
-        """Poses ``start:stop`` (N, 3) [m] for one design's robot.
+        """Poses ``start:stop`` for one design's robot: (N, 3) [m], (N, 6) [m, rad] if rigid.
 
         Grid order is x slowest, z fastest; relative grids follow the design's exits.
         """
         stop = self.size if stop is None else stop
         if self.points is not None:
             return self.points[start:stop]
+        return with_orientation(robot, self._positions(robot, start, stop), self.orientation)
+
+    def _positions(self, robot, start, stop):
         if self.relative:
             e = robot.exit_points
             base = [(e[:, 0].min(), e[:, 0].max()), (e[:, 1].min(), e[:, 1].max()),
@@ -229,6 +254,12 @@ class Trajectory:
     points: tuple
     profile: str
     samples: int
+    orientation: tuple = (0.0, 0.0, 0.0)   # roll, pitch, yaw [rad] (rigid platforms)
+
+    def sample_poses(self, robot: Robot):
+        """Sample times (samples,) [s] and the robot's poses (with orientation if rigid)."""
+        t, positions = self.sample()
+        return t, with_orientation(robot, positions, self.orientation)
 
     def sample(self):
         """Sample times from the path's start (samples,) [s] and poses (samples, 3) [m]."""
@@ -249,6 +280,7 @@ class Sizing:
 
     catalogue: tuple          # CatalogueCable, lightest first
     catalogue_path: Path
+    objective: str | None = None    # None: the study's
     safety_factor: float = 5.0
     select_cable: bool = False
     drum_radius: float = 0.1
@@ -334,6 +366,8 @@ def apply_design(robot: Robot, values: dict) -> Robot:
             kw["min_tension"] = v
         elif key == "cable.max_tension":
             kw["max_tension"] = v
+        elif key == "cable.stiffness":
+            kw["cable_stiffness"] = v
         elif key == "platform.mass":
             kw["platform_mass"] = v
         elif key == "gravity":
@@ -390,6 +424,12 @@ def _point3(src, path, value):
     return tuple(_number(src, f"{path}[{j}]", v) for j, v in enumerate(value))
 
 
+def _angles(src, path, value):
+    if not isinstance(value, list) or len(value) != 3:
+        _fail(src, f"{path} must be [roll, pitch, yaw] in rad, got {value!r}")
+    return tuple(_number(src, f"{path}[{j}]", v) for j, v in enumerate(value))
+
+
 def _trajectories(src, raw) -> tuple:
     if not isinstance(raw, list):
         _fail(src, "trajectories must be a list")
@@ -439,8 +479,9 @@ def _trajectories(src, raw) -> tuple:
             times = [0.0, duration]
             points = [_point3(src, f"{where}.from", item["from"]),
                       _point3(src, f"{where}.to", item["to"])]
+        orientation = _angles(src, f"{where}.orientation", item.get("orientation", [0, 0, 0]))
         out.append(Trajectory(name=name, times=tuple(times), points=tuple(points),
-                              profile=profile, samples=samples))
+                              profile=profile, samples=samples, orientation=orientation))
     return tuple(out)
 
 
@@ -471,7 +512,11 @@ def _sizing(src, path, raw, files) -> Sizing:
     select = raw.get("select_cable", False)
     if not isinstance(select, bool):
         _fail(src, f"sizing.select_cable must be true or false, got {select!r}")
-    return Sizing(catalogue=catalogue, catalogue_path=cat_path, select_cable=select, **kw)
+    objective = None
+    if "objective" in raw:
+        objective = _choice(src, "sizing.objective", raw["objective"], tuple(OBJECTIVES))
+    return Sizing(catalogue=catalogue, catalogue_path=cat_path, select_cable=select,
+                  objective=objective, **kw)
 
 
 def _reference(src, raw, trajectories, models) -> Reference:
@@ -519,6 +564,10 @@ def load_study(path) -> Study:
     objective = _choice(src, "objective", data.get("objective", "min-variance"),
                         tuple(OBJECTIVES))
     method = _choice(src, "method", data.get("method", "newton-kkt"), tuple(METHODS))
+    if method != "newton-kkt" and (robot.rigid or robot.elastic
+                                   or objective not in ("min-variance", "min-norm")):
+        _fail(src, f"method {method} is the paper's algorithm: it takes a point-mass platform, "
+                   "inextensible cables and min-variance or min-norm")
     grid_raw = _mapping(src, "grid", data.get("grid") or {}, set(GRID_KEYS))
     grid = []
     for key, values in grid_raw.items():
@@ -536,12 +585,14 @@ def load_study(path) -> Study:
             _fail(src, f"grid.{key} repeats a value")
         grid.append((key, tuple(vals)))
     files = {"study": path, "robot": robot_path}
-    ws = _mapping(src, "workspace", data["workspace"], {"x", "y", "z", "relative", "points"})
+    ws = _mapping(src, "workspace", data["workspace"],
+                  {"x", "y", "z", "relative", "points", "orientation"})
     if "points" in ws:
         if set(ws) - {"points"}:
-            _fail(src, "workspace.points cannot be combined with x, y, z or relative")
+            _fail(src, "workspace.points cannot be combined with x, y, z, relative or "
+                       "orientation")
         pts_path = _resolve(path, ws["points"], src, "workspace.points")
-        workspace = Workspace(points=read_poses(pts_path))
+        workspace = Workspace(points=read_poses(pts_path, orientation=robot.rigid))
         files["points"] = pts_path
     else:
         relative = ws.get("relative", False)
@@ -565,7 +616,8 @@ def load_study(path) -> Study:
             if num == 1 and hi != lo:
                 _fail(src, f"workspace.{axis}: num = 1 needs min = max")
             axes.append((lo, hi, num))
-        workspace = Workspace(axes=tuple(axes), relative=relative)
+        orientation = _angles(src, "workspace.orientation", ws.get("orientation", [0, 0, 0]))
+        workspace = Workspace(axes=tuple(axes), relative=relative, orientation=orientation)
     trajectories = _trajectories(src, data.get("trajectories") or [])
     sizing = None
     if data.get("sizing") is not None:
