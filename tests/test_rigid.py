@@ -19,7 +19,7 @@ from .conftest import ROOT, random_robot
 
 FIELD_ROBOT = ROOT / "configs" / "field_robot_8_cable_rigid.yaml"
 W_TEST = 1.8424   # N/m, PHYSICS.md section 1 test vectors
-MINMAX_ACCURACY = 2.5e-3  # relative: measured (worst 1.9e-3 on 300 poses), see _min_max
+MINMAX_ACCURACY = 1e-9    # relative: the epigraph barrier's gap is ~3e-10 (see _epigraph)
 
 
 @pytest.fixture(scope="module")
@@ -273,9 +273,10 @@ def test_min_max_never_exceeds_min_variance(field_robot, camera_robot):
 
 
 def test_min_max_is_the_lp_optimum_for_straight_cables(field_robot):
-    """Straight cables: min-max is the LP min t s.t. J x = W, T_min <= x <= t (HiGHS). The
-    kernel's answer is never below it and at most MINMAX_ACCURACY above it (the bracket is
-    1e-6 wide, but phase one's infeasible verdicts near the optimum are not all proofs)."""
+    """Straight cables: min-max is the LP min t s.t. J x = W, T_min <= x <= t (HiGHS).
+
+    The kernel's answer is never below it and at most MINMAX_ACCURACY above it.
+    """
     poses = _poses(np.random.default_rng(10), 60)
     r = solve_tensions(field_robot, poses, model="straight", objective="min-max")
     for p, pose in enumerate(poses):

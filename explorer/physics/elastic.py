@@ -211,8 +211,9 @@ def elastic_kernel(l, h, w, ea, x):
     -------
     tuple of float
         The 11 values of :func:`~explorer.physics.catenary.cable_kernel` (``L0`` unstretched;
-        ``d2V`` is the inextensible cable's, used only as curvature by the solvers) followed by
-        the stretched length [m].
+        ``d2V`` is the inextensible cable's, used only as curvature by the solvers), the
+        stretched length [m] and ``dL0/dx`` [m/N] (NaN where the tensions are the
+        inextensible cable's, so that ``T_B - T_A = w h`` holds exactly).
 
     Notes
     -----
@@ -223,16 +224,17 @@ def elastic_kernel(l, h, w, ea, x):
     r = cable_kernel(l, h, w, x)
     if not math.isfinite(ea) or w == 0.0:
         if not math.isfinite(ea):
-            return r + (r[6],)
+            return r + (r[6], math.nan)
         # massless elastic cable: straight, tension x, stretched to the chord
-        return r[:6] + (r[6] / (1.0 + x / ea),) + r[7:] + (r[6],)
+        q = 1.0 + x / ea
+        return r[:6] + (r[6] / q,) + r[7:] + (r[6], -r[6] / (ea * q * q))
     H, va, vb, ta, tb, t_low, L0, z_low, dv, d2v, alpha = r
     if l == 0.0:
         # L0 (1 + t_low / EA) + w L0^2 / (2 EA) = |h|, the smaller positive root
         p = 1.0 + t_low / ea
         q = w / (2.0 * ea)
         L0 = 2.0 * abs(h) / (p + math.sqrt(p * p + 4.0 * q * abs(h)))
-        return H, va, vb, ta, tb, t_low, L0, z_low, dv, d2v, alpha, abs(h)
+        return H, va, vb, ta, tb, t_low, L0, z_low, dv, d2v, alpha, abs(h), math.nan
     # Newton on Irvine's equations in (V_A, L0) at fixed H, from the inextensible cable,
     # with step halving on |f1| + |f2|; NaN everywhere if it fails
     L0 = L0 / (1.0 + 0.5 * (ta + tb) / ea)
@@ -263,7 +265,7 @@ def elastic_kernel(l, h, w, ea, x):
         norm = n2
     if not (norm <= 1e-9 * scale):
         nan = math.nan
-        return nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, alpha, nan
+        return nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, alpha, nan, nan
     vb = va + w * L0
     a = va / H
     b = vb / H
@@ -277,6 +279,7 @@ def elastic_kernel(l, h, w, ea, x):
     f2h = (1.0 / rb - 1.0 / ra) / w
     det = j11 * j22 - j12 * j21
     dva_dh = (-f1h * j22 + f2h * j12) / det
+    dl0_dh = (-f2h * j11 + f1h * j21) / det
     ta = H * ra
     tb = H * rb
     if va < 0.0 < vb:
@@ -287,4 +290,5 @@ def elastic_kernel(l, h, w, ea, x):
         t_low = min(ta, tb)
         z_low = min(0.0, h)
     stretch = (vb * tb - va * ta + H * H * (math.asinh(b) - math.asinh(a))) / (2.0 * w * ea)
-    return (H, va, vb, ta, tb, t_low, L0, z_low, alpha * dva_dh, d2v, alpha, L0 + stretch)
+    return (H, va, vb, ta, tb, t_low, L0, z_low, alpha * dva_dh, d2v, alpha, L0 + stretch,
+            alpha * dl0_dh)

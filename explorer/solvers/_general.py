@@ -23,8 +23,10 @@ clipped answer; where that fails, phase one (box-constrained least squares on ``
 an interior point method) finds an equilibrium inside the bounds or, when the least residual
 stays positive, gives the multipliers ``lam = W - G(x)`` of a weak-duality proof of
 infeasibility (:func:`_certificate`), checked exactly; from a phase-one point a barrier method
-and an active-set polish find the optimum. ``min-max`` is solved by bisection on the largest
-tension ``t`` with phase one as the feasibility oracle.
+and an active-set polish find the optimum. ``min-max`` starts from the min-variance answer
+and runs a barrier method on its epigraph form (minimise ``t`` subject to every cable's
+largest tension ``<= t``); should that fail, a bracket on ``t`` with phase one as the
+feasibility oracle (:func:`_min_max`) stands in.
 """
 
 from __future__ import annotations
@@ -49,8 +51,8 @@ ACCEPT_STEP = 1e-5   # Newton step relative to x below which the residual is che
 BOUND_TOL = 1e-9     # a bound is met when violated by less than BOUND_TOL * T_max [N]
 MINMAX_RTOL = 1e-6   # min-max: relative width of the final bracket on the largest tension
 
-S_H, S_V, S_TA, S_TB, S_TLOW, S_L, S_ZLOW, S_DV, S_D2V, S_ALPHA, S_LS = range(11)
-N_STATE = 11
+S_H, S_V, S_TA, S_TB, S_TLOW, S_L, S_ZLOW, S_DV, S_D2V, S_ALPHA, S_LS, S_DL0 = range(12)
+N_STATE = 12
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -69,6 +71,7 @@ def _evaluate(l, h, w, ea, x, st):
         st[S_D2V, i] = r[9]
         st[S_ALPHA, i] = r[10]
         st[S_LS, i] = r[11]
+        st[S_DL0, i] = r[12]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -663,7 +666,7 @@ def _tension_of(l, h, w, ea, logx, upper):
     """
     r = elastic_kernel(l, h, w, ea, math.exp(logx))
     if math.isnan(r[3]):
-        r = cable_kernel(l, h, w, math.exp(logx)) + (math.nan,)
+        r = cable_kernel(l, h, w, math.exp(logx)) + (math.nan, math.nan)
     return max(r[3], r[4]) if upper else r[5]
 
 
@@ -701,6 +704,24 @@ def _crossing(l, h, w, ea, a, b, target, upper):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def lower_end(l, h, w, ea, tmin, tmax):
+    """Smallest chord tension with T_min <= the smallest tension along the cable [N].
+
+    Searched up to ``10 tmax``; returns ``inf`` when even that is too slack.
+    """
+    if w == 0.0:
+        return max(tmin, 1e-300)
+    c = math.sqrt(l * l + h * h)
+    small = math.log(1e-14 * (w * c + tmax + 1.0))
+    big = math.log(tmax * 10.0 + 1.0)
+    if _tension_of(l, h, w, ea, small, False) >= tmin:
+        return math.exp(small)
+    if _tension_of(l, h, w, ea, big, False) < tmin:
+        return math.inf
+    return math.exp(_crossing(l, h, w, ea, small, big, tmin, False))
+
+
+@numba.njit(cache=True, error_model="numpy")
 def cable_interval(l, h, w, ea, tmin, tmax):
     """Chord-tension interval [lo, hi] where T_min <= smallest and largest tension <= T_max.
 
@@ -711,15 +732,11 @@ def cable_interval(l, h, w, ea, tmin, tmax):
     c = math.sqrt(l * l + h * h)
     if w == 0.0:
         return max(tmin, 1e-300), tmax
-    base = w * c + tmax + 1.0
-    small = math.log(1e-14 * base)
+    small = math.log(1e-14 * (w * c + tmax + 1.0))
     big = math.log(tmax * 10.0 + 1.0)
-    if _tension_of(l, h, w, ea, small, False) >= tmin:
-        lo_min = math.exp(small)
-    elif _tension_of(l, h, w, ea, big, False) < tmin:
+    lo_min = lower_end(l, h, w, ea, tmin, tmax)
+    if lo_min > tmax * 10.0:
         return 1.0, 0.0
-    else:
-        lo_min = math.exp(_crossing(l, h, w, ea, small, big, tmin, False))
     ref = math.log(max(10.0 * w * c, 1e-300))
     ref = min(max(ref, small), big)
     if _tension_of(l, h, w, ea, ref, True) > tmax:
@@ -975,6 +992,9 @@ def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, t
     mid = np.empty(m)
     x_keep = np.empty(m)
     x_best = np.empty(m)
+    K_t = np.empty((m + 1 + n, m + 1 + n))
+    r_t = np.empty(m + 1 + n)
+    d_t = np.empty(m)
     ux = np.empty(m)
     uy = np.empty(m)
     angles = np.empty(m)
@@ -1023,7 +1043,20 @@ def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, t
         if ok:
             ok = _bounds_met(x, st, tmin, tmax)
         verdict = OK
-        if not ok or objective == MIN_MAX:
+        tcap = math.inf
+        if ok and objective == MIN_MAX:
+            # a feasible start: only the lower ends are needed when every cable has the same
+            # T_max (then t < T_max bounds every cable's largest tension)
+            same = True
+            for i in range(m):
+                if tmax[i] != tmax[0]:
+                    same = False
+            if same:
+                tcap = tmax[0]
+                for i in range(m):
+                    lo[i] = lower_end(l[i], h[i], w[i], ea[i], tmin[i], tmax[i])
+                    hi[i] = math.inf
+        if not ok or (objective == MIN_MAX and not math.isfinite(tcap)):
             empty = False
             for i in range(m):
                 lo[i], hi[i] = cable_interval(l[i], h[i], w[i], ea[i], tmin[i], tmax[i])
@@ -1037,14 +1070,28 @@ def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, t
                 verdict, its = _solve_bounded(x, l, h, w, ea, A, B, W, first, mid, lo, hi,
                                               max_iter, ws, x_keep, objective == MIN_MAX)
                 total += its
-            if verdict == OK and objective == MIN_MAX:
+        if verdict == OK and objective == MIN_MAX:
+            # from inside the box: the barrier on the epigraph; the bracket if it fails
+            for i in range(m):
+                x_keep[i] = x[i]
+                if math.isfinite(hi[i]):
+                    span_i = hi[i] - lo[i]
+                    x[i] = min(max(x[i], lo[i] + 1e-6 * span_i), hi[i] - 1e-6 * span_i)
+                else:
+                    x[i] = max(x[i], lo[i] * (1.0 + 1e-6) + 1e-300)
+            done, its = _epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, 20 * max_iter, ws,
+                                  K_t, r_t, d_t, x_best)
+            total += its
+            if not done:
+                for i in range(m):
+                    x[i] = x_keep[i]
                 its = _min_max(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws,
                                x_keep, x_best, mid)
                 total += its
-            if verdict == OK:
-                _evaluate(l, h, w, ea, x, st)
-                if not _bounds_met(x, st, tmin, tmax):
-                    verdict = NOT_CONVERGED
+        if verdict == OK and (not ok or objective == MIN_MAX):
+            _evaluate(l, h, w, ea, x, st)
+            if not _bounds_met(x, st, tmin, tmax):
+                verdict = NOT_CONVERGED
         iter_out[p] = total
         if verdict != OK:
             status_out[p] = verdict
@@ -1064,6 +1111,179 @@ def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, t
             out[4, i, p] = st[S_L, i]
             out[5, i, p] = st[S_ZLOW, i] + poses[p, 2] + arm[i, 2]
             out[6, i, p] = st[S_LS, i]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _upper(st, i, h, w):
+    """Largest tension along cable i [N] and its first and second derivatives in x_i.
+
+    The upper end's: the exit's when it is above the platform, else the platform end's.
+    The first derivative is exact (``T_B = T_A + w h`` for inextensible cables; for elastic
+    ones ``T_B' = (alpha H + V_B V_B') / T_B`` with ``V_B = V_A + w L0``); the second is
+    the inextensible platform-end tension's, used only as curvature.
+    """
+    H = st[S_H, i]
+    V = st[S_V, i]
+    a = st[S_ALPHA, i]
+    dv = st[S_DV, i]
+    ta = st[S_TA, i]
+    dta = (a * H + V * dv) / ta
+    d2ta = max((a * a + dv * dv + V * st[S_D2V, i] - dta * dta) / ta, 0.0)
+    if h <= 0.0:
+        return ta, dta, d2ta
+    tb = st[S_TB, i]
+    dl0 = st[S_DL0, i]
+    if math.isnan(dl0):
+        return tb, dta, d2ta
+    vb = V + w * st[S_L, i]
+    return tb, (a * H + vb * (dv + w * dl0)) / tb, d2ta
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _epigraph_merit(x, t, st, h, w, lo, hi, tcap, mu, rho, A, B, W, c):
+    """Barrier merit of min-max: t - mu sum(log(t - U_i) + log(x - lo) + log(hi - x))
+    - mu log(tcap - t) + rho |c|_1 (terms with an infinite bound left out)."""
+    m = x.shape[0]
+    f = t
+    if math.isfinite(tcap):
+        if not (t < tcap):
+            return np.inf
+        f -= mu * math.log(tcap - t)
+    for i in range(m):
+        u = _upper(st, i, h[i], w[i])[0]
+        if not (t - u > 0.0) or not (lo[i] < x[i] < hi[i]):
+            return np.inf
+        f -= mu * (math.log(t - u) + math.log(x[i] - lo[i]))
+        if math.isfinite(hi[i]):
+            f -= mu * math.log(hi[i] - x[i])
+    _residual(x, st, A, B, W, c)
+    s = 0.0
+    for k in range(c.shape[0]):
+        s += abs(c[k])
+    return f + rho * s
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_trial):
+    """Min-max by a barrier method on its epigraph form, in (x, t)::
+
+        minimise t  subject to  G(x) = W,  U_i(x_i) <= t,  lo_i < x_i < hi_i
+
+    (``U_i`` the largest tension along cable i; ``t < tcap`` too when ``tcap`` is finite,
+    and an infinite ``hi_i`` is no bound). Newton-KKT steps on
+    ``t - mu sum(log(t - U_i) + log(x_i - lo_i) + log(hi_i - x_i))`` with an l1-merit line
+    search, ``mu`` falling from 1e-3 of the tensions to 1e-11 of them; the answer is then
+    within ``3 m mu`` (about 3e-10 relative) of a KKT point. ``x`` must start inside the box;
+    ``K`` is (m + 1 + n) square. Returns (converged, iterations).
+    """
+    st, c, J, Hm, grad, _, _, _, nu, _, _, _ = ws
+    n, m = A.shape
+    size = m + 1 + n
+    scale = 1e-300
+    for k in range(n):
+        scale = max(scale, abs(W[k]))
+    _evaluate(l, h, w, ea, x, st)
+    t = 0.0
+    for i in range(m):
+        t = max(t, _upper(st, i, h[i], w[i])[0])
+    t_start = t * (1.0 + 1e-3)
+    t = min(t_start, 0.5 * (t + tcap)) if math.isfinite(tcap) else t_start
+    mu = 1e-3 * t / m
+    mu_floor = 1e-11 * t / m
+    rho = 0.0
+    for k in range(n):
+        nu[k] = 0.0
+    for it in range(max_iter):
+        cmax = _residual(x, st, A, B, W, c)
+        _jacobian(st, A, B, J)
+        for a in range(size):
+            r[a] = 0.0
+            for b in range(size):
+                K[a, b] = 0.0
+        gt = 1.0
+        if math.isfinite(tcap):
+            gt += mu / (tcap - t)
+            K[m, m] += mu / ((tcap - t) * (tcap - t))
+        for i in range(m):
+            nub = 0.0
+            for k in range(n):
+                nub += nu[k] * B[k, i]
+            u, du, d2u = _upper(st, i, h[i], w[i])
+            su = t - u
+            sl = x[i] - lo[i]
+            gx = mu * du / su - mu / sl
+            K[i, i] = (mu * du * du / (su * su) + mu * d2u / su + mu / (sl * sl)
+                       + max(nub * st[S_D2V, i], 0.0))
+            if math.isfinite(hi[i]):
+                sh = hi[i] - x[i]
+                gx += mu / sh
+                K[i, i] += mu / (sh * sh)
+            K[i, m] = -mu * du / (su * su)
+            K[m, i] = K[i, m]
+            K[m, m] += mu / (su * su)
+            gt -= mu / su
+            for k in range(n):
+                K[i, m + 1 + k] = J[k, i]
+                K[m + 1 + k, i] = J[k, i]
+            grad[i] = gx
+            r[i] = -gx
+        r[m] = -gt
+        cnorm = 0.0
+        for k in range(n):
+            r[m + 1 + k] = -c[k]
+            cnorm += abs(c[k])
+        if not _lin_solve(K, r, size):
+            return False, it
+        slope = gt * r[m]
+        dmax = abs(r[m])
+        for i in range(m):
+            d[i] = r[i]
+            slope += grad[i] * d[i]
+            dmax = max(dmax, abs(d[i]))
+        dtt = r[m]
+        numax = 0.0
+        for k in range(n):
+            numax = max(numax, abs(r[m + 1 + k]))
+        if rho < 1.1 * numax:
+            rho = 2.0 * numax
+        step = 1.0
+        for i in range(m):
+            if d[i] < 0.0:
+                step = min(step, 0.99 * (x[i] - lo[i]) / (-d[i]))
+            elif d[i] > 0.0 and math.isfinite(hi[i]):
+                step = min(step, 0.99 * (hi[i] - x[i]) / d[i])
+        if dtt > 0.0 and math.isfinite(tcap):
+            step = min(step, 0.99 * (tcap - t) / dtt)
+        phi0 = _epigraph_merit(x, t, st, h, w, lo, hi, tcap, mu, rho, A, B, W, c)
+        dphi = slope - rho * cnorm
+        accepted = False
+        for _ in range(50):
+            for i in range(m):
+                x_trial[i] = x[i] + step * d[i]
+            _evaluate(l, h, w, ea, x_trial, st)
+            phi = _epigraph_merit(x_trial, t + step * dtt, st, h, w, lo, hi, tcap, mu, rho, A,
+                                  B, W, c)
+            if phi <= phi0 + 1e-4 * step * min(dphi, 0.0):
+                accepted = True
+                break
+            step *= 0.5
+        if not accepted:
+            _evaluate(l, h, w, ea, x, st)
+            return False, it + 1
+        for i in range(m):
+            x[i] = x_trial[i]
+        t += step * dtt
+        for k in range(n):
+            nu[k] = r[m + 1 + k]
+        cmax = _residual(x, st, A, B, W, c)
+        small = step * dmax <= 1e-9 * t
+        if (step == 1.0 and dmax <= 1e-4 * t and cmax <= 1e-6 * scale) or small:
+            if mu <= mu_floor:
+                if cmax <= EQ_TOL * scale:
+                    return True, it + 1
+            else:
+                mu = max(0.1 * mu, mu_floor)
+    return False, max_iter
 
 
 @numba.njit(cache=True, error_model="numpy")
