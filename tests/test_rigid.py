@@ -386,3 +386,48 @@ def test_solve_cli_rigid_writes_orientation(tmp_path):
     assert table.column("status").to_pylist() == ["ok", "ok"]
     assert table.column("yaw").to_pylist() == [0.3, 0.0]
     assert "stretched_length_8" in table.column_names
+
+
+# --- studies ---------------------------------------------------------------------------------
+
+def test_rigid_study_with_min_max_sizing(tmp_path):
+    """A small study of the 8-cable robot (grid over cable.stiffness, an orientation, a
+    turning trajectory, sizing with objective min-max) runs through `explorer run`: results
+    carry roll/pitch/yaw, stretched lengths and the stiffness column; the sizing pass's worst
+    tension (min-max) is no larger than the min-variance workspace's, and the sizing row names
+    its objective."""
+    import pandas as pd
+    import yaml
+
+    from explorer.cli import main
+
+    study = {
+        "name": "rigid-small", "robot": str(FIELD_ROBOT), "models": ["catenary"],
+        "grid": {"cable.stiffness": [1.3e6, 2.6e6]},
+        "workspace": {"x": {"min": -20, "max": 20, "num": 5}, "y": {"min": -12, "max": 12,
+                                                                      "num": 4},
+                      "z": {"min": 4, "max": 16, "num": 3}, "orientation": [0.0, 0.0, 0.2]},
+        "trajectories": [{"name": "turn", "from": [-10, -5, 5], "to": [10, 5, 12],
+                          "duration": 10.0, "samples": 11, "orientation": [0, 0, 0.2]}],
+        "sizing": {"objective": "min-max", "catalogue": str(ROOT / "configs" / "cables" /
+                                                             "steel_6x19_iwrc_1960.yaml"),
+                   "drum_radius": 0.15},
+    }
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(study))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--workers", "1"]) == 0
+    results = pd.read_parquet(out / "results")
+    assert len(results) == 2 * 60 and (results["status"] == "ok").all()
+    assert np.allclose(results["yaw"], 0.2) and np.allclose(results["roll"], 0.0)
+    assert sorted(results["cable.stiffness"].unique()) == [1.3e6, 2.6e6]
+    assert (results["stretched_length_1"] > results["length_1"]).all()
+    sizing = pd.read_parquet(out / "sizing.parquet")
+    assert (sizing["objective"] == "min-max").all()
+    trajectories = pd.read_parquet(out / "trajectories.parquet")
+    for design, rows in results.groupby("design_id"):
+        upper = rows[[f"tension_exit_{i}" for i in range(1, 9)]].to_numpy().max()
+        traj = trajectories[trajectories["design_id"] == design]
+        upper = max(upper, traj[[f"tension_exit_{i}" for i in range(1, 9)]].to_numpy().max())
+        worst = float(sizing.loc[sizing["design_id"] == design, "worst_tension"].iloc[0])
+        assert worst <= upper * (1 + 1e-9)

@@ -305,7 +305,9 @@ def build_report(out_dir) -> Path:
                         "drum_torque",
                         "motor_torque", "motor_torque_rms", "motor_speed_rpm", "power"]
         fmt = {c: _UNIT_FORMATS.get(u, "{:,.4g}") for c, u in units.items()}
-        text = (f"<p>Safety factor {sz['safety_factor']:g}; catalogue "
+        objective = sz.get("objective") or study["objective"]
+        text = (f"<p>Worst-case tensions from the <code>{html.escape(objective)}</code> "
+                f"distribution. Safety factor {sz['safety_factor']:g}; catalogue "
                 f"<code>{html.escape(sz['catalogue'])}</code>"
                 f"{' (cable selected with density feedback)' if sz['select_cable'] else ''}; "
                 f"drum radius {sz['drum_radius']:g} m, D/d ≥ {sz['drum_ratio']:g}, gear ratio "

@@ -186,7 +186,8 @@ def study_description(study: Study) -> dict:
         out["sizing"] = {"safety_factor": sz.safety_factor, "catalogue": str(sz.catalogue_path),
                          "select_cable": sz.select_cable, "drum_radius": sz.drum_radius,
                          "drum_ratio": sz.drum_ratio, "gear_ratio": sz.gear_ratio,
-                         "efficiency": sz.efficiency}
+                         "efficiency": sz.efficiency,
+                         "objective": sz.objective or study.objective}
     if study.reference is not None:
         ref = study.reference
         out["reference"] = {"source": ref.source, "trajectory": ref.trajectory,

@@ -101,7 +101,8 @@ def _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories,
          shortfall=np.nan, clearance=np.nan):
     sizing = study.sizing
     row = dict(study.design_values(design))
-    row.update(design_id=design, model=model, meets_workspace=bad == 0, infeasible_count=bad)
+    row.update(design_id=design, model=model, objective=sizing.objective or study.objective,
+               meets_workspace=bad == 0, infeasible_count=bad)
     nan = np.nan
     if bad:
         row.update(cable=None, cable_density=nan, density_ok=None, worst_tension=nan,
@@ -186,7 +187,8 @@ def sizing_table(study: Study, rows) -> pa.Table:
     fields = [pa.field("design_id", pa.int32(), metadata={"unit": ""})]
     fields += [pa.field(k, pa.float64(), metadata={"unit": GRID_KEYS[k][0]})
                for k in study.grid_keys]
-    fields += [pa.field("model", pa.string(), metadata={"unit": ""})]
+    fields += [pa.field("model", pa.string(), metadata={"unit": ""}),
+               pa.field("objective", pa.string(), metadata={"unit": ""})]
     types = {"meets_workspace": pa.bool_(), "infeasible_count": pa.int64(),
              "cable": pa.string(), "worst_cable": pa.int32(), "drum_radius_ok": pa.bool_(),
              "density_ok": pa.bool_()}
