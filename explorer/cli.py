@@ -83,7 +83,10 @@ def _check(args) -> int:
     study = load_study(args.study)
     grid = ", ".join(f"{k} ({len(v)})" for k, v in study.grid) or "none"
     print(f"study {study.name}: valid")
-    print(f"  robot:      {study.robot_path} ({study.robot.n_cables} cables)")
+    r = study.robot
+    kind = "rigid platform, 6 DOF" if r.rigid else "point mass, 3 DOF"
+    print(f"  robot:      {study.robot_path} ({r.n_cables} cables, {kind}"
+          f"{', elastic' if r.elastic else ''})")
     print(f"  grid:       {grid} -> {study.n_designs} design points")
     print(f"  models:     {', '.join(study.models)}; objective {study.objective}; "
           f"method {study.method}")
@@ -97,7 +100,8 @@ def _check(args) -> int:
     if study.sizing is not None:
         sz = study.sizing
         print(f"  sizing:     {len(sz.catalogue)} catalogue cables, safety factor "
-              f"{sz.safety_factor:g}{', selecting the cable' if sz.select_cable else ''}")
+              f"{sz.safety_factor:g}{', selecting the cable' if sz.select_cable else ''}; "
+              f"objective {sz.objective or study.objective}")
     if study.reference is not None:
         print(f"  reference:  {len(study.reference.claims)} claims on "
               f"{study.reference.trajectory}")
