@@ -1,6 +1,7 @@
 """Issue 6: elastic cables in the solver, rigid (6-DOF) platforms, external wrenches, the
 mid-range and min-max objectives, and the general kernel against the point-mass one."""
 
+import json
 import math
 
 import numpy as np
@@ -51,6 +52,21 @@ def _independent_rows(robot, poses, H, V):
     moment = (np.cross(arms, f).sum(axis=1) + np.cross(R @ robot.centre_of_mass, mg)
               + robot.external_moment)
     return force, moment
+
+
+def _structure(robot, pose):
+    """Straight-cable structure matrix (6, m) and required wrench W (6,) at a 6-DOF pose.
+
+    Columns [u_i; (R b_i) x u_i] with u_i the unit vector from A_i = p + R b_i to B_i;
+    W = -(m g; (R c) x m g) (PHYSICS.md section 2), built with scipy's rotation.
+    """
+    R = Rotation.from_euler("xyz", pose[3:6]).as_matrix()
+    arms = robot.attachments @ R.T
+    u = robot.exit_points - (pose[:3] + arms)
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    mg = np.array([0.0, 0.0, -robot.platform_mass * robot.gravity])
+    return (np.vstack([u.T, np.cross(arms, u).T]),
+            -np.concatenate([mg, np.cross(R @ robot.centre_of_mass, mg)]))
 
 
 # --- elastic cables --------------------------------------------------------------------------
@@ -212,13 +228,7 @@ def test_determinate_layout_equals_linear_solve():
     r = solve_tensions(robot, poses, model="straight")
     checked = 0
     for p, pose in enumerate(poses):
-        R = Rotation.from_euler("xyz", pose[3:]).as_matrix()
-        arms = attach @ R.T
-        u = exits - (pose[:3] + arms)
-        u /= np.linalg.norm(u, axis=1, keepdims=True)
-        J = np.vstack([u.T, np.cross(arms, u).T])
-        mg = np.array([0, 0, -robot.platform_mass * robot.gravity])
-        W = -np.concatenate([mg, np.cross(R @ robot.centre_of_mass, mg)])
+        J, W = _structure(robot, pose)
         t = np.linalg.solve(J, W)
         if np.all(t > 0):
             assert r.status[p] == OK
@@ -239,13 +249,7 @@ def test_rigid_straight_verdicts_agree_with_lp(field_robot):
     r = solve_tensions(robot, poses, model="straight")
     assert set(np.unique(r.status)) >= {OK, INFEASIBLE_BOUNDS}
     for p, pose in enumerate(poses):
-        R = Rotation.from_euler("xyz", pose[3:]).as_matrix()
-        arms = robot.attachments @ R.T
-        u = robot.exit_points - (pose[:3] + arms)
-        u /= np.linalg.norm(u, axis=1, keepdims=True)
-        J = np.vstack([u.T, np.cross(arms, u).T])
-        mg = np.array([0, 0, -robot.platform_mass * robot.gravity])
-        W = -np.concatenate([mg, np.cross(R @ robot.centre_of_mass, mg)])
+        J, W = _structure(robot, pose)
         lp = linprog(np.zeros(8), A_eq=J, b_eq=W, bounds=[(100.0, 3500.0)] * 8,
                      method="highs")
         if r.status[p] == OK:
@@ -280,13 +284,7 @@ def test_min_max_is_the_lp_optimum_for_straight_cables(field_robot):
     poses = _poses(np.random.default_rng(10), 60)
     r = solve_tensions(field_robot, poses, model="straight", objective="min-max")
     for p, pose in enumerate(poses):
-        R = Rotation.from_euler("xyz", pose[3:]).as_matrix()
-        arms = field_robot.attachments @ R.T
-        u = field_robot.exit_points - (pose[:3] + arms)
-        u /= np.linalg.norm(u, axis=1, keepdims=True)
-        J = np.vstack([u.T, np.cross(arms, u).T])
-        mg = np.array([0, 0, -field_robot.platform_mass * field_robot.gravity])
-        W = -np.concatenate([mg, np.cross(R @ field_robot.centre_of_mass, mg)])
+        J, W = _structure(field_robot, pose)
         # variables (x_1..x_8, t): x_i - t <= 0
         A_ub = np.hstack([np.eye(8), -np.ones((8, 1))])
         lp = linprog(np.r_[np.zeros(8), 1.0], A_ub=A_ub, b_ub=np.zeros(8),
@@ -305,13 +303,7 @@ def test_mid_range_is_potts_closed_form_for_straight_cables(field_robot):
     xm = np.full(8, 0.5 * (100.0 + 15000.0))
     checked = 0
     for p, pose in enumerate(poses):
-        R = Rotation.from_euler("xyz", pose[3:]).as_matrix()
-        arms = field_robot.attachments @ R.T
-        u = field_robot.exit_points - (pose[:3] + arms)
-        u /= np.linalg.norm(u, axis=1, keepdims=True)
-        J = np.vstack([u.T, np.cross(arms, u).T])
-        mg = np.array([0, 0, -field_robot.platform_mass * field_robot.gravity])
-        W = -np.concatenate([mg, np.cross(R @ field_robot.centre_of_mass, mg)])
+        J, W = _structure(field_robot, pose)
         x = xm + np.linalg.pinv(J) @ (W - J @ xm)
         if np.all((x > 100.0) & (x < 15000.0)):
             np.testing.assert_allclose(r.tension_platform[p], x, rtol=1e-9)
@@ -424,6 +416,12 @@ def test_rigid_study_with_min_max_sizing(tmp_path):
     assert (results["stretched_length_1"] > results["length_1"]).all()
     sizing = pd.read_parquet(out / "sizing.parquet")
     assert (sizing["objective"] == "min-max").all()
+    from mcap.reader import make_reader
+
+    with open(out / "trajectories.mcap", "rb") as fh:
+        messages = [json.loads(msg.data) for _, _, msg in make_reader(fh).iter_messages()]
+    assert len(messages) == 2 * 11
+    assert all(msg["yaw"] == 0.2 and msg["roll"] == 0.0 for msg in messages)
     trajectories = pd.read_parquet(out / "trajectories.parquet")
     for design, rows in results.groupby("design_id"):
         upper = rows[[f"tension_exit_{i}" for i in range(1, 9)]].to_numpy().max()

@@ -72,6 +72,10 @@ def trajectory_table(name, design_id, values, units, t, results) -> pa.Table:
     for k, axis in enumerate("xyz"):
         add(axis, np.concatenate([b[2].poses[:, k] for b in blocks]), "m",
             f"platform position, {axis}")
+    if blocks[0][2].poses.shape[1] == 6:
+        for k, angle in enumerate(ANGLES):
+            add(angle, np.concatenate([b[2].poses[:, 3 + k] for b in blocks]), "rad",
+                f"platform orientation, {angle} (R = Rz(yaw) Ry(pitch) Rx(roll))")
     status = np.concatenate([b[2].status for b in blocks]).astype(np.int8)
     columns["status"] = pa.DictionaryArray.from_arrays(pa.array(status), pa.array(STATUS_NAMES))
     meta["status"] = {"unit": "", "description": "solver status"}
@@ -94,14 +98,22 @@ def _json_number(v):
     return None if v is None or (isinstance(v, float) and not math.isfinite(v)) else v
 
 
-def message_schema(m: int) -> dict:
-    """JSON Schema of one MCAP message (SI units in the descriptions)."""
+ANGLES = ("roll", "pitch", "yaw")
+
+
+def message_schema(m: int, rigid: bool = False) -> dict:
+    """JSON Schema of one MCAP message (SI units in the descriptions).
+
+    A rigid platform's messages also carry ``roll, pitch, yaw`` [rad].
+    """
     per_cable = {"type": "array", "minItems": m, "maxItems": m,
                  "items": {"type": ["number", "null"]}}
     props = {"t": {"type": "number", "description": "time from the path's start [s]"},
              "x": {"type": "number", "description": "platform x [m]"},
              "y": {"type": "number", "description": "platform y [m]"},
              "z": {"type": "number", "description": "platform z [m]"},
+             **({a: {"type": "number", "description": f"platform {a} [rad], "
+                     "R = Rz(yaw) Ry(pitch) Rx(roll)"} for a in ANGLES} if rigid else {}),
              "feasible": {"type": "boolean"},
              "status": {"type": "string", "enum": list(STATUS_NAMES)}}
     for stem, (unit, description) in PER_CABLE.items():
@@ -128,6 +140,7 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     data = table.to_pydict()
     n = table.num_rows
+    rigid = all(a in data for a in ANGLES)
     per_cable = {stem: [data[f"{stem}_{i + 1}"] for i in range(m)]
                  for stem in ("tension_platform", "tension_exit", "length", "speed",
                               "acceleration")}
@@ -138,7 +151,7 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
             writer.start(profile="", library="cdpr-explorer")
             schema_id = writer.register_schema(
                 name="explorer.TrajectorySample", encoding=SchemaEncoding.JSONSchema,
-                data=json.dumps(message_schema(m)).encode())
+                data=json.dumps(message_schema(m, rigid)).encode())
             writer.add_metadata("provenance", {str(k): str(v) for k, v in metadata.items()})
             for name, media, blob in attachments:
                 writer.add_attachment(create_time=0, log_time=0, name=name, media_type=media,
@@ -151,8 +164,12 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
                         topic=topic, message_encoding=MessageEncoding.JSON, schema_id=schema_id,
                         metadata={"units": "SI"})
                     sequence[topic] = 0
-                msg = {"t": data["t"][r], "x": data["x"][r], "y": data["y"][r], "z": data["z"][r],
-                       "feasible": bool(data["feasible"][r]), "status": data["status"][r]}
+                msg = {"t": data["t"][r], "x": data["x"][r], "y": data["y"][r], "z": data["z"][r]}
+                if rigid:
+                    for a in ANGLES:
+                        msg[a] = data[a][r]
+                msg["feasible"] = bool(data["feasible"][r])
+                msg["status"] = data["status"][r]
                 for stem, cols in per_cable.items():
                     msg[stem] = [_json_number(c[r]) for c in cols]
                 t_ns = int(round(data["t"][r] * 1e9))
