@@ -26,6 +26,7 @@ import numba
 import numpy as np
 
 from ..physics.catenary import cable_kernel
+from ._intervals import cable_interval
 from .status import INFEASIBLE_BOUNDS, INFEASIBLE_REACH, NOT_CONVERGED, OK
 
 MIN_VARIANCE = 0
@@ -502,108 +503,9 @@ def _barrier(x, l, h, w, ux, uy, W, objective, lo, hi, max_iter, K, r, st, nu, g
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _tension_of(l, h, w, logx, upper):
-    """Largest (``upper``) or smallest tension along a cable at chord tension exp(logx)."""
-    r = cable_kernel(l, h, w, math.exp(logx))
-    return max(r[3], r[4]) if upper else r[5]
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _crossing(l, h, w, a, b, target, upper):
-    """Find the log x in [a, b] where the tension crosses ``target`` (Illinois regula falsi).
-
-    The tension minus ``target`` must change sign between a and b; the returned end is on the
-    side where the bound holds (the result is feasible, never just outside).
-    """
-    fa = _tension_of(l, h, w, a, upper) - target
-    fb = _tension_of(l, h, w, b, upper) - target
-    side = 0
-    for _ in range(100):
-        if b - a <= 1e-14 * max(1.0, abs(a), abs(b)):
-            break
-        c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
-        if not (min(a, b) < c < max(a, b)) or not math.isfinite(c):
-            c = 0.5 * (a + b)
-        fc = _tension_of(l, h, w, c, upper) - target
-        if fc == 0.0:
-            return c
-        if (fc > 0.0) == (fb > 0.0):
-            b, fb = c, fc
-            if side == -1:
-                fa *= 0.5
-            side = -1
-        else:
-            a, fa = c, fc
-            if side == 1:
-                fb *= 0.5
-            side = 1
-    # the end where the bound holds: tension <= target for an upper bound, >= for a lower
-    if upper:
-        return a if fa <= 0.0 else b
-    return a if fa >= 0.0 else b
-
-
-@numba.njit(cache=True, error_model="numpy")
 def _cable_interval(l, h, w, tmin, tmax):
-    """Chord-tension interval [lo, hi] where T_min <= smallest and largest tension <= T_max.
-
-    The smallest tension along a cable increases with its chord tension; the largest is
-    quasi-convex in it (it grows without bound both as the cable goes slack and as it is pulled
-    taut). From a moderately taut reference (beta = 0.05) each end is found by regula falsi on
-    log x; golden section looks for the minimum of the largest tension only when the reference
-    itself breaks T_max. Returns (lo, hi); lo > hi when empty.
-    """
-    if w == 0.0:
-        return tmin, tmax
-    c = math.sqrt(l * l + h * h)
-    base = w * c + tmax + 1.0
-    small = math.log(1e-14 * base)
-    big = math.log(tmax * 10.0 + 1.0)
-    # smallest x with T_low(x) >= tmin
-    if _tension_of(l, h, w, small, False) >= tmin:
-        lo_min = math.exp(small)
-    elif _tension_of(l, h, w, big, False) < tmin:
-        return 1.0, 0.0
-    else:
-        lo_min = math.exp(_crossing(l, h, w, small, big, tmin, False))
-    # a point where T_up <= tmax, if any: the reference, else the minimiser of T_up
-    ref = math.log(max(10.0 * w * c, 1e-300))
-    ref = min(max(ref, small), big)
-    if _tension_of(l, h, w, ref, True) > tmax:
-        a = small
-        b = big
-        gr = 0.6180339887498949
-        x1 = b - gr * (b - a)
-        x2 = a + gr * (b - a)
-        f1 = _tension_of(l, h, w, x1, True)
-        f2 = _tension_of(l, h, w, x2, True)
-        for _ in range(200):
-            if f1 < f2:
-                b = x2
-                x2 = x1
-                f2 = f1
-                x1 = b - gr * (b - a)
-                f1 = _tension_of(l, h, w, x1, True)
-            else:
-                a = x1
-                x1 = x2
-                f1 = f2
-                x2 = a + gr * (b - a)
-                f2 = _tension_of(l, h, w, x2, True)
-            if min(f1, f2) <= tmax or b - a < 1e-12:
-                break
-        ref = x1 if f1 <= f2 else x2
-        if _tension_of(l, h, w, ref, True) > tmax:
-            return 1.0, 0.0
-    if _tension_of(l, h, w, small, True) <= tmax:
-        lo_up = math.exp(small)
-    else:
-        lo_up = math.exp(_crossing(l, h, w, small, ref, tmax, True))
-    if _tension_of(l, h, w, big, True) <= tmax:
-        hi_up = math.exp(big)
-    else:
-        hi_up = math.exp(_crossing(l, h, w, ref, big, tmax, True))
-    return max(lo_min, lo_up), hi_up
+    """Chord-tension interval [lo, hi] of an inextensible cable's bounds (lo > hi: empty)."""
+    return cable_interval(l, h, w, math.inf, tmin, tmax)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -1,0 +1,138 @@
+"""Per-cable tension bounds as intervals of chord tension, for inextensible and elastic cables.
+
+Shared by the point-mass and the general kernels: the smallest tension along a cable rises
+with its chord tension ``x``; the largest is quasi-convex in ``x`` (it grows without bound as
+the cable goes slack and as it is pulled taut), so ``T_min <= smallest`` and
+``largest <= T_max`` hold on one interval ``[lo, hi]``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+
+from ..physics.catenary import cable_kernel
+from ..physics.elastic import elastic_kernel
+
+__all__ = ["cable_interval", "lower_end"]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _tension_of(l, h, w, ea, logx, upper):
+    """Largest (``upper``) or smallest tension along a cable at chord tension exp(logx).
+
+    Where the elastic solution does not exist in floating point (slack cables hanging a
+    weight of 1e12 N and more, met only by the interval search) the inextensible values
+    stand in: the smallest tension is H in both, the largest is far above any bound in both.
+    """
+    r = elastic_kernel(l, h, w, ea, math.exp(logx))
+    if math.isnan(r[3]):
+        r = cable_kernel(l, h, w, math.exp(logx)) + (math.nan, math.nan)
+    return max(r[3], r[4]) if upper else r[5]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _crossing(l, h, w, ea, a, b, target, upper):
+    """Log x in [a, b] where the tension crosses ``target`` (Illinois regula falsi).
+
+    The returned end is on the side where the bound holds.
+    """
+    fa = _tension_of(l, h, w, ea, a, upper) - target
+    fb = _tension_of(l, h, w, ea, b, upper) - target
+    side = 0
+    for _ in range(100):
+        if b - a <= 1e-14 * max(1.0, abs(a), abs(b)):
+            break
+        cc = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        if not (min(a, b) < cc < max(a, b)) or not math.isfinite(cc):
+            cc = 0.5 * (a + b)
+        fc = _tension_of(l, h, w, ea, cc, upper) - target
+        if fc == 0.0:
+            return cc
+        if (fc > 0.0) == (fb > 0.0):
+            b, fb = cc, fc
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a, fa = cc, fc
+            if side == 1:
+                fb *= 0.5
+            side = 1
+    if upper:
+        return a if fa <= 0.0 else b
+    return a if fa >= 0.0 else b
+
+
+@numba.njit(cache=True, error_model="numpy")
+def lower_end(l, h, w, ea, tmin, tmax):
+    """Smallest chord tension with T_min <= the smallest tension along the cable [N].
+
+    Searched up to ``10 tmax``; returns ``inf`` when even that is too slack.
+    """
+    if w == 0.0:
+        return max(tmin, 1e-300)
+    c = math.sqrt(l * l + h * h)
+    small = math.log(1e-14 * (w * c + tmax + 1.0))
+    big = math.log(tmax * 10.0 + 1.0)
+    if _tension_of(l, h, w, ea, small, False) >= tmin:
+        return math.exp(small)
+    if _tension_of(l, h, w, ea, big, False) < tmin:
+        return math.inf
+    return math.exp(_crossing(l, h, w, ea, small, big, tmin, False))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def cable_interval(l, h, w, ea, tmin, tmax):
+    """Chord-tension interval [lo, hi] where T_min <= smallest and largest tension <= T_max.
+
+    As :func:`explorer.solvers._point_mass._cable_interval`, for elastic cables too: the
+    smallest tension rises with the chord tension, the largest is quasi-convex in it. Returns
+    (lo, hi); lo > hi when empty.
+    """
+    c = math.sqrt(l * l + h * h)
+    if w == 0.0:
+        return max(tmin, 1e-300), tmax
+    small = math.log(1e-14 * (w * c + tmax + 1.0))
+    big = math.log(tmax * 10.0 + 1.0)
+    lo_min = lower_end(l, h, w, ea, tmin, tmax)
+    if lo_min > tmax * 10.0:
+        return 1.0, 0.0
+    ref = math.log(max(10.0 * w * c, 1e-300))
+    ref = min(max(ref, small), big)
+    if _tension_of(l, h, w, ea, ref, True) > tmax:
+        a = small
+        b = big
+        gr = 0.6180339887498949
+        x1 = b - gr * (b - a)
+        x2 = a + gr * (b - a)
+        f1 = _tension_of(l, h, w, ea, x1, True)
+        f2 = _tension_of(l, h, w, ea, x2, True)
+        for _ in range(200):
+            if f1 < f2:
+                b = x2
+                x2 = x1
+                f2 = f1
+                x1 = b - gr * (b - a)
+                f1 = _tension_of(l, h, w, ea, x1, True)
+            else:
+                a = x1
+                x1 = x2
+                f1 = f2
+                x2 = a + gr * (b - a)
+                f2 = _tension_of(l, h, w, ea, x2, True)
+            if min(f1, f2) <= tmax or b - a < 1e-12:
+                break
+        ref = x1 if f1 <= f2 else x2
+        if _tension_of(l, h, w, ea, ref, True) > tmax:
+            return 1.0, 0.0
+    if _tension_of(l, h, w, ea, small, True) <= tmax:
+        lo_up = math.exp(small)
+    else:
+        lo_up = math.exp(_crossing(l, h, w, ea, small, ref, tmax, True))
+    if _tension_of(l, h, w, ea, big, True) <= tmax:
+        hi_up = math.exp(big)
+    else:
+        hi_up = math.exp(_crossing(l, h, w, ea, ref, big, tmax, True))
+    return max(lo_min, lo_up), hi_up
