@@ -136,8 +136,8 @@ def test_mcap_matches_the_parquet_table(trajectory_run):
                     for (_, _, _, dec), (_, row) in zip(msgs, rows.iterrows()):
                         assert dec["status"] == row["status"]
                         for i in range(4):
-                            for stem in ("tension_platform", "tension_exit", "length", "speed",
-                                         "acceleration"):
+                            for stem in ("tension_platform", "tension_exit", "length",
+                                         "stretched_length", "speed", "acceleration"):
                                 v = row[f"{stem}_{i + 1}"]
                                 if np.isnan(v):
                                     assert dec[stem][i] is None
@@ -154,6 +154,7 @@ def test_trajectory_parquet_columns(trajectory_run):
     _, out, table = trajectory_run
     for col in ("trajectory", "design_id", "platform.mass", "model", "t", "x", "y", "z",
                 "status", "feasible", "tension_platform_1", "tension_exit_4", "length_2",
+                "stretched_length_2",
                 "speed_3", "acceleration_1", "epsilon_1", "omega_4"):
         assert col in table.columns
     schema = pq.read_schema(out / "trajectories.parquet")

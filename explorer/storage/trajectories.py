@@ -25,7 +25,8 @@ PER_CABLE = {
     "tension_platform": ("N", "tension at the platform end"),
     "tension_exit": ("N", "tension at the exit (pulley) end"),
     "length": ("m", "unstretched length"),
-    "speed": ("m/s", "cable speed dL/dt"),
+    "stretched_length": ("m", "length under load (equal to length for inextensible cables)"),
+    "speed": ("m/s", "cable speed dL/dt (of the unstretched length: what the winch reels)"),
     "acceleration": ("m/s^2", "cable acceleration d2L/dt2"),
     "epsilon": ("%", "Eq. (10): (T_platform catenary - straight) / straight, catenary rows"),
     "omega": ("%", "Eq. (11): (T_exit - T_platform) / T_platform, catenary rows"),
@@ -82,7 +83,8 @@ def trajectory_table(name, design_id, values, units, t, results) -> pa.Table:
     add("feasible", status == 0, "", "status is ok")
     sources = {"tension_platform": lambda b: b[2].tension_platform,
                "tension_exit": lambda b: b[2].tension_exit,
-               "length": lambda b: b[2].length, "speed": lambda b: b[3],
+               "length": lambda b: b[2].length,
+               "stretched_length": lambda b: b[2].stretched_length, "speed": lambda b: b[3],
                "acceleration": lambda b: b[4], "epsilon": lambda b: b[5],
                "omega": lambda b: b[6]}
     for stem, (unit, description) in PER_CABLE.items():
@@ -142,8 +144,8 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
     n = table.num_rows
     rigid = all(a in data for a in ANGLES)
     per_cable = {stem: [data[f"{stem}_{i + 1}"] for i in range(m)]
-                 for stem in ("tension_platform", "tension_exit", "length", "speed",
-                              "acceleration")}
+                 for stem in ("tension_platform", "tension_exit", "length", "stretched_length",
+                              "speed", "acceleration")}
     channels = {}
     try:
         with open(tmp, "wb") as fh:
