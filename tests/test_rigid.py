@@ -429,3 +429,33 @@ def test_rigid_study_with_min_max_sizing(tmp_path):
         upper = max(upper, traj[[f"tension_exit_{i}" for i in range(1, 9)]].to_numpy().max())
         worst = float(sizing.loc[sizing["design_id"] == design, "worst_tension"].iloc[0])
         assert worst <= upper * (1 + 1e-9)
+
+
+def test_min_max_fallback_bracket_is_feasible_and_near_the_lp(field_robot):
+    """The bracket that stands in when the epigraph barrier fails (_general._min_max) returns a
+    feasible equilibrium whose largest tension is at most 0.5 % above the LP optimum and never
+    below it (straight cables: HiGHS gives the optimum)."""
+    from explorer.solvers import _general as G
+
+    poses = _poses(np.random.default_rng(13), 8)
+    robot = field_robot
+    m, n = 8, 6
+    start = solve_tensions(robot, poses, model="straight")
+    for p, pose in enumerate(poses):
+        l, h, chord = np.empty(m), np.empty(m), np.empty(m)
+        arm, A, B = np.empty((m, 3)), np.empty((n, m)), np.empty((n, m))
+        W, R = np.empty(n), np.empty((3, 3))
+        assert G.pose_rows(pose, robot.exit_points, robot.attachments, robot.centre_of_mass,
+                           robot.platform_mass * robot.gravity, robot.external_wrench, True,
+                           l, h, chord, arm, A, B, W, R)
+        x = start.tension_platform[p].copy()       # straight cables: chord tension = tension
+        lo, hi = np.empty(m), np.empty(m)
+        G._min_max(x, l, h, np.zeros(m), np.full(m, np.inf), A, B, W, robot.min_tension,
+                   robot.max_tension, lo, hi, 50, G._workspace(m, n), np.empty(m))
+        J, Wj = _structure(robot, pose)
+        assert np.max(np.abs(J @ x - Wj)) < 1e-9 * np.max(np.abs(Wj))
+        assert np.all(x >= 100.0 * (1 - 1e-9)) and np.all(x <= 15000.0)
+        lp = linprog(np.r_[np.zeros(8), 1.0], A_ub=np.hstack([np.eye(8), -np.ones((8, 1))]),
+                     b_ub=np.zeros(8), A_eq=np.hstack([J, np.zeros((6, 1))]), b_eq=Wj,
+                     bounds=[(100.0, 15000.0)] * 8 + [(0, None)], method="highs")
+        assert lp.fun * (1 - 1e-9) <= x.max() <= lp.fun * 1.005

@@ -966,7 +966,7 @@ def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, t
                 for i in range(m):
                     x[i] = x_keep[i]
                 its = _min_max(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws,
-                               x_keep, x_best, mid)
+                               x_best)
                 total += its
         if verdict == OK and (not ok or objective == MIN_MAX):
             _evaluate(l, h, w, ea, x, st)
@@ -1180,8 +1180,7 @@ def _largest(st):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _min_max(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws, x_keep, x_best,
-             mid):
+def _min_max(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws, x_best):
     """Smallest largest tension: a bracket on ``t`` with phase one as the feasibility oracle.
 
     ``x`` enters feasible (within [tmin, tmax]) and its largest tension is the first upper
