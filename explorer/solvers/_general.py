@@ -38,7 +38,7 @@ import numpy as np
 
 from ..physics.elastic import elastic_kernel
 from ._intervals import cable_interval, lower_end
-from ._point_mass import _lin_solve, reach_verdict
+from ._point_mass import _dual_certificate, _lin_solve, reach_verdict
 from .status import INFEASIBLE_BOUNDS, INFEASIBLE_REACH, NOT_CONVERGED, OK
 
 MIN_VARIANCE = 0
@@ -786,6 +786,12 @@ def _solve_bounded(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws
             lam[k] = -c[k]
         if _certificate(l, h, w, ea, A, B, W, lo, hi, lam):
             return INFEASIBLE_BOUNDS, total
+        if n == 3 and _inextensible(ea):
+            # a point mass: the specialised kernel's certificate (pairs of cables' slopes)
+            ones = np.ones(m)
+            if _dual_certificate(l, h, w, ones, A[0], A[1], lo, hi, W, x, np.empty(m),
+                                 np.empty(m), np.empty(m), np.empty(m)):
+                return INFEASIBLE_BOUNDS, total
         return NOT_CONVERGED, total
     if feasible_only:
         return OK, total
@@ -817,6 +823,14 @@ def _solve_bounded(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws
             x[i] = x_keep[i]
         _evaluate(l, h, w, ea, x, st)
     return OK, total
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _inextensible(ea):
+    for i in range(ea.shape[0]):
+        if math.isfinite(ea[i]):
+            return False
+    return True
 
 
 @numba.njit(cache=True, error_model="numpy")
