@@ -12,6 +12,7 @@ from .errors import InputError
 def _solve(args) -> int:
     from .provenance import provenance
     from .solvers import solve_tensions
+    from .solvers.tension import method_refusal
     from .storage import atomic_write_table, result_table
     from .study import load_robot, read_poses
 
@@ -19,10 +20,9 @@ def _solve(args) -> int:
     poses = read_poses(args.poses, orientation=robot.rigid)
     if args.out is not None and args.out.suffix.lower() != ".parquet":
         raise InputError(f"{args.out}: --out must name a .parquet file")
-    if args.method != "newton-kkt" and (robot.rigid or robot.elastic
-                                        or args.objective not in ("min-variance", "min-norm")):
-        raise InputError(f"--method {args.method} is the paper's algorithm: it takes a "
-                         "point-mass platform, inextensible cables and min-variance or min-norm")
+    refusal = method_refusal(robot, args.objective, args.method)
+    if refusal:
+        raise InputError(f"--{refusal}")
     start = time.perf_counter()
     result = solve_tensions(robot, poses, model=args.model, objective=args.objective,
                             method=args.method)
@@ -47,7 +47,9 @@ def _table(result, limit=50) -> str:
     frame = pd.DataFrame({"x [m]": result.poses[:, 0], "y [m]": result.poses[:, 1],
                           "z [m]": result.poses[:, 2]})
     if result.poses.shape[1] == 6:
-        for k, angle in enumerate(("roll", "pitch", "yaw")):
+        from .physics.robot import ANGLES
+
+        for k, angle in enumerate(ANGLES):
             frame[f"{angle} [rad]"] = result.poses[:, 3 + k]
     frame["status"] = result.status_names
     for i in range(m):

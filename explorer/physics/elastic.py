@@ -23,20 +23,29 @@ __all__ = ["ElasticState", "elastic_catenary", "elastic_kernel"]
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _residual(u, va, l, h, w, L0, EA):
-    """Irvine's two equations minus the geometry, and their Jacobian in (log H, V_A)."""
-    H = math.exp(u)
+def _irvine(l, h, w, ea, H, va, L0):
+    """Irvine's equations [1]_ minus the geometry, (f1, f2), and their derivatives.
+
+    Returns ``(f1, f2, df1/dV_A, df1/dL0, df2/dV_A, df2/dL0, df1/dH, df2/dH)``.
+    """
     vb = va + w * L0
     a = va / H
     b = vb / H
     ra = math.sqrt(1.0 + a * a)
     rb = math.sqrt(1.0 + b * b)
-    f1 = H * L0 / EA + (H / w) * (math.asinh(b) - math.asinh(a)) - l
-    f2 = (va * L0 + 0.5 * w * L0 * L0) / EA + (H / w) * (rb - ra) - h
-    dl_dh = L0 / EA + (math.asinh(b) - math.asinh(a) - b / rb + a / ra) / w
-    dl_dva = (1.0 / rb - 1.0 / ra) / w
-    dh_dh = (1.0 / rb - 1.0 / ra) / w
-    dh_dva = L0 / EA + (b / rb - a / ra) / w
+    arc = math.asinh(b) - math.asinh(a)
+    f1 = H * L0 / ea + (H / w) * arc - l
+    f2 = (va * L0 + 0.5 * w * L0 * L0) / ea + (H / w) * (rb - ra) - h
+    return (f1, f2, (1.0 / rb - 1.0 / ra) / w, H / ea + 1.0 / rb,
+            L0 / ea + (b / rb - a / ra) / w, vb / ea + b / rb,
+            L0 / ea + (arc - b / rb + a / ra) / w, (1.0 / rb - 1.0 / ra) / w)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _residual(u, va, l, h, w, L0, EA):
+    """Irvine's two equations minus the geometry, and their Jacobian in (log H, V_A)."""
+    H = math.exp(u)
+    f1, f2, dl_dva, _, dh_dva, _, dl_dh, dh_dh = _irvine(l, h, w, EA, H, va, L0)
     return f1, f2, dl_dh * H, dl_dva, dh_dh * H, dh_dva
 
 
@@ -174,20 +183,6 @@ def elastic_catenary(span, rise, weight_per_length, unstretched_length, stiffnes
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _irvine(l, h, w, ea, H, va, L0):
-    """Irvine's equations minus the geometry at fixed H, and their Jacobian in (V_A, L0)."""
-    vb = va + w * L0
-    a = va / H
-    b = vb / H
-    ra = math.sqrt(1.0 + a * a)
-    rb = math.sqrt(1.0 + b * b)
-    f1 = H * L0 / ea + (H / w) * (math.asinh(b) - math.asinh(a)) - l
-    f2 = (va * L0 + 0.5 * w * L0 * L0) / ea + (H / w) * (rb - ra) - h
-    return (f1, f2, (1.0 / rb - 1.0 / ra) / w, H / ea + 1.0 / rb,
-            L0 / ea + (b / rb - a / ra) / w, vb / ea + b / rb)
-
-
-@numba.njit(cache=True, error_model="numpy")
 def elastic_kernel(l, h, w, ea, x):
     """Evaluate one elastic cable for a chord tension ``x`` (the solvers' unknown).
 
@@ -239,7 +234,7 @@ def elastic_kernel(l, h, w, ea, x):
     # with step halving on |f1| + |f2|; NaN everywhere if it fails
     L0 = L0 / (1.0 + 0.5 * (ta + tb) / ea)
     scale = l + abs(h)
-    f1, f2, j11, j12, j21, j22 = _irvine(l, h, w, ea, H, va, L0)
+    f1, f2, j11, j12, j21, j22, f1h, f2h = _irvine(l, h, w, ea, H, va, L0)
     norm = abs(f1) + abs(f2)
     for _ in range(60):
         if norm <= 1e-13 * scale:
@@ -261,22 +256,18 @@ def elastic_kernel(l, h, w, ea, x):
             break
         va += t * dva
         L0 += t * dl0
-        f1, f2, j11, j12, j21, j22 = r2
+        f1, f2, j11, j12, j21, j22, f1h, f2h = r2
         norm = n2
     if not (norm <= 1e-9 * scale):
         nan = math.nan
         return nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, alpha, nan, nan
+    # derivatives in H at fixed geometry, by the implicit function theorem (the Jacobian is
+    # the last evaluated one: at the final (V_A, L0))
     vb = va + w * L0
     a = va / H
     b = vb / H
     ra = math.sqrt(1.0 + a * a)
     rb = math.sqrt(1.0 + b * b)
-    j11 = (1.0 / rb - 1.0 / ra) / w
-    j12 = H / ea + 1.0 / rb
-    j21 = L0 / ea + (b / rb - a / ra) / w
-    j22 = vb / ea + b / rb
-    f1h = L0 / ea + (math.asinh(b) - math.asinh(a) - b / rb + a / ra) / w
-    f2h = (1.0 / rb - 1.0 / ra) / w
     det = j11 * j22 - j12 * j21
     dva_dh = (-f1h * j22 + f2h * j12) / det
     dl0_dh = (-f2h * j11 + f1h * j21) / det

@@ -7,9 +7,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Robot", "STANDARD_GRAVITY"]
+__all__ = ["ANGLES", "ROTATION", "Robot", "STANDARD_GRAVITY"]
 
 STANDARD_GRAVITY = 9.80665  # m/s^2
+# a rigid platform's orientation columns [rad], and their meaning
+ANGLES = ("roll", "pitch", "yaw")
+ROTATION = "R = Rz(yaw) Ry(pitch) Rx(roll)"
 
 
 def _positive(name, value, unit):

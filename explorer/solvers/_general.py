@@ -89,6 +89,16 @@ def _residual(x, st, A, B, W, c):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _residual_l1(x, st, A, B, W, c):
+    """Fill ``c = A x + B V - W``; return sum |c|."""
+    _residual(x, st, A, B, W, c)
+    s = 0.0
+    for k in range(c.shape[0]):
+        s += abs(c[k])
+    return s
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _jacobian(st, A, B, J):
     n, m = A.shape
     for k in range(n):
@@ -281,11 +291,7 @@ def _barrier_merit(x, st, objective, mid, lo, hi, mu, rho, A, B, W, c):
     f = _objective(x, st, objective, mid)
     for i in range(x.shape[0]):
         f -= mu * (math.log(x[i] - lo[i]) + math.log(hi[i] - x[i]))
-    _residual(x, st, A, B, W, c)
-    s = 0.0
-    for k in range(c.shape[0]):
-        s += abs(c[k])
-    return f + rho * s
+    return f + rho * _residual_l1(x, st, A, B, W, c)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -894,6 +900,10 @@ def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, t
     angles = np.empty(m)
     zero_w = np.zeros(m)
     inf_ea = np.full(m, np.inf)
+    same_tmax = True
+    for i in range(m):
+        if tmax[i] != tmax[0]:
+            same_tmax = False
     for p in range(N):
         for i in range(m):
             x_out[p, i] = np.nan
@@ -938,18 +948,13 @@ def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, t
             ok = _bounds_met(x, st, tmin, tmax)
         verdict = OK
         tcap = math.inf
-        if ok and objective == MIN_MAX:
+        if ok and objective == MIN_MAX and same_tmax:
             # a feasible start: only the lower ends are needed when every cable has the same
             # T_max (then t < T_max bounds every cable's largest tension)
-            same = True
+            tcap = tmax[0]
             for i in range(m):
-                if tmax[i] != tmax[0]:
-                    same = False
-            if same:
-                tcap = tmax[0]
-                for i in range(m):
-                    lo[i] = lower_end(l[i], h[i], w[i], ea[i], tmin[i], tmax[i])
-                    hi[i] = math.inf
+                lo[i] = lower_end(l[i], h[i], w[i], ea[i], tmin[i], tmax[i])
+                hi[i] = math.inf
         if not ok or (objective == MIN_MAX and not math.isfinite(tcap)):
             empty = False
             for i in range(m):
@@ -1053,11 +1058,7 @@ def _epigraph_merit(x, t, st, h, w, lo, hi, tcap, mu, rho, A, B, W, c):
         f -= mu * (math.log(t - u) + math.log(x[i] - lo[i]))
         if math.isfinite(hi[i]):
             f -= mu * math.log(hi[i] - x[i])
-    _residual(x, st, A, B, W, c)
-    s = 0.0
-    for k in range(c.shape[0]):
-        s += abs(c[k])
-    return f + rho * s
+    return f + rho * _residual_l1(x, st, A, B, W, c)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -87,9 +87,10 @@ def lower_end(l, h, w, ea, tmin, tmax):
 def cable_interval(l, h, w, ea, tmin, tmax):
     """Chord-tension interval [lo, hi] where T_min <= smallest and largest tension <= T_max.
 
-    As :func:`explorer.solvers._point_mass._cable_interval`, for elastic cables too: the
-    smallest tension rises with the chord tension, the largest is quasi-convex in it. Returns
-    (lo, hi); lo > hi when empty.
+    ``ea = inf`` for an inextensible cable. From a moderately taut reference (``x = 10 w c``)
+    each end is found by regula falsi on log x; golden section looks for the minimum of the
+    largest tension only when the reference itself breaks T_max. Returns (lo, hi); lo > hi
+    when empty.
     """
     c = math.sqrt(l * l + h * h)
     if w == 0.0:

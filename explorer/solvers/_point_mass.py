@@ -503,12 +503,6 @@ def _barrier(x, l, h, w, ux, uy, W, objective, lo, hi, max_iter, K, r, st, nu, g
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _cable_interval(l, h, w, tmin, tmax):
-    """Chord-tension interval [lo, hi] of an inextensible cable's bounds (lo > hi: empty)."""
-    return cable_interval(l, h, w, math.inf, tmin, tmax)
-
-
-@numba.njit(cache=True, error_model="numpy")
 def _inflection(l, h, w, lo, hi):
     """Chord tension in [lo, hi] where d2V/dx2 changes sign (hi if it stays negative).
 
@@ -751,7 +745,8 @@ def solve_batch(poses, exits, w, tmin, tmax, wrench, objective, max_iter, x_out,
             converged_free = ok_free
             empty = False
             for i in range(m):
-                lo[i], hi[i] = _cable_interval(l[i], h[i], w[i], tmin[i], tmax[i])
+                lo[i], hi[i] = cable_interval(l[i], h[i], w[i], math.inf, tmin[i],
+                                              tmax[i])
                 if lo[i] > hi[i]:
                     empty = True
             if empty:

@@ -29,7 +29,7 @@ from . import _general, _point_mass
 from .status import NOT_CONVERGED, OK, STATUS_NAMES
 
 __all__ = ["METHODS", "MODELS", "OBJECTIVES", "OBJECTIVE_DESCRIPTIONS", "TensionResult",
-           "equilibrium_residual", "rotation_matrices", "solve_tensions"]
+           "equilibrium_residual", "method_refusal", "rotation_matrices", "solve_tensions"]
 
 MODELS = ("catenary", "straight")
 # name -> general kernel code; the point-mass kernel shares the first two codes
@@ -151,7 +151,8 @@ def equilibrium_residual(robot: Robot, poses, horizontal, vertical):
     horizontal = np.asarray(horizontal, float)
     vertical = np.asarray(vertical, float)
     if robot.rigid:
-        arms = np.einsum("nij,mj->nmi", rotation_matrices(poses), robot.attachments)
+        R = rotation_matrices(poses)
+        arms = np.einsum("nij,mj->nmi", R, robot.attachments)
     else:
         arms = np.zeros((poses.shape[0], robot.n_cables, 3))
     d = robot.exit_points[None] - poses[:, None, :3] - arms
@@ -162,7 +163,7 @@ def equilibrium_residual(robot: Robot, poses, horizontal, vertical):
     gravity = np.array([0.0, 0.0, -robot.platform_mass * robot.gravity])
     rows = f.sum(axis=1) + gravity + robot.external_force
     if robot.rigid:
-        com = rotation_matrices(poses) @ robot.centre_of_mass
+        com = R @ robot.centre_of_mass
         moments = (np.cross(arms, f).sum(axis=1) + np.cross(com, gravity)
                    + robot.external_moment)
         rows = np.concatenate([rows, moments], axis=1)
@@ -226,9 +227,14 @@ def _solve_newton(robot, poses, model, objective, max_iterations):
                             robot.min_tension, robot.max_tension, robot.wrench,
                             OBJECTIVES[objective], max_iterations, x, status, iterations, nu,
                             out, residual)
+    return _packed(poses, status, out, out[4], residual, iterations, model, objective)
+
+
+def _packed(poses, status, out, stretched, residual, iterations, model, objective):
+    """TensionResult of a kernel's ``out`` rows (H, V_A, T_A, T_B, L0, lowest z; (k, m, N))."""
     return TensionResult(poses=poses, status=status.astype(np.int8), horizontal=out[0].T,
                          vertical=out[1].T, tension_platform=out[2].T, tension_exit=out[3].T,
-                         length=out[4].T, lowest_z=out[5].T, stretched_length=out[4].T,
+                         length=out[4].T, lowest_z=out[5].T, stretched_length=stretched.T,
                          residual=residual, iterations=iterations, model=model,
                          objective=objective, method="newton-kkt")
 
@@ -249,11 +255,7 @@ def _solve_general(robot, poses, model, objective, max_iterations):
                          robot.cable_stiffness, robot.min_tension, robot.max_tension,
                          OBJECTIVES[objective], max_iterations, x, status, iterations, out,
                          residual)
-    return TensionResult(poses=poses, status=status.astype(np.int8), horizontal=out[0].T,
-                         vertical=out[1].T, tension_platform=out[2].T, tension_exit=out[3].T,
-                         length=out[4].T, lowest_z=out[5].T, stretched_length=out[6].T,
-                         residual=residual, iterations=iterations, model=model,
-                         objective=objective, method="newton-kkt")
+    return _packed(poses, status, out, out[6], residual, iterations, model, objective)
 
 
 def _solve_engine(robot, poses, model, objective, max_iterations):
@@ -263,12 +265,25 @@ def _solve_engine(robot, poses, model, objective, max_iterations):
     return _solve_newton(robot, poses, model, objective, max_iterations)
 
 
+def method_refusal(robot: Robot, objective: str, method: str) -> str | None:
+    """Why ``method`` cannot solve this robot with this objective (None when it can).
+
+    The paper's algorithm (``liu-qiu-2015``) takes a point-mass platform, inextensible
+    cables and min-variance or min-norm only.
+    """
+    if method != "newton-kkt" and (robot.rigid or robot.elastic
+                                   or objective not in ("min-variance", "min-norm")):
+        return (f"method {method} is the paper's algorithm: it takes a point-mass platform, "
+                "inextensible cables and min-variance or min-norm")
+    return None
+
+
 def _solve_liu_qiu(robot, poses, model, objective, max_iterations):
     from ._liu_qiu import solve_liu_qiu
 
-    if robot.rigid or robot.elastic or objective not in ("min-variance", "min-norm"):
-        raise ValueError("method liu-qiu-2015 is the paper's algorithm: a point-mass platform, "
-                         "inextensible cables, min-variance or min-norm")
+    refusal = method_refusal(robot, objective, "liu-qiu-2015")
+    if refusal:
+        raise ValueError(refusal)
 
     return solve_liu_qiu(robot, poses, model, objective, max_iterations)
 

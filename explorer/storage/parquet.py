@@ -22,6 +22,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..errors import InputError
+from ..physics.robot import ANGLES, ROTATION
 from ..solvers.status import STATUS_NAMES
 
 __all__ = ["FORMAT_VERSION", "PER_CABLE", "atomic_write_table", "read_table", "result_table"]
@@ -59,9 +60,9 @@ def result_table(result, provenance: dict | None = None) -> pa.Table:
         add(axis, pa.array(np.ascontiguousarray(result.poses[:, k])), "m",
             f"platform position, {axis}")
     if result.poses.shape[1] == 6:
-        for k, angle in enumerate(("roll", "pitch", "yaw")):
+        for k, angle in enumerate(ANGLES):
             add(angle, pa.array(np.ascontiguousarray(result.poses[:, 3 + k])), "rad",
-                f"platform orientation, {angle} (R = Rz(yaw) Ry(pitch) Rx(roll))")
+                f"platform orientation, {angle} ({ROTATION})")
     status = pa.DictionaryArray.from_arrays(pa.array(result.status.astype(np.int8)),
                                             pa.array(STATUS_NAMES))
     add("status", status, "", "solver status: " + ", ".join(STATUS_NAMES))

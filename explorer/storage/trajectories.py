@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 
+from ..physics.robot import ANGLES, ROTATION
 from ..solvers.status import STATUS_NAMES
 
 __all__ = ["PER_CABLE", "cable_rates", "trajectory_table", "write_mcap"]
@@ -76,7 +77,7 @@ def trajectory_table(name, design_id, values, units, t, results) -> pa.Table:
     if blocks[0][2].poses.shape[1] == 6:
         for k, angle in enumerate(ANGLES):
             add(angle, np.concatenate([b[2].poses[:, 3 + k] for b in blocks]), "rad",
-                f"platform orientation, {angle} (R = Rz(yaw) Ry(pitch) Rx(roll))")
+                f"platform orientation, {angle} ({ROTATION})")
     status = np.concatenate([b[2].status for b in blocks]).astype(np.int8)
     columns["status"] = pa.DictionaryArray.from_arrays(pa.array(status), pa.array(STATUS_NAMES))
     meta["status"] = {"unit": "", "description": "solver status"}
@@ -100,9 +101,6 @@ def _json_number(v):
     return None if v is None or (isinstance(v, float) and not math.isfinite(v)) else v
 
 
-ANGLES = ("roll", "pitch", "yaw")
-
-
 def message_schema(m: int, rigid: bool = False) -> dict:
     """JSON Schema of one MCAP message (SI units in the descriptions).
 
@@ -115,7 +113,7 @@ def message_schema(m: int, rigid: bool = False) -> dict:
              "y": {"type": "number", "description": "platform y [m]"},
              "z": {"type": "number", "description": "platform z [m]"},
              **({a: {"type": "number", "description": f"platform {a} [rad], "
-                     "R = Rz(yaw) Ry(pitch) Rx(roll)"} for a in ANGLES} if rigid else {}),
+                     f"{ROTATION}"} for a in ANGLES} if rigid else {}),
              "feasible": {"type": "boolean"},
              "status": {"type": "string", "enum": list(STATUS_NAMES)}}
     for stem, (unit, description) in PER_CABLE.items():

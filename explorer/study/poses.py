@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..physics.robot import ANGLES
 
 __all__ = ["read_poses"]
 
@@ -46,9 +47,9 @@ def read_poses(path, orientation: bool = False) -> np.ndarray:
         raise InputError(f"{path}: no poses")
     names = ["x", "y", "z"]
     if orientation:
-        angles = [c for c in ("roll", "pitch", "yaw") if c in frame.columns]
+        angles = [c for c in ANGLES if c in frame.columns]
         if angles and len(angles) < 3:
-            missing = [c for c in ("roll", "pitch", "yaw") if c not in angles]
+            missing = [c for c in ANGLES if c not in angles]
             raise InputError(f"{path}: has {', '.join(angles)} but not {', '.join(missing)} "
                              "(give roll, pitch, yaw in rad, or none of them)")
         names += angles

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..physics.robot import Robot
-from ..solvers.tension import METHODS, MODELS, OBJECTIVE_DESCRIPTIONS, OBJECTIVES
+from ..solvers.tension import METHODS, MODELS, OBJECTIVE_DESCRIPTIONS, OBJECTIVES, method_refusal
 from .poses import read_poses
 from .robot_file import load_robot, read_yaml
 
@@ -564,10 +564,9 @@ def load_study(path) -> Study:
     objective = _choice(src, "objective", data.get("objective", "min-variance"),
                         tuple(OBJECTIVES))
     method = _choice(src, "method", data.get("method", "newton-kkt"), tuple(METHODS))
-    if method != "newton-kkt" and (robot.rigid or robot.elastic
-                                   or objective not in ("min-variance", "min-norm")):
-        _fail(src, f"method {method} is the paper's algorithm: it takes a point-mass platform, "
-                   "inextensible cables and min-variance or min-norm")
+    refusal = method_refusal(robot, objective, method)
+    if refusal:
+        _fail(src, refusal)
     grid_raw = _mapping(src, "grid", data.get("grid") or {}, set(GRID_KEYS))
     grid = []
     for key, values in grid_raw.items():
