@@ -31,9 +31,6 @@ def _time(function, repeat=1):
     return best, out
 
 
-RIGID_ROBOT = Path(__file__).resolve().parents[1] / "configs" / "field_robot_8_cable_rigid.yaml"
-
-
 def rigid_poses(n, seed=6):
     """Draw ``n`` poses of the 8-cable field robot (a fixed seed).
 
@@ -44,16 +41,14 @@ def rigid_poses(n, seed=6):
                             rng.uniform(2, 20, n), rng.uniform(-0.1, 0.1, (n, 3))])
 
 
-def _rigid_rows(rows, n_poses):
+def _rigid_rows(rows, rigid_robot_path, n_poses):
     """Rows for the 8-cable rigid platform (configs/field_robot_8_cable_rigid.yaml)."""
     from dataclasses import replace
 
     from .solvers import solve_tensions
     from .study import load_robot
 
-    if not RIGID_ROBOT.is_file():
-        return
-    elastic = load_robot(RIGID_ROBOT)
+    elastic = load_robot(rigid_robot_path)
     robot = replace(elastic, cable_stiffness=np.inf)
     n = max(1000, n_poses // 5)
     poses = rigid_poses(n)
@@ -68,7 +63,8 @@ def _rigid_rows(rows, n_poses):
                      f"{np.nanmax(res.residual):.1e} N"))
 
 
-def run_benchmarks(robot_path, n_poses=1_000_000, loop_poses=1_000, end_to_end=True) -> str:
+def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1_000,
+                   end_to_end=True) -> str:
     """Run the benchmark rows and return the table as text."""
     from .solvers import solve_tensions
     from .solvers._liu_qiu import frozen_qp_loop
@@ -91,7 +87,7 @@ def run_benchmarks(robot_path, n_poses=1_000_000, loop_poses=1_000, end_to_end=T
     kernel_row("newton-kkt, straight, min-variance", model="straight")
     kernel_row("newton-kkt, catenary, min-norm", objective="min-norm")
 
-    _rigid_rows(rows, n_poses)
+    _rigid_rows(rows, rigid_robot_path, n_poses)
 
     sub = poses[:loop_poses]
     loop_s, (H_loop, rounds) = _time(lambda: frozen_qp_loop(robot, sub))
@@ -124,7 +120,9 @@ def run_benchmarks(robot_path, n_poses=1_000_000, loop_poses=1_000, end_to_end=T
                      f"peak RSS {peak:.2f} GiB; {e2e / kernel_s:.2f}x the kernel time"))
 
     lines = [f"# explorer bench: {robot.name}, poses uniform in x {BOX['x']}, y {BOX['y']}, "
-             f"z {BOX['z']} m; one core ({os.cpu_count()} on this machine)",
+             f"z {BOX['z']} m; one core ({os.cpu_count()} on this machine); the 8-cable rows: "
+             "rigid_poses() (x in [-24, 24], y in [-15, 15], z in [2, 20] m, angles in "
+             "[-0.1, 0.1] rad)",
              "",
              "| what | poses | time [s] | per pose [us] | poses/s | notes |",
              "|---|---:|---:|---:|---:|---|"]

@@ -73,7 +73,8 @@ def _bench(args) -> int:
         return 0
     from .benchmarks import run_benchmarks
 
-    print(run_benchmarks(robot_path=args.robot, n_poses=args.poses, loop_poses=args.loop_poses,
+    print(run_benchmarks(robot_path=args.robot, rigid_robot_path=args.rigid_robot,
+                         n_poses=args.poses, loop_poses=args.loop_poses,
                          end_to_end=not args.no_end_to_end))
     return 0
 
@@ -205,6 +206,9 @@ def _parser() -> argparse.ArgumentParser:
                        description="Time the engine against the per-pose piqp loop, or "
                                    "(--study) a sweep on the embedded cluster.")
     p.add_argument("--robot", type=Path, default=Path("configs/liu_qiu_2015_camera_robot.yaml"))
+    p.add_argument("--rigid-robot", type=Path,
+                   default=Path("configs/field_robot_8_cable_rigid.yaml"),
+                   help="robot of the 8-cable rigid-platform rows")
     p.add_argument("--poses", type=int, default=1_000_000, help="poses for the kernel rows")
     p.add_argument("--loop-poses", type=int, default=1_000, help="poses for the piqp loop row")
     p.add_argument("--no-end-to-end", action="store_true",
