@@ -17,7 +17,8 @@ import yaml
 from explorer.cli import main
 from explorer.errors import InputError
 from explorer.runner import plan_chunks, run_study
-from explorer.runner.run import FAULT_KILL, FAULT_RAISE, chunk_segments
+from explorer.runner.faults import FAULT_KILL, FAULT_RAISE
+from explorer.runner.plan import chunk_segments
 from explorer.solvers import solve_tensions
 from explorer.study.spec import load_study, schema_markdown
 

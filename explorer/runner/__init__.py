@@ -1,5 +1,12 @@
-"""Execute studies: deterministic chunks on dask, resumable, with progress."""
+"""Execute studies: deterministic chunks on dask, resumable, with progress.
 
-from .run import RunSummary, plan_chunks, run_study, solve_chunk
+:mod:`.plan` says what the work is and what is left, :mod:`.tasks` what runs on a worker,
+:mod:`.driver` runs the loop and :mod:`.manifest` records it; :mod:`.faults` holds the tests'
+fault-injection hooks; :mod:`.sizing` sizes cables and motors by re-solving.
+"""
+
+from .driver import RunSummary, run_study
+from .plan import plan_chunks
+from .tasks import solve_chunk
 
 __all__ = ["RunSummary", "plan_chunks", "run_study", "solve_chunk"]

@@ -1,5 +1,6 @@
-"""Writers and readers of the explorer's files, with their format version."""
+"""Writers and readers of the explorer's files, with their format version and layout."""
 
-from .parquet import FORMAT_VERSION, atomic_write_table, read_table, result_table
+from .layout import FORMAT_VERSION
+from .parquet import atomic_write_table, read_table, result_table
 
 __all__ = ["FORMAT_VERSION", "atomic_write_table", "read_table", "result_table"]

@@ -24,11 +24,9 @@ import pyarrow.parquet as pq
 from ..errors import InputError
 from ..physics.robot import ANGLES, ROTATION
 from ..solvers.status import STATUS_NAMES
+from .layout import FORMAT_VERSION, VERSION_KEY, temporary_path
 
 __all__ = ["FORMAT_VERSION", "PER_CABLE", "atomic_write_table", "read_table", "result_table"]
-
-FORMAT_VERSION = "1"
-_VERSION_KEY = b"explorer.format_version"
 
 # per-cable column stem -> (TensionResult attribute, unit, description)
 PER_CABLE = {
@@ -75,7 +73,7 @@ def result_table(result, provenance: dict | None = None) -> pa.Table:
         for i in range(m):
             add(f"{stem}_{i + 1}", pa.array(np.ascontiguousarray(values[:, i])), unit,
                 f"cable {i + 1}: {description}")
-    meta = {_VERSION_KEY: FORMAT_VERSION.encode()}
+    meta = {VERSION_KEY: FORMAT_VERSION.encode()}
     meta[b"explorer.model"] = result.model.encode()
     meta[b"explorer.objective"] = result.objective.encode()
     meta[b"explorer.method"] = result.method.encode()
@@ -94,7 +92,7 @@ def atomic_write_table(table: pa.Table, path) -> None:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp = temporary_path(path)
     dictionary_columns = [f.name for f in table.schema
                           if pa.types.is_dictionary(f.type) or pa.types.is_string(f.type)]
     try:
@@ -118,7 +116,7 @@ def read_table(path):
         import pyarrow.dataset as ds
 
         schema = ds.dataset(path, format="parquet").schema
-    version = (schema.metadata or {}).get(_VERSION_KEY)
+    version = (schema.metadata or {}).get(VERSION_KEY)
     if version is None:
         raise InputError(f"{path}: not an explorer table (no format version)")
     if version.decode() != FORMAT_VERSION:

@@ -1,8 +1,9 @@
 """Study results on disk: chunk tables, chunk files and the manifest.
 
-Each chunk is one parquet file ``DIR/results/part-<chunk>.parquet`` written atomically; its
-schema metadata carries the format version and the chunk's summary (rows, status counts per
-design), so that a resumed run knows what finished chunks hold without reading their rows.
+Each chunk is one parquet file ``DIR/results/part-<chunk>.parquet`` (names in
+:mod:`.layout`) written atomically; its schema metadata carries the format version and the
+chunk's summary (rows, status counts per design), so that a resumed run knows what finished
+chunks hold without reading their rows.
 """
 
 from __future__ import annotations
@@ -15,16 +16,18 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .parquet import _VERSION_KEY, FORMAT_VERSION, atomic_write_table, result_table
+from ..errors import InputError
+from .layout import CHUNK_GLOB, FORMAT_VERSION, VERSION_KEY, chunk_file, temporary_path
+from .parquet import atomic_write_table, result_table
 
 __all__ = ["chunk_path", "finished_chunks", "study_chunk_table", "write_chunk", "write_json"]
 
 _SUMMARY_KEY = b"explorer.chunk_summary"
 
 
-def chunk_path(results_dir, chunk: int) -> Path:
-    """Deterministic file name of a chunk."""
-    return Path(results_dir) / f"part-{chunk:06d}.parquet"
+def chunk_path(chunk_dir, chunk: int | str) -> Path:
+    """Deterministic path of a chunk's file in ``chunk_dir`` (see :func:`.layout.chunk_file`)."""
+    return Path(chunk_dir) / chunk_file(chunk)
 
 
 def study_chunk_table(result, design_id: int, values: dict, units: dict) -> pa.Table:
@@ -45,7 +48,7 @@ def study_chunk_table(result, design_id: int, values: dict, units: dict) -> pa.T
     fields = [f for f, _ in lead] + list(table.schema)
     arrays = [a for _, a in lead] + list(table.columns)
     meta = {k: v for k, v in (table.schema.metadata or {}).items()
-            if k in (_VERSION_KEY, b"explorer.objective", b"explorer.method")}
+            if k in (VERSION_KEY, b"explorer.objective", b"explorer.method")}
     return pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=meta))
 
 
@@ -53,23 +56,38 @@ def write_chunk(tables, path, summary: dict) -> None:
     """Concatenate a chunk's segment tables and write them atomically with their summary."""
     table = pa.concat_tables(tables)
     meta = dict(table.schema.metadata or {})
-    meta[_VERSION_KEY] = FORMAT_VERSION.encode()
+    meta[VERSION_KEY] = FORMAT_VERSION.encode()
     meta[_SUMMARY_KEY] = json.dumps(summary, sort_keys=True).encode()
     atomic_write_table(table.replace_schema_metadata(meta), path)
 
 
-def finished_chunks(results_dir) -> dict:
-    """Map chunk id to the summary of every complete chunk file (temporaries are ignored)."""
+def finished_chunks(chunk_dir) -> dict:
+    """Map chunk id to the summary of every complete chunk file (temporaries are ignored).
+
+    Raises
+    ------
+    InputError
+        When a chunk file carries another format version than :data:`.layout.FORMAT_VERSION`:
+        a rerun must not mix chunks of two formats (``--fresh`` starts over).
+    """
     out = {}
-    results_dir = Path(results_dir)
-    if not results_dir.is_dir():
+    chunk_dir = Path(chunk_dir)
+    if not chunk_dir.is_dir():
         return out
-    for p in sorted(results_dir.glob("part-*.parquet")):  # ids: int (workspace) or str
+    for p in sorted(chunk_dir.glob(CHUNK_GLOB)):  # ids: int (workspace) or str
         try:
             meta = pq.read_schema(p).metadata or {}
+        except (OSError, pa.ArrowException):
+            continue   # damaged: it will be redone
+        version = meta.get(VERSION_KEY)
+        if version is not None and version != FORMAT_VERSION.encode():
+            raise InputError(f"{chunk_dir}: holds chunks of format version "
+                             f"{version.decode(errors='replace')}, this explorer writes format "
+                             f"version {FORMAT_VERSION}; rerun with --fresh to start over")
+        try:
             summary = json.loads(meta[_SUMMARY_KEY])
-        except (OSError, KeyError, ValueError, pa.ArrowException):
-            continue   # not one of ours, or damaged: it will be redone
+        except (KeyError, ValueError):
+            continue   # not one of ours: it will be redone
         chunk = summary["chunk"]
         out[chunk if isinstance(chunk, str) else int(chunk)] = summary
     return out
@@ -79,7 +97,7 @@ def write_json(data, path) -> None:
     """Write JSON atomically (dot-prefixed temporary, fsync, os.replace)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp = temporary_path(path)
     with open(tmp, "w", encoding="utf-8") as fh:
         json.dump(data, fh, indent=2, sort_keys=True, default=str)
         fh.flush()

@@ -18,6 +18,7 @@ import pyarrow as pa
 
 from ..physics.robot import ANGLES, ROTATION
 from ..solvers.status import STATUS_NAMES
+from .layout import temporary_path
 
 __all__ = ["PER_CABLE", "cable_rates", "trajectory_table", "write_mcap"]
 
@@ -137,7 +138,7 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
     from mcap.writer import CompressionType, Writer
 
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp = temporary_path(path)
     data = table.to_pydict()
     n = table.num_rows
     rigid = all(a in data for a in ANGLES)

@@ -1,0 +1,77 @@
+"""The dask cluster a run uses: an existing scheduler, or an embedded local cluster.
+
+The embedded cluster serves no dashboard. In distributed (checked with 2026.11), a
+``LocalCluster(dashboard_address=None)`` only leaves out the Bokeh pages: its scheduler still
+starts an HTTP server, on port 8787 (the well-known dashboard port; when another cluster holds
+it, a "Port 8787 is already in use" warning reaches the terminal and another port is taken)
+serving ``/info`` pages, ``/json``, ``/metrics`` and ``/health``, advertised as the service
+``dashboard`` (dask/distributed issue 7207). So the embedded cluster sets no HTTP routes on
+the scheduler or the workers, binds the scheduler's server to a free loopback port, and stops
+it once the cluster is up: nothing is served, and the scheduler advertises no dashboard.
+"""
+
+from __future__ import annotations
+
+import os
+
+__all__ = ["connect", "embedded_cluster"]
+
+
+def _stop_dashboard(dask_scheduler=None) -> None:
+    """Stop the scheduler's HTTP server and drop it from its services (runs on the scheduler)."""
+    server = dask_scheduler.services.pop("dashboard", None)
+    if server is not None:
+        server.stop()
+
+
+def embedded_cluster(workers: int):
+    """Start a local cluster of ``workers`` processes, one thread each, serving no dashboard.
+
+    Parameters
+    ----------
+    workers : int
+        Worker processes.
+
+    Returns
+    -------
+    distributed.LocalCluster
+    """
+    import dask
+    from distributed import LocalCluster
+
+    # send each worker its next chunk ahead (no root-task queuing): on a machine whose cores
+    # are all solving, the scheduler's round trip is otherwise idle time for the worker; and
+    # poll the workers' memory once a second instead of ten times: on two cores every bit of
+    # the driver's CPU is taken from a worker. No HTTP routes: see the module notes.
+    with dask.config.set({"distributed.scheduler.worker-saturation": "inf",
+                          "distributed.worker.memory.monitor-interval": "1s",
+                          "distributed.scheduler.http.routes": [],
+                          "distributed.worker.http.routes": []}):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                            scheduler_kwargs={"dashboard": False}, silence_logs=40)
+
+
+def connect(scheduler: str | None, workers: int | None):
+    """Connect to ``scheduler`` or start the embedded cluster; returns (client, cluster).
+
+    ``cluster`` is None for an existing scheduler. On the embedded cluster, waits for every
+    worker and stops the scheduler's HTTP server (no dashboard).
+    """
+    from distributed import Client
+
+    if scheduler:
+        return Client(scheduler, timeout="30s"), None
+    n = workers or os.cpu_count() or 1
+    cluster = embedded_cluster(n)
+    client = None
+    try:
+        client = Client(cluster)
+        client.run_on_scheduler(_stop_dashboard)
+        client.wait_for_workers(n)
+    except BaseException:
+        if client is not None:
+            client.close()
+        cluster.close()
+        raise
+    return client, cluster

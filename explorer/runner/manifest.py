@@ -1,0 +1,139 @@
+"""The output folder's record of a run: ``DIR/manifest.json``, and the check before a rerun.
+
+The manifest records the study's hashes, versions, the grid, chunks done and failed, status
+counts per design, wall time and throughput; it is rewritten when a run starts and when it
+ends (complete, failed or interrupted). Before a run, :func:`prepare_output` refuses a folder
+whose results a rerun must not extend: another format version, a changed study, or results
+without a manifest.
+"""
+
+from __future__ import annotations
+
+import json
+import resource
+import shutil
+from pathlib import Path
+
+from ..errors import InputError
+from ..provenance import versions
+from ..solvers import STATUS_NAMES
+from ..storage.layout import (
+    FORMAT_VERSION,
+    MANIFEST,
+    RESULTS,
+    TRAJECTORY_CHUNKS,
+    TRAJECTORY_MCAP,
+    TRAJECTORY_TABLE,
+)
+from ..study.spec import Study
+
+__all__ = ["manifest", "prepare_output"]
+
+
+def prepare_output(study: Study, out_dir: Path, fresh: bool) -> dict:
+    """Check or reset the output folder; returns the current file hashes.
+
+    A folder that holds a run of another format version, or of a study whose file, or any
+    file it uses, has since changed, is refused (InputError) unless ``fresh``, which removes
+    the previous results first. Nothing is written before the checks pass.
+    """
+    hashes = study.hashes()
+    manifest_path = out_dir / MANIFEST
+    if fresh:
+        shutil.rmtree(out_dir / RESULTS, ignore_errors=True)
+        shutil.rmtree(out_dir / TRAJECTORY_CHUNKS, ignore_errors=True)
+        for name in (TRAJECTORY_TABLE, TRAJECTORY_MCAP, MANIFEST):
+            (out_dir / name).unlink(missing_ok=True)
+    elif manifest_path.exists():
+        try:
+            old = json.loads(manifest_path.read_text())
+        except ValueError:
+            raise InputError(f"{manifest_path}: unreadable manifest; rerun with --fresh") \
+                from None
+        old_version = old.get("format_version")
+        if old_version != FORMAT_VERSION:
+            raise InputError(f"{out_dir}: holds results of format version "
+                             f"{'unknown' if old_version is None else old_version}, this "
+                             f"explorer writes format version {FORMAT_VERSION}; rerun with "
+                             "--fresh to start over")
+        old_hashes = {k: v.get("sha256") for k, v in old.get("hashes", {}).items()}
+        new_hashes = {k: v["sha256"] for k, v in hashes.items()}
+        if old_hashes != new_hashes or old.get("chunk_size") != study.chunk_size:
+            changed = sorted(k for k in set(old_hashes) | set(new_hashes)
+                             if old_hashes.get(k) != new_hashes.get(k)) or ["chunk_size"]
+            raise InputError(f"{out_dir}: holds results of a different version of this study "
+                             f"({', '.join(changed)} changed); rerun with --fresh to start over")
+    elif (out_dir / RESULTS).exists() and any((out_dir / RESULTS).iterdir()):
+        raise InputError(f"{out_dir / RESULTS}: not empty and no manifest; use --fresh or "
+                         "another --out")
+    return hashes
+
+
+def peak_rss_mib() -> float:
+    """Return this process's peak resident memory [MiB].
+
+    VmHWM, because on Linux ru_maxrss inherits the parent's size at fork.
+    """
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def counts_per_design(summaries) -> dict:
+    """Sum the chunk summaries' status counts per design id."""
+    per_design = {}
+    for s in summaries.values():
+        for design, c in s["counts"].items():
+            d = per_design.setdefault(design, {name: 0 for name in STATUS_NAMES})
+            for name, n in c.items():
+                d[name] += n
+    return per_design
+
+
+def manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_solved,
+             state, scheduler, run=None, trajectory_summaries=None) -> dict:
+    """Build the manifest (JSON-able) for the run's current state."""
+    trajectory_summaries = trajectory_summaries or {}
+    traj_counts = counts_per_design(trajectory_summaries)
+    per_design = counts_per_design(summaries)
+    total_rows = sum(s["rows"] for s in summaries.values())
+    return {
+        "format_version": FORMAT_VERSION,
+        "state": state,
+        "study": study.name,
+        "hashes": hashes,
+        "versions": versions(),
+        "models": list(study.models),
+        "objective": study.objective,
+        "method": study.method,
+        "grid": [[k, list(v)] for k, v in study.grid],      # in file order: design_id order
+        "n_designs": study.n_designs,
+        "poses_per_design": study.workspace.size,
+        "rows_total": study.n_rows,
+        "rows_done": total_rows,
+        "chunk_size": study.chunk_size,
+        "chunks_total": n_chunks,
+        "chunks_done": sorted(summaries),
+        "chunks_failed": {str(k): v for k, v in sorted(failed.items())},
+        "status_counts_per_design": dict(sorted(per_design.items(), key=lambda kv: int(kv[0]))),
+        "started": started,
+        "wall_time_s": seconds,
+        "pose_solves_this_run": rows_solved,
+        "throughput_per_s": rows_solved / seconds if seconds > 0 else None,
+        "startup_s": run.startup_seconds if run else None,
+        "solve_s": run.solve_seconds if run else None,
+        "solve_throughput_per_s": (rows_solved / run.solve_seconds
+                                   if run and run.solve_seconds > 0 else None),
+        "scheduler": scheduler,
+        "trajectories": [t.name for t in study.trajectories],
+        "trajectory_chunks_total": len(study.trajectories) * study.n_designs,
+        "trajectory_chunks_done": sorted(trajectory_summaries),
+        "trajectory_status_counts_per_design": dict(sorted(traj_counts.items(),
+                                                           key=lambda kv: int(kv[0]))),
+        "driver_peak_rss_mib": peak_rss_mib(),
+    }

@@ -1,0 +1,94 @@
+"""What the driver writes besides the chunks: study.json, the joined trajectories, sizing."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from ..provenance import versions
+from ..storage.layout import (
+    SIZING_CSV,
+    SIZING_TABLE,
+    TRAJECTORY_CHUNKS,
+    TRAJECTORY_MCAP,
+    TRAJECTORY_TABLE,
+    temporary_path,
+)
+from ..storage.study_tables import chunk_path
+from ..study.spec import GRID_KEYS, Study
+from .plan import trajectory_chunk_id, trajectory_parts
+
+__all__ = ["assemble_trajectories", "study_description", "write_sizing"]
+
+
+def assemble_trajectories(study: Study, out_dir: Path, hashes: dict) -> int:
+    """Join the trajectory parts into DIR/trajectories.parquet and DIR/trajectories.mcap."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from ..storage.parquet import atomic_write_table
+    from ..storage.trajectories import write_mcap
+
+    parts = [pq.read_table(chunk_path(out_dir / TRAJECTORY_CHUNKS, trajectory_chunk_id(i, d)))
+             for i, d in trajectory_parts(study)]
+    table = pa.concat_tables(parts)
+    meta = {k: v for k, v in (parts[0].schema.metadata or {}).items()
+            if k != b"explorer.chunk_summary"}
+    table = table.replace_schema_metadata(meta)
+    atomic_write_table(table, out_dir / TRAJECTORY_TABLE)
+    provenance = {"study": study.name, "explorer": versions()["cdpr-explorer"],
+                  "objective": study.objective, "method": study.method,
+                  "grid": json.dumps([[k, list(v)] for k, v in study.grid])}
+    for role, h in hashes.items():
+        provenance[f"sha256.{role}"] = h["sha256"]
+    attachments = [(study.path.name, "application/yaml", study.path.read_bytes())]
+    return write_mcap(table, out_dir / TRAJECTORY_MCAP, study.robot.n_cables, provenance,
+                      attachments)
+
+
+def study_description(study: Study) -> dict:
+    """Describe the resolved study, as the report reads it (no paths needed to rebuild it)."""
+    r = study.robot
+    out = {"name": study.name, "study_file": str(study.path),
+           "robot": {"name": r.name, "exits": r.exit_points.tolist(),
+                     "mass": r.platform_mass, "density": float(r.cable_density.max()),
+                     "min_tension": float(r.min_tension.max()),
+                     "max_tension": float(r.max_tension.min()), "gravity": r.gravity,
+                     "stiffness": (float(r.cable_stiffness.min()) if r.elastic else None),
+                     "rigid": r.rigid,
+                     "attachments": None if r.attachments is None else r.attachments.tolist(),
+                     "centre_of_mass": r.centre_of_mass.tolist(),
+                     "wrench": r.external_wrench.tolist(),
+                     "per_cable": {"density": r.cable_density.tolist(),
+                                   "min_tension": r.min_tension.tolist(),
+                                   "max_tension": r.max_tension.tolist()}},
+           "models": list(study.models), "objective": study.objective, "method": study.method,
+           "grid": [[k, list(v)] for k, v in study.grid],
+           "grid_units": {k: GRID_KEYS[k][0] for k in study.grid_keys},
+           "trajectories": [t.name for t in study.trajectories],
+           "sizing": None, "reference": None}
+    if study.sizing is not None:
+        sz = study.sizing
+        out["sizing"] = {"safety_factor": sz.safety_factor, "catalogue": str(sz.catalogue_path),
+                         "select_cable": sz.select_cable, "drum_radius": sz.drum_radius,
+                         "drum_ratio": sz.drum_ratio, "gear_ratio": sz.gear_ratio,
+                         "efficiency": sz.efficiency,
+                         "objective": sz.objective or study.objective}
+    if study.reference is not None:
+        ref = study.reference
+        out["reference"] = {"source": ref.source, "trajectory": ref.trajectory,
+                            "claims": [list(c) for c in ref.claims]}
+    return out
+
+
+def write_sizing(study: Study, out_dir: Path, client=None) -> None:
+    """Size the study (re-solving per candidate cable where asked) and write both tables."""
+    from ..storage.parquet import atomic_write_table
+    from .sizing import size_study
+
+    table = size_study(study, client)
+    atomic_write_table(table, out_dir / SIZING_TABLE)
+    tmp = temporary_path(out_dir / SIZING_CSV)
+    table.to_pandas().to_csv(tmp, index=False)
+    os.replace(tmp, out_dir / SIZING_CSV)

@@ -1,0 +1,95 @@
+"""What runs on a worker: one task solves its rows and writes its own file.
+
+A task returns only its summary (rows, status counts per design, seconds), which is also
+stored in its file's metadata, so that the driver holds summaries, never rows.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from ..solvers import solve_tensions
+from ..storage.study_tables import chunk_path, study_chunk_table, write_chunk
+from ..study.spec import GRID_KEYS, Study
+from . import faults
+from .plan import chunk_segments, trajectory_chunk_id
+
+__all__ = ["solve_chunk", "solve_trajectory", "warm_up"]
+
+
+def _grid_units(study: Study) -> dict:
+    """Map each of the study's grid keys to its unit."""
+    return {k: GRID_KEYS[k][0] for k in study.grid_keys}
+
+
+def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
+    """Solve one chunk and write its file; returns the chunk's summary (runs on a worker)."""
+    faults.inject(chunk)
+    start = time.perf_counter()
+    units = _grid_units(study)
+    tables = []
+    counts: dict[str, dict[str, int]] = {}
+    rows = 0
+    for design, model, p0, p1 in chunk_segments(study, chunk):
+        robot = study.design_robot(design)
+        poses = study.workspace.poses(robot, p0, p1)
+        result = solve_tensions(robot, poses, model=model, objective=study.objective,
+                                method=study.method)
+        tables.append(study_chunk_table(result, design, study.design_values(design), units))
+        c = counts.setdefault(str(design), {})
+        for name, n in result.counts().items():
+            if n:
+                c[name] = c.get(name, 0) + n
+        rows += p1 - p0
+    summary = {"chunk": chunk, "rows": rows, "counts": counts,
+               "seconds": time.perf_counter() - start}
+    write_chunk(tables, chunk_path(results_dir, chunk), summary)
+    return summary
+
+
+def solve_trajectory(study: Study, index: int, design: int, out_dir: str) -> dict:
+    """Solve one trajectory for one design, every model, and write its part (on a worker)."""
+    from ..storage.trajectories import trajectory_table
+
+    cid = trajectory_chunk_id(index, design)
+    faults.inject(cid)
+    start = time.perf_counter()
+    traj = study.trajectories[index]
+    robot = study.design_robot(design)
+    t, poses = traj.sample_poses(robot)
+    results = {model: solve_tensions(robot, poses, model=model, objective=study.objective,
+                                     method=study.method) for model in study.models}
+    table = trajectory_table(traj.name, design, study.design_values(design), _grid_units(study),
+                             t, results)
+    counts = {}
+    for res in results.values():
+        for name, n in res.counts().items():
+            if n:
+                counts[name] = counts.get(name, 0) + n
+    summary = {"chunk": cid, "rows": table.num_rows, "counts": {str(design): counts},
+               "trajectory": traj.name, "seconds": time.perf_counter() - start}
+    write_chunk([table], chunk_path(out_dir, cid), summary)
+    return summary
+
+
+def warm_up() -> bool:
+    """Import the solvers and load their compiled kernels on a worker.
+
+    Also keeps pyarrow to one thread there: a worker is one core's worth of work.
+    """
+    import tempfile
+
+    import numpy as np
+    import pyarrow as pa
+
+    from ..physics.robot import Robot
+
+    pa.set_cpu_count(1)
+    pa.set_io_thread_count(1)
+    robot = Robot(exit_points=[[0, 0, 10], [10, 0, 10], [10, 10, 10], [0, 10, 10]],
+                  platform_mass=1.0, cable_density=0.1, min_tension=0.0, max_tension=1e4)
+    result = solve_tensions(robot, np.array([[5.0, 5.0, 5.0], [1.0, 2.0, 3.0]]))
+    with tempfile.TemporaryDirectory() as tmp:              # first use of the writer
+        write_chunk([study_chunk_table(result, 0, {}, {})], Path(tmp) / "warm.parquet", {})
+    return True

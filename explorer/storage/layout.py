@@ -1,0 +1,62 @@
+"""The layout of a study's output folder and the one format version, defined once.
+
+A study's folder ``DIR`` (default ``reports/<name>/``) holds::
+
+    DIR/manifest.json              what ran: hashes, versions, chunks done and failed, counts
+    DIR/study.json                 the resolved study, as the report reads it
+    DIR/results/part-000000.parquet ...   one file per workspace chunk
+    DIR/trajectories/part-t000-d000000.parquet ...   one file per trajectory x design
+    DIR/trajectories.parquet       the trajectory parts joined
+    DIR/trajectories.mcap          the same rows for Foxglove
+    DIR/sizing.parquet, sizing.csv one row per design point x model
+    DIR/index.html, DIR/figures/   the static report
+
+Every file is written through a dot-prefixed temporary (:func:`temporary_path`) and renamed
+into place, so a reader never sees half a file. Writers and readers, the runner and the
+reporting, name these files through this module only; it imports nothing of the explorer's,
+so that any layer may use it.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+__all__ = ["CHUNK_GLOB", "FIGURES", "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX", "RESULTS",
+           "SIZING_CSV", "SIZING_TABLE", "STUDY_JSON", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS",
+           "TRAJECTORY_MCAP", "TRAJECTORY_TABLE", "VERSION_KEY", "chunk_file", "temporary_path"]
+
+# The format of everything the explorer writes: parquet schema metadata (VERSION_KEY), the
+# manifest's "format_version". Readers refuse, and reruns will not mix, another version.
+FORMAT_VERSION = "1"
+VERSION_KEY = b"explorer.format_version"
+
+MANIFEST = "manifest.json"
+STUDY_JSON = "study.json"
+RESULTS = "results"                          # workspace chunks
+TRAJECTORY_CHUNKS = "trajectories"           # per (trajectory, design) parts
+TRAJECTORY_TABLE = "trajectories.parquet"
+TRAJECTORY_MCAP = "trajectories.mcap"
+SIZING_TABLE = "sizing.parquet"
+SIZING_CSV = "sizing.csv"
+REPORT_INDEX = "index.html"
+FIGURES = "figures"
+
+CHUNK_GLOB = "part-*.parquet"                # finished chunk files of a chunk folder
+TEMPORARY_GLOB = ".part-*"                   # a chunk's temporaries (left by a killed run)
+
+
+def chunk_file(chunk: int | str) -> str:
+    """File name of a chunk in its folder.
+
+    ``part-000042.parquet`` for workspace chunk 42; ``part-<id>.parquet`` for a trajectory
+    part, whose id is a string such as ``t000-d000003``.
+    """
+    stem = chunk if isinstance(chunk, str) else f"{int(chunk):06d}"
+    return f"part-{stem}.parquet"
+
+
+def temporary_path(path) -> Path:
+    """Return the dot-prefixed temporary that ``path`` is written to before ``os.replace``."""
+    path = Path(path)
+    return path.with_name(f".{path.name}.tmp-{os.getpid()}")
