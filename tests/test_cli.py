@@ -191,3 +191,28 @@ def test_per_cable_ropes(tmp_path, capsys):
     data["cable"][1]["density"] = -1
     err = _bad(tmp_path, capsys, robot=_write_robot(tmp_path, data, "robot.yaml"))
     assert "cable[1].density" in err
+
+
+def test_messages_print_plain_numbers(tmp_path, capsys):
+    """A bad value given as a numpy array or scalar is printed as plain numbers (0.2,
+    [0.2, 0.3]), never as array([...]) or np.float64(...)."""
+    from explorer.physics import Robot
+
+    base = dict(exit_points=[[0, 0, 10], [10, 0, 10], [10, 10, 10], [0, 10, 10]],
+                platform_mass=1.0, cable_density=0.1, min_tension=0.0, max_tension=1e4)
+    with pytest.raises(ValueError) as info:
+        Robot(**dict(base, cable_density=np.array([-0.2, 0.1, 0.1, 0.1])))
+    assert "array(" not in str(info.value)
+    assert str(info.value) == "cable.density must be > 0 kg/m, got [-0.2, 0.1, 0.1, 0.1]"
+    for change in (dict(min_tension=np.array([-1.0, 0.0, 0.0, 0.0])),
+                   dict(min_tension=np.full(4, 10.0), max_tension=np.full(4, 5.0)),
+                   dict(cable_stiffness=np.array([-1.0, 1e6, 1e6, 1e6])),
+                   dict(cable_density=np.full(4, np.nan)),
+                   dict(platform_mass=np.float64(-2.0)), dict(gravity=np.float64(0.0))):
+        with pytest.raises(ValueError) as info:
+            Robot(**dict(base, **change))
+        assert "array(" not in str(info.value) and "np." not in str(info.value)
+    poses = tmp_path / "poses.csv"
+    poses.write_text("x,y,z\n1,2,\n")
+    err = _bad(tmp_path, capsys, poses=poses)
+    assert "z = nan" in err and "np." not in err

@@ -327,3 +327,77 @@ def test_ctrl_c_then_rerun_equals_an_uninterrupted_run(tmp_path, embedded_run):
                              str(out), "--workers", "2"], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     pd.testing.assert_frame_equal(_read(out), embedded_run[2])
+
+
+def _snapshot(folder):
+    return {p: (p.stat().st_mtime_ns, p.stat().st_size) for p in sorted(folder.rglob("*"))}
+
+
+def test_rerun_refuses_another_format_version(tmp_path, capsys):
+    """A folder written by another format version, by its manifest or by a chunk file, is
+    refused: exit code 2, one line naming the folder and both versions, nothing written;
+    --fresh starts over."""
+    import pyarrow.parquet as pq
+
+    from explorer.storage.layout import FORMAT_VERSION, VERSION_KEY
+
+    path = write_study(tmp_path, chunk_size=1000)
+    out = tmp_path / "out"
+    run = ["run", str(path), "--out", str(out), "--workers", "1"]
+    assert main(run) == 0
+    manifest_path = out / "manifest.json"
+    good_manifest = manifest_path.read_text()
+    manifest = json.loads(good_manifest)
+    manifest["format_version"] = "0"
+    manifest_path.write_text(json.dumps(manifest))
+    chunk = sorted((out / "results").glob("part-*.parquet"))[1]
+    table = pq.read_table(chunk)
+    capsys.readouterr()
+    for broken in ("manifest", "chunk"):
+        if broken == "chunk":
+            manifest_path.write_text(good_manifest)
+            meta = {**table.schema.metadata, VERSION_KEY: b"0"}
+            pq.write_table(table.replace_schema_metadata(meta), chunk)
+        before = _snapshot(out)
+        assert main(run) == 2
+        err = capsys.readouterr().err.strip()
+        assert "\n" not in err and "Traceback" not in err
+        assert str(out) in err and "format version 0" in err
+        assert f"format version {FORMAT_VERSION}" in err and "--fresh" in err
+        assert _snapshot(out) == before
+    assert main(run + ["--fresh"]) == 0
+    assert json.loads(manifest_path.read_text())["format_version"] == FORMAT_VERSION
+    assert pq.read_schema(chunk).metadata[VERSION_KEY] == FORMAT_VERSION.encode()
+
+
+def test_embedded_cluster_serves_no_dashboard():
+    """The embedded cluster advertises no dashboard and serves no page: the scheduler's HTTP
+    server is stopped (its port refuses connections) and the workers' answer nothing but
+    404 (distributed starts both even with dashboard_address=None)."""
+    import urllib.error
+    import urllib.request
+
+    from explorer.runner.cluster import connect
+
+    def status(port, page):
+        try:
+            return urllib.request.urlopen(f"http://127.0.0.1:{port}{page}", timeout=10).status
+        except urllib.error.HTTPError as exc:
+            return exc.code
+        except urllib.error.URLError:
+            return "refused"
+
+    client, cluster = connect(None, 1)
+    try:
+        assert "dashboard" not in client.scheduler_info()["services"]
+        assert "dashboard" not in cluster.scheduler.services
+        pages = ("/status", "/info/main/workers.html", "/json/counts.json", "/metrics",
+                 "/health")
+        port = cluster.scheduler.http_server.port
+        assert [status(port, p) for p in pages] == ["refused"] * len(pages)
+        for ports in client.run(lambda dask_worker: dask_worker.service_ports).values():
+            for port in ports.values():
+                assert [status(port, p) for p in pages] == [404] * len(pages)
+    finally:
+        client.close()
+        cluster.close()

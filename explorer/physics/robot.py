@@ -15,10 +15,18 @@ ANGLES = ("roll", "pitch", "yaw")
 ROTATION = "R = Rz(yaw) Ry(pitch) Rx(roll)"
 
 
+def _plain(value) -> str:
+    """Spell a value for an error message: ``0.2``, ``[0.2, 0.3]``, never ``array([...])``."""
+    try:
+        return repr(np.asarray(value).tolist())
+    except (TypeError, ValueError):
+        return repr(value)
+
+
 def _positive(name, value, unit):
     v = float(value)
     if not math.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be > 0 {unit}, got {value!r}")
+        raise ValueError(f"{name} must be > 0 {unit}, got {_plain(value)}")
     return v
 
 
@@ -79,19 +87,19 @@ class Robot:
         def per_cable(name, value):
             a = np.array(np.broadcast_to(np.asarray(value, dtype=float), (m,)))
             if not np.all(np.isfinite(a)):
-                raise ValueError(f"{name} must be finite, got {value!r}")
+                raise ValueError(f"{name} must be finite, got {_plain(value)}")
             return a
 
         density = per_cable("cable.density", self.cable_density)
         if np.any(density <= 0):
-            raise ValueError(f"cable.density must be > 0 kg/m, got {self.cable_density!r}")
+            raise ValueError(f"cable.density must be > 0 kg/m, got {_plain(self.cable_density)}")
         tmin = per_cable("cable.min_tension", self.min_tension)
         tmax = per_cable("cable.max_tension", self.max_tension)
         if np.any(tmin < 0):
-            raise ValueError(f"cable.min_tension must be >= 0 N, got {self.min_tension!r}")
+            raise ValueError(f"cable.min_tension must be >= 0 N, got {_plain(self.min_tension)}")
         if np.any(tmax <= tmin):
             raise ValueError("cable.max_tension must be above cable.min_tension, got "
-                             f"{self.max_tension!r} <= {self.min_tension!r}")
+                             f"{_plain(self.max_tension)} <= {_plain(self.min_tension)}")
         force = np.array(np.broadcast_to(np.asarray(self.external_force, float), (3,)))
         moment = np.array(np.broadcast_to(np.asarray(self.external_moment, float), (3,)))
         com = np.array(np.broadcast_to(np.asarray(self.centre_of_mass, float), (3,)))
@@ -101,7 +109,7 @@ class Robot:
             raise ValueError("platform.centre_of_mass must be finite")
         stiffness = np.array(np.broadcast_to(np.asarray(self.cable_stiffness, float), (m,)))
         if np.any(np.isnan(stiffness)) or np.any(stiffness <= 0):
-            raise ValueError(f"cable.stiffness must be > 0 N, got {self.cable_stiffness!r}")
+            raise ValueError(f"cable.stiffness must be > 0 N, got {_plain(self.cable_stiffness)}")
         attach = None
         if self.attachments is not None:
             attach = np.array(self.attachments, dtype=float)
@@ -165,5 +173,5 @@ class Robot:
 
     @property
     def wrench(self) -> np.ndarray:
-        """``W = (0, 0, m g) - F_ext`` [N]: what the cables must supply (PHYSICS.md section 2)."""
+        """``W = (0, 0, m g) - F_ext`` [N]: what the cables must supply (docs/physics.md §4)."""
         return np.array([0.0, 0.0, self.platform_mass * self.gravity]) - self.external_force

@@ -1,4 +1,4 @@
-"""Cable and motor sizing from the worst-case tension (PHYSICS.md section 6).
+"""Cable and motor sizing from the worst-case tension (docs/physics.md §8).
 
 Per design point and model, over the study's required poses (its workspace) and samples (its
 trajectories): the largest tension along any cable (its upper end), where it occurs, the

@@ -60,7 +60,7 @@ def read_poses(path, orientation: bool = False) -> np.ndarray:
         if bad.size:
             row = int(bad[0])
             unit = "m" if c in "xyz" else "rad"
-            raise InputError(f"{path}: row {row + 1}: {c} = {frame[c].iloc[row]!r} is not a "
+            raise InputError(f"{path}: row {row + 1}: {c} = {frame[c].tolist()[row]!r} is not a "
                              f"finite number [{unit}]")
         columns.append(values)
     if orientation and len(columns) == 3:
