@@ -113,6 +113,8 @@ def _check(args) -> int:
 
 def _run(args) -> int:
     from .runner import run_study
+    from .runner.plan import chunk_order
+    from .storage.layout import MANIFEST, RESULTS
     from .study.spec import load_study
 
     study = load_study(args.study)
@@ -123,16 +125,16 @@ def _run(args) -> int:
     rate = run.rows_solved / run.seconds if run.seconds > 0 else 0.0
     print(f"{study.name}: {run.done} chunks solved, {run.skipped} skipped, "
           f"{len(run.failed)} failed; {run.rows_solved:,} pose-solves in {run.seconds:.1f} s "
-          f"({rate:,.0f}/s); results in {run.out_dir / 'results'}", file=sys.stderr)
+          f"({rate:,.0f}/s); results in {run.out_dir / RESULTS}", file=sys.stderr)
     if run.complete:
         from .reporting import build_report
 
         page = build_report(run.out_dir)
         print(f"report: {page}", file=sys.stderr)
     if run.failed:
-        print(f"explorer: error: chunks failed: "
-              f"{', '.join(str(k) for k in sorted(run.failed))} (see manifest.json); rerun "
-              "to retry them", file=sys.stderr)
+        failed = ", ".join(str(k) for k in sorted(run.failed, key=chunk_order))
+        print(f"explorer: error: chunks failed: {failed} (see {MANIFEST}); rerun to retry them",
+              file=sys.stderr)
         return 1
     return 0
 
@@ -147,7 +149,7 @@ def _report(args) -> int:
 
 
 def _schema(args) -> int:
-    from .study.spec import schema_markdown
+    from .study.schema import schema_markdown
 
     print(schema_markdown())
     return 0

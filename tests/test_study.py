@@ -401,3 +401,35 @@ def test_embedded_cluster_serves_no_dashboard():
     finally:
         client.close()
         cluster.close()
+
+
+def test_the_validator_takes_defaults_and_required_keys_from_the_schema(tmp_path, capsys):
+    """A minimal study gets every default from the schema table, the one place they are
+    written; each required top-level key the table names is refused when absent."""
+    from explorer.study.schema import children, default, key, required
+
+    data = {"name": "t", "robot": str(CAMERA_ROBOT), "workspace": BASE["workspace"],
+            "trajectories": [{"name": "a", "from": [25, 25, 5], "to": [65, 53, 18],
+                              "duration": 1.0, "samples": 3}],
+            "sizing": {"catalogue": str(ROOT / "configs" / "cables" /
+                                        "steel_6x19_iwrc_1960.yaml"), "drum_radius": 0.1}}
+    study = load_study(write_study(tmp_path, data))
+    assert list(study.models) == default("models") == ["catenary"]
+    assert (study.objective, study.method) == (default("objective"), default("method"))
+    assert study.chunk_size == default("chunk_size") and study.grid == ()
+    assert study.workspace.relative == default("workspace.relative")
+    assert list(study.workspace.orientation) == default("workspace.orientation")
+    traj = study.trajectories[0]
+    assert traj.profile == default("trajectories[].profile")
+    assert list(traj.orientation) == default("trajectories[].orientation")
+    for name in children("sizing"):
+        row = key(f"sizing.{name}")
+        if row.default is not None:
+            assert getattr(study.sizing, name) == row.default, name
+    default("models").append("straight")        # a copy: the table cannot be changed
+    assert default("models") == ["catenary"]
+    assert required() == ("name", "robot", "workspace")
+    for name in required():
+        path = write_study(tmp_path, {k: v for k, v in data.items() if k != name})
+        assert main(["check", str(path)]) == 2
+        assert f"missing key '{name}'" in capsys.readouterr().err

@@ -26,6 +26,7 @@ from ..storage.layout import (
     TRAJECTORY_TABLE,
 )
 from ..study.spec import Study
+from .plan import chunk_order
 
 __all__ = ["manifest", "prepare_output"]
 
@@ -119,7 +120,7 @@ def manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_
         "chunk_size": study.chunk_size,
         "chunks_total": n_chunks,
         "chunks_done": sorted(summaries),
-        "chunks_failed": {str(k): v for k, v in sorted(failed.items())},
+        "chunks_failed": {str(k): failed[k] for k in sorted(failed, key=chunk_order)},
         "status_counts_per_design": dict(sorted(per_design.items(), key=lambda kv: int(kv[0]))),
         "started": started,
         "wall_time_s": seconds,

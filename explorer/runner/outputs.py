@@ -16,7 +16,7 @@ from ..storage.layout import (
     temporary_path,
 )
 from ..storage.study_tables import chunk_path
-from ..study.spec import GRID_KEYS, Study
+from ..study.spec import Study
 from .plan import trajectory_chunk_id, trajectory_parts
 
 __all__ = ["assemble_trajectories", "study_description", "write_sizing"]
@@ -65,7 +65,7 @@ def study_description(study: Study) -> dict:
                                    "max_tension": r.max_tension.tolist()}},
            "models": list(study.models), "objective": study.objective, "method": study.method,
            "grid": [[k, list(v)] for k, v in study.grid],
-           "grid_units": {k: GRID_KEYS[k][0] for k in study.grid_keys},
+           "grid_units": study.grid_units,
            "trajectories": [t.name for t in study.trajectories],
            "sizing": None, "reference": None}
     if study.sizing is not None:

@@ -14,8 +14,8 @@ from typing import NamedTuple
 from ..storage.study_tables import finished_chunks
 from ..study.spec import Study
 
-__all__ = ["Task", "chunk_segments", "plan_chunks", "scan_finished", "tasks_left",
-           "trajectory_chunk_id", "trajectory_parts"]
+__all__ = ["Task", "chunk_order", "chunk_segments", "plan_chunks", "scan_finished",
+           "tasks_left", "trajectory_chunk_id", "trajectory_parts"]
 
 
 class Task(NamedTuple):
@@ -49,6 +49,11 @@ def chunk_segments(study: Study, chunk: int):
 def trajectory_chunk_id(index: int, design: int) -> str:
     """Deterministic id (and file stem) of one trajectory x design task."""
     return f"t{index:03d}-d{design:06d}"
+
+
+def chunk_order(chunk: int | str) -> tuple:
+    """Sort key of chunk ids: workspace chunks (int) by index, then trajectory parts (str)."""
+    return (isinstance(chunk, str), chunk)
 
 
 def trajectory_parts(study: Study) -> list:

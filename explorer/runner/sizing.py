@@ -20,8 +20,9 @@ import numpy as np
 import pyarrow as pa
 
 from ..solvers import solve_tensions
+from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 from ..storage.trajectories import cable_rates
-from ..study.spec import GRID_KEYS, Study
+from ..study.spec import Study
 
 __all__ = ["COLUMNS", "size_study"]
 
@@ -185,8 +186,8 @@ def size_study(study: Study, client=None) -> pa.Table:
 def sizing_table(study: Study, rows) -> pa.Table:
     """Arrow table of sizing rows, with units in the field metadata."""
     fields = [pa.field("design_id", pa.int32(), metadata={"unit": ""})]
-    fields += [pa.field(k, pa.float64(), metadata={"unit": GRID_KEYS[k][0]})
-               for k in study.grid_keys]
+    fields += [pa.field(k, pa.float64(), metadata={"unit": u})
+               for k, u in study.grid_units.items()]
     fields += [pa.field("model", pa.string(), metadata={"unit": ""}),
                pa.field("objective", pa.string(), metadata={"unit": ""})]
     types = {"meets_workspace": pa.bool_(), "infeasible_count": pa.int64(),
@@ -194,5 +195,5 @@ def sizing_table(study: Study, rows) -> pa.Table:
              "density_ok": pa.bool_()}
     fields += [pa.field(k, types.get(k, pa.float64()), metadata={"unit": u})
                for k, u in COLUMNS.items()]
-    schema = pa.schema(fields, metadata={b"explorer.format_version": b"1"})
+    schema = pa.schema(fields, metadata={VERSION_KEY: FORMAT_VERSION.encode()})
     return pa.Table.from_pylist(rows, schema=schema)

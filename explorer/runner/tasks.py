@@ -11,23 +11,18 @@ from pathlib import Path
 
 from ..solvers import solve_tensions
 from ..storage.study_tables import chunk_path, study_chunk_table, write_chunk
-from ..study.spec import GRID_KEYS, Study
+from ..study.spec import Study
 from . import faults
 from .plan import chunk_segments, trajectory_chunk_id
 
 __all__ = ["solve_chunk", "solve_trajectory", "warm_up"]
 
 
-def _grid_units(study: Study) -> dict:
-    """Map each of the study's grid keys to its unit."""
-    return {k: GRID_KEYS[k][0] for k in study.grid_keys}
-
-
 def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
     """Solve one chunk and write its file; returns the chunk's summary (runs on a worker)."""
     faults.inject(chunk)
     start = time.perf_counter()
-    units = _grid_units(study)
+    units = study.grid_units
     tables = []
     counts: dict[str, dict[str, int]] = {}
     rows = 0
@@ -60,7 +55,7 @@ def solve_trajectory(study: Study, index: int, design: int, out_dir: str) -> dic
     t, poses = traj.sample_poses(robot)
     results = {model: solve_tensions(robot, poses, model=model, objective=study.objective,
                                      method=study.method) for model in study.models}
-    table = trajectory_table(traj.name, design, study.design_values(design), _grid_units(study),
+    table = trajectory_table(traj.name, design, study.design_values(design), study.grid_units,
                              t, results)
     counts = {}
     for res in results.values():

@@ -1,0 +1,313 @@
+"""The study schema: one table, :data:`SCHEMA`, of every key a study file may hold.
+
+Each row (:class:`Key`) gives a key's type, unit, default, allowed values, whether it is
+required, its limits and its description. The validator (:mod:`.spec`) reads all of these
+from here, through :func:`key`, :func:`default`, :func:`children` and :func:`required`, and
+``studies/README.md`` is this table rendered (:func:`schema_markdown`, ``explorer schema``),
+so that the documentation and the checks cannot drift apart.
+
+Paths: ``a.b`` is key ``b`` of the mapping ``a``; ``a[].b`` is key ``b`` of every item of the
+list ``a``; ``workspace.*.min`` is key ``min`` of each of ``workspace.x``, ``y`` and ``z``. The
+keys of ``grid`` are dotted names themselves (``grid.cable.density``); their rows are generated
+from :data:`GRID_KEYS`.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import NamedTuple
+
+from ..solvers.tension import METHODS, MODELS, OBJECTIVE_DESCRIPTIONS, OBJECTIVES
+
+__all__ = ["GRID_KEYS", "SCHEMA", "GridKey", "Key", "children", "default", "form_children",
+           "key", "limits", "required", "schema_markdown"]
+
+
+@dataclass(frozen=True)
+class Key:
+    """One documented key of a study file.
+
+    Attributes
+    ----------
+    path : str
+        Where the key sits (see the module notes).
+    kind : str
+        Its type as the reference shows it: ``str``, ``path``, ``number``, ``integer``,
+        ``bool``, ``mapping``, ``list of number``, ...
+    unit : str
+        SI unit of its numbers ("" when none).
+    default : object
+        Value when absent (None: no default). Lists are stored as tuples and mappings as
+        read-only mappings; :func:`default` returns a fresh, mutable copy.
+    required : bool
+        The key must be given (in its ``form``, when it has one).
+    allowed : tuple
+        Allowed values (of a string or of each item of a list), or allowed child keys of a
+        mapping whose children have no rows of their own; empty: any.
+    lower, upper : float or None
+        Limits of a number: at least ``lower`` (above it when ``strict``), at most ``upper``.
+    strict : bool
+        ``lower`` itself is excluded.
+    form : str
+        For a mapping that may be written in one of several exclusive forms (a workspace
+        grid or points file; a straight line or waypoints): the form this key belongs to.
+        Keys of two forms cannot be combined; the first form listed is the one used when no
+        key of another is given.
+    description : str
+        What the key means.
+    """
+
+    path: str
+    kind: str
+    unit: str = ""
+    default: object = None
+    required: bool = False
+    allowed: tuple = ()
+    lower: float | None = None
+    strict: bool = False
+    upper: float | None = None
+    form: str = ""
+    description: str = ""
+
+
+class GridKey(NamedTuple):
+    """A robot parameter that a study's ``grid`` may vary."""
+
+    unit: str
+    lower: float | None          # values above (strict) or at least this; None: any
+    strict: bool
+    description: str
+    robot_field: str | None      # the Robot field it sets; None: derived (see apply_design)
+
+
+GRID_KEYS = {
+    "cable.density": GridKey("kg/m", 0.0, True, "linear mass of every cable", "cable_density"),
+    "cable.min_tension": GridKey("N", 0.0, False, "lower tension bound of every cable",
+                                 "min_tension"),
+    "cable.max_tension": GridKey("N", 0.0, True, "upper tension bound of every cable",
+                                 "max_tension"),
+    "cable.stiffness": GridKey("N", 0.0, True,
+                               "axial stiffness EA of every cable (elastic catenary)",
+                               "cable_stiffness"),
+    "platform.mass": GridKey("kg", 0.0, True, "platform mass", "platform_mass"),
+    "gravity": GridKey("m/s^2", 0.0, True, "gravitational acceleration", "gravity"),
+    "exits.height": GridKey("m", None, False,
+                            "moves every exit vertically so that the highest sits at this "
+                            "height, keeping their relative heights", None),
+    "exits.spread": GridKey("-", 0.0, True,
+                            "scales the exits' horizontal positions about their centroid", None),
+}
+
+_EMPTY = MappingProxyType({})
+_CLAIMS = ("tension_ratio", "epsilon_max_percent", "epsilon_mean_percent", "omega_max_percent")
+
+SCHEMA = (
+    Key("name", "str", required=True,
+        description="study name; also the default output folder `reports/<name>/` "
+                    "(letters, digits, `.`, `_`, `-`)"),
+    Key("robot", "path", required=True,
+        description="robot file (YAML or JSON), relative to the study file"),
+    Key("models", "list of str", default=("catenary",), allowed=MODELS,
+        description="cable models to solve; each is a column value `model` of the results"),
+    Key("objective", "str", default="min-variance", allowed=tuple(OBJECTIVES),
+        description="tension distribution objective: "
+                    + "; ".join(f"`{k}`: {v}" for k, v in OBJECTIVE_DESCRIPTIONS.items())),
+    Key("method", "str", default="newton-kkt", allowed=tuple(METHODS),
+        description="solver method"),
+    Key("grid", "mapping", default=_EMPTY,
+        description="cartesian product over robot parameters: each key a non-empty list of "
+                    "numbers, in the order written (the last varies fastest); keys below"),
+    *(Key(f"grid.{k}", "list of number", unit=g.unit, lower=g.lower, strict=g.strict,
+          description=g.description)
+      for k, g in GRID_KEYS.items()),
+    Key("workspace", "mapping", required=True,
+        description="the poses: a regular grid (`x`, `y`, `z`, optional `relative`) or a "
+                    "file (`points`)"),
+    Key("workspace.x", "mapping", unit="m", required=True, form="grid",
+        description="`{min, max, num}`: inclusive range"),
+    Key("workspace.y", "mapping", unit="m", required=True, form="grid",
+        description="`{min, max, num}`: inclusive range"),
+    Key("workspace.z", "mapping", unit="m", required=True, form="grid",
+        description="`{min, max, num}`: inclusive range"),
+    Key("workspace.*.min", "number", unit="m (or fraction)", required=True,
+        description="lower end"),
+    Key("workspace.*.max", "number", unit="m (or fraction)", required=True,
+        description="upper end, >= min"),
+    Key("workspace.*.num", "integer", required=True, lower=1, description="number of values"),
+    Key("workspace.relative", "bool", default=False, form="grid",
+        description="x and y as fractions of the exits' horizontal bounding box, z as a "
+                    "fraction of the lowest exit's height above z = 0, so that the workspace "
+                    "follows `exits.spread` and `exits.height`"),
+    Key("workspace.orientation", "list of number", unit="rad", default=(0, 0, 0), form="grid",
+        description="rigid platform: `[roll, pitch, yaw]` of every grid pose, "
+                    "R = Rz(yaw) Ry(pitch) Rx(roll) (roll about world x first, then pitch "
+                    "about world y, then yaw about world z)"),
+    Key("workspace.points", "path", form="points",
+        description="CSV or parquet file with columns x, y, z [m] (and, for a rigid platform, "
+                    "roll, pitch, yaw [rad]; zero when absent), relative to the study file "
+                    "(instead of x, y, z)"),
+    Key("trajectories", "list of mapping", default=(),
+        description="paths to solve sample by sample; each a straight line (`from`, `to`, "
+                    "`duration`) or a waypoint path (`waypoints`)"),
+    Key("trajectories[].name", "str", required=True,
+        description="unique; part of the MCAP topic `/<name>/<design_id>/<model>` "
+                    "(letters, digits, `.`, `_`, `-`)"),
+    Key("trajectories[].from", "list of number", unit="m", required=True, form="line",
+        description="start [x, y, z]"),
+    Key("trajectories[].to", "list of number", unit="m", required=True, form="line",
+        description="end [x, y, z]"),
+    Key("trajectories[].duration", "number", unit="s", required=True, form="line", lower=0.0,
+        strict=True, description="time from `from` to `to`"),
+    Key("trajectories[].waypoints", "list of list", unit="s, m", required=True,
+        form="waypoints", description="`[[t, x, y, z], ...]`, at least 2, t strictly "
+                                      "increasing"),
+    Key("trajectories[].profile", "str", default="constant", allowed=("constant", "smooth"),
+        description="`constant`: constant speed on each segment (the paper's case); "
+                    "`smooth`: a quintic time law on each segment, at rest at its ends"),
+    Key("trajectories[].samples", "integer", required=True, lower=3,
+        description="samples evenly spaced in time over the whole path"),
+    Key("trajectories[].orientation", "list of number", unit="rad", default=(0, 0, 0),
+        description="rigid platform: `[roll, pitch, yaw]` held along the path"),
+    Key("chunk_size", "integer", default=200_000, lower=1,
+        description="pose-solves per task; tasks should run for about a second"),
+    Key("sizing", "mapping",
+        description="size cables and motors from the worst-case tension over the workspace "
+                    "and trajectories (the required ones)"),
+    Key("sizing.objective", "str", allowed=tuple(OBJECTIVES),
+        description="objective of the sizing pass (default: the study's `objective`); "
+                    "`min-max` gives the smallest worst-case tension any distribution allows"),
+    Key("sizing.safety_factor", "number", default=5.0, lower=0.0, strict=True,
+        description="required breaking load / worst tension (ISO 4308 Z_p: 3.15-9)"),
+    Key("sizing.catalogue", "path", required=True,
+        description="cable catalogue file, relative to the study file"),
+    Key("sizing.select_cable", "bool", default=False,
+        description="choose the lightest acceptable catalogue cable, re-solving with its "
+                    "density and an upper bound min(cable.max_tension, breaking_load / "
+                    "safety_factor); refused together with a `cable.density` grid"),
+    Key("sizing.drum_radius", "number", unit="m", required=True, lower=0.0, strict=True,
+        description="drum radius to the rope axis"),
+    Key("sizing.drum_ratio", "number", default=18.0, lower=0.0, strict=True,
+        description="minimum drum diameter / rope diameter (D/d)"),
+    Key("sizing.gear_ratio", "number", default=1.0, lower=0.0, strict=True,
+        description="motor / drum speed"),
+    Key("sizing.efficiency", "number", default=1.0, lower=0.0, strict=True, upper=1.0,
+        description="drive efficiency"),
+    Key("sizing.motor_inertia", "number", unit="kg m^2", default=0.0, lower=0.0,
+        description="rotor inertia"),
+    Key("sizing.drum_inertia", "number", unit="kg m^2", default=0.0, lower=0.0,
+        description="drum inertia"),
+    Key("reference", "mapping",
+        description="published claims to compare with: `source`, `trajectory` (one of the "
+                    "study's; both models needed), `claims`"),
+    Key("reference.source", "str", default="", description="where the claims are published"),
+    Key("reference.trajectory", "str", required=True,
+        description="the study's trajectory the claims are about"),
+    Key("reference.claims", "mapping", default=_EMPTY, allowed=_CLAIMS,
+        description="claimed values: mean catenary/straight tension ratio, max and mean "
+                    "epsilon [%], max omega [%] along the trajectory"),
+)
+
+_BY_PATH = {k.path: k for k in SCHEMA}
+_DOTTED_CHILDREN = ("grid",)      # mappings whose child keys are dotted names themselves
+
+
+def key(path: str) -> Key:
+    """Return the row of ``path``, e.g. ``"sizing.safety_factor"``."""
+    return _BY_PATH[path]
+
+
+def _thaw(value):
+    """Return a mutable copy of a stored default: tuples become lists, read-only mappings dicts."""
+    if isinstance(value, tuple):
+        return [_thaw(v) for v in value]
+    if isinstance(value, MappingProxyType):
+        return {k: _thaw(v) for k, v in value.items()}
+    return copy.deepcopy(value)
+
+
+def default(path: str):
+    """Return a fresh copy of the default of ``path`` (None when it has none)."""
+    return _thaw(key(path).default)
+
+
+def children(parent: str = "") -> tuple:
+    """List the names of the child keys of ``parent`` in table order ("" for the top level).
+
+    ``children("sizing")`` gives ``("objective", "safety_factor", ...)``,
+    ``children("trajectories[]")`` the keys of one trajectory, ``children("workspace.*")``
+    ``("min", "max", "num")`` and ``children("grid")`` the grid's dotted names.
+    """
+    prefix = f"{parent}." if parent else ""
+    out = []
+    for k in SCHEMA:
+        rest = k.path[len(prefix):]
+        if k.path.startswith(prefix) and rest and ("." not in rest
+                                                   or parent in _DOTTED_CHILDREN):
+            out.append(rest)
+    return tuple(out)
+
+
+def required(parent: str = "", form: str = "") -> tuple:
+    """List the required child keys of ``parent`` that belong to ``form`` ("": to no form)."""
+    prefix = f"{parent}." if parent else ""
+    return tuple(c for c in children(parent)
+                 if key(prefix + c).required and key(prefix + c).form == form)
+
+
+def form_children(parent: str) -> dict:
+    """Map each form of ``parent`` (in table order) to its child keys (see :class:`Key`)."""
+    prefix = f"{parent}." if parent else ""
+    out: dict = {}
+    for c in children(parent):
+        if key(prefix + c).form:
+            out.setdefault(key(prefix + c).form, []).append(c)
+    return out
+
+
+def limits(k: Key) -> str:
+    """Spell the limits of a number as the reference shows them: ``> 0``, ``in (0, 1]``."""
+    if k.lower is None:
+        return "" if k.upper is None else f"<= {k.upper:g}"
+    if k.upper is None:
+        return f"{'>' if k.strict else '>='} {k.lower:g}"
+    return f"in {'(' if k.strict else '['}{k.lower:g}, {k.upper:g}]"
+
+
+def _shown_default(k: Key) -> str:
+    if k.required:
+        if not k.form:
+            return "required"
+        others = [c for f, cs in form_children(k.path.rsplit(".", 1)[0]).items()
+                  if f != k.form for c in cs]
+        return "required without " + ", ".join(f"`{c}`" for c in others)
+    if k.default is None:
+        return ""
+    return '`""`' if k.default == "" else f"`{_thaw(k.default)}`"
+
+
+def schema_markdown() -> str:
+    """Render the reference of every study key as Markdown (``studies/README.md``)."""
+    lines = ["# Study files", "",
+             "<!-- generated by `explorer schema`; do not edit by hand -->", "",
+             "A study fans `explorer solve` over a grid of robot designs, cable models and a "
+             "workspace of poses. Run one with `explorer run STUDY.yaml`; check one (and the "
+             "size of its work) with `explorer check STUDY.yaml`.", "",
+             "| key | type | unit | default | allowed | limits | description |",
+             "|---|---|---|---|---|---|---|"]
+    for k in SCHEMA:
+        allowed = ", ".join(f"`{a}`" for a in k.allowed)
+        lines.append(f"| `{k.path}` | {k.kind} | {k.unit} | {_shown_default(k)} | {allowed} | "
+                     f"{limits(k)} | {k.description} |")
+    lines += ["", "`design_id` is a design point's index in the grid's cartesian product "
+              "(from 0, keys in the order the study writes them, the last varying fastest).",
+              "", "## Results", "",
+              "`DIR/results/` (default `reports/<name>/results/`) is a parquet dataset, one row "
+              "per (design point, model, pose): every grid key under its exact name, "
+              "`design_id`, `model`, then the columns of `explorer solve`. Read it with "
+              "`pandas.read_parquet(DIR / \"results\")` or DuckDB "
+              "(`SELECT ... FROM 'DIR/results/*.parquet'`). `DIR/manifest.json` records the "
+              "hashes of the study and of every file it uses, versions, the grid, chunks done "
+              "and failed, status counts per design, wall time and throughput.", ""]
+    return "\n".join(lines)
