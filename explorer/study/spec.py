@@ -103,7 +103,7 @@ class Trajectory:
     points: tuple
     profile: str
     samples: int
-    orientation: tuple = (0.0, 0.0, 0.0)   # roll, pitch, yaw [rad] (rigid platforms)
+    orientation: tuple     # roll, pitch, yaw [rad] (rigid platforms); default in the schema
 
     def sample_poses(self, robot: Robot):
         """Sample times (samples,) [s] and the robot's poses (with orientation if rigid)."""
