@@ -1,0 +1,1 @@
+"""Test data: robot files and reference outputs (README.md)."""
