@@ -1,14 +1,18 @@
-"""Figures for the report: data in, matplotlib Figure out (no I/O, no solving)."""
+"""Figures for the report: data in, matplotlib Figure out (no I/O, no solving).
+
+The figures are :class:`matplotlib.figure.Figure` objects built directly, without pyplot:
+importing this module neither selects nor switches matplotlib's backend, and no figure is
+registered with pyplot's global figure manager (so none needs closing). :func:`save` renders
+PNG files with the Agg renderer whatever backend the caller's session uses.
+"""
 
 from __future__ import annotations
 
 import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-CABLE_COLOURS = plt.get_cmap("tab10").colors
+CABLE_COLOURS = matplotlib.colormaps["tab10"].colors
 
 
 def _cable_colour(i):
@@ -21,8 +25,8 @@ def trajectory_tensions(t, catenary, straight, title):
     Platform-end tensions of both models along the path, and epsilon (Eq. 10) per cable.
     ``catenary``/``straight``: (samples, m) [N].
     """
-    fig, (ax, ax_eps) = plt.subplots(2, 1, figsize=(8, 6.4), sharex=True,
-                                     gridspec_kw={"height_ratios": [3, 2]})
+    fig = Figure(figsize=(8, 6.4))
+    ax, ax_eps = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     m = catenary.shape[1]
     for i in range(m):
         ax.plot(t, catenary[:, i], color=_cable_colour(i), lw=1.8, label=f"cable {i + 1}")
@@ -53,8 +57,8 @@ def trajectory_exit_tensions(t, platform, exit_, title):
     Tension at the exit and at the platform end of the catenary, and omega (Eq. 11) per
     cable. Arrays (samples, m) [N].
     """
-    fig, (ax, ax_om) = plt.subplots(2, 1, figsize=(8, 6.4), sharex=True,
-                                    gridspec_kw={"height_ratios": [3, 2]})
+    fig = Figure(figsize=(8, 6.4))
+    ax, ax_om = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     m = platform.shape[1]
     for i in range(m):
         ax.plot(t, exit_[:, i], color=_cable_colour(i), lw=1.8, label=f"cable {i + 1}, exit")
@@ -80,7 +84,8 @@ def workspace_maps(x, y, z, values, slices, label, title, cmap="viridis", catego
     ``categorical``: list of (code, name, colour) to draw a status map instead.
     """
     n = len(slices)
-    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 4.0), squeeze=False)
+    fig = Figure(figsize=(4.2 * n, 4.0))
+    axes = fig.subplots(1, n, squeeze=False)
     finite = values[np.isfinite(values)] if categorical is None else values
     vmin = np.min(finite) if finite.size else 0.0
     vmax = np.max(finite) if finite.size else 1.0
@@ -120,7 +125,8 @@ def sensitivity(values_by_key, title):
     the key, the largest worst tension over the other keys [N].
     """
     keys = list(values_by_key)
-    fig, axes = plt.subplots(1, len(keys), figsize=(4.2 * len(keys), 3.6), squeeze=False)
+    fig = Figure(figsize=(4.2 * len(keys), 3.6))
+    axes = fig.subplots(1, len(keys), squeeze=False)
     for ax, key in zip(axes[0], keys):
         info = values_by_key[key]
         for model, (xs, ws) in info["models"].items():
@@ -136,6 +142,13 @@ def sensitivity(values_by_key, title):
 
 
 def save(fig, path):
-    """Save a figure as PNG without volatile metadata, and close it."""
-    fig.savefig(path, dpi=100, metadata={"Software": None})
-    plt.close(fig)
+    """Save a figure as PNG without volatile metadata.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        A figure of this module (not registered with pyplot: nothing to close).
+    path : str or os.PathLike
+        Where to write the PNG.
+    """
+    fig.savefig(path, format="png", dpi=100, metadata={"Software": None})
