@@ -1,5 +1,6 @@
 """Sizing (the rule, density feedback, bounds, 'none acceptable') and the static report."""
 
+import json
 import os
 import re
 import shutil
@@ -13,6 +14,7 @@ import pytest
 import yaml
 
 from explorer.cli import main
+from explorer.reporting import build_report, claims
 from explorer.runner.sizing import size_design
 from explorer.solvers import solve_tensions
 from explorer.study.spec import load_study
@@ -243,3 +245,30 @@ def test_report_renders_in_headless_chromium(paper_like_run, tmp_path):
     pixels = mpimg.imread(shot)[..., :3]
     assert pixels.std() > 0.05                           # not a blank page
     assert len(np.unique((pixels * 15).astype(int).reshape(-1, 3), axis=0)) > 50
+
+
+@pytest.mark.slow
+def test_report_claims_from_the_stored_numbers(paper_like_run, tmp_path):
+    """The report's comparison is written from the stored numbers: the paper's claims differ
+    (with the w h reason); the same folder with claims set to the computed values reads
+    'agrees' and never 'differ'."""
+    page = (paper_like_run / "index.html").read_text()
+    section = page.split("Comparison with the published claims")[1].split("<h2>")[0]
+    assert "differ" in section and "T_B − T_A = w h" in section
+    copy = tmp_path / "copy"
+    shutil.copytree(paper_like_run, copy)
+    study = json.loads((copy / "study.json").read_text())
+    traj = pd.read_parquet(copy / "trajectories.parquet")
+    traj["model"] = traj["model"].astype(str)
+    rows = traj[(traj.trajectory == "sloping-line") & (traj.design_id == 1)]   # 50 kg
+    tp = [f"tension_platform_{i}" for i in range(1, 5)]
+    te = [f"tension_exit_{i}" for i in range(1, 5)]
+    cat, st = rows[rows.model == "catenary"], rows[rows.model == "straight"]
+    computed = claims.computed_values(cat[tp].to_numpy(), st[tp].to_numpy(),
+                                      cat[te].to_numpy())
+    study["reference"]["claims"] = [[k, v] for k, v in computed.items()]
+    (copy / "study.json").write_text(json.dumps(study))
+    build_report(copy)
+    section = (copy / "index.html").read_text().split(
+        "Comparison with the published claims")[1].split("<h2>")[0]
+    assert "agrees" in section and "differ" not in section

@@ -19,7 +19,7 @@ import pyarrow.dataset as ds
 
 from ..errors import InputError
 from ..solvers.status import STATUS_NAMES
-from . import figures
+from . import claims, figures
 
 STATUS_COLOURS = {"ok": "#2ca02c", "infeasible-reach": "#7f7f7f",
                   "infeasible-bounds": "#d62728", "not-converged": "#ff7f0e",
@@ -103,15 +103,73 @@ def _worst_by_design(results_dir, m):
         f = batch.to_pandas()
         f["model"] = f["model"].astype(str)
         f["status"] = f["status"].astype(str)
-        upper = np.maximum(f[[f"tension_exit_{i}" for i in range(1, m + 1)]].to_numpy(),
-                           f[[f"tension_platform_{i}" for i in range(1, m + 1)]].to_numpy())
-        f["upper"] = np.where(f["status"].to_numpy() == "ok", np.nanmax(upper, axis=1), np.nan)
+        f["upper"] = _upper_tension(f, m, f["status"].to_numpy() == "ok")
         parts.append(f.groupby(["design_id", "model"]).agg(
             worst=("upper", "max"), rows=("status", "size"),
             ok=("status", lambda s: int((s == "ok").sum()))))
     agg = pd.concat(parts).groupby(level=[0, 1]).agg({"worst": "max", "rows": "sum",
                                                       "ok": "sum"})
     return agg.reset_index()
+
+
+def _upper_tension(frame, m, ok):
+    """Largest tension along any cable per row [N], NaN where the row is not ok.
+
+    Rows that are not ok carry NaN tensions: they are left out before reducing, so no
+    all-NaN slice is ever reduced.
+    """
+    upper = np.maximum(frame[[f"tension_exit_{i}" for i in range(1, m + 1)]].to_numpy(),
+                       frame[[f"tension_platform_{i}" for i in range(1, m + 1)]].to_numpy())
+    out = np.full(len(frame), np.nan)
+    if np.any(ok):
+        out[ok] = np.max(upper[ok], axis=1)
+    return out
+
+
+def _lowest_point(frame, m, ok):
+    """Lowest point of any cable per row [m], NaN where the row is not ok."""
+    lowest = frame[[f"lowest_z_{i}" for i in range(1, m + 1)]].to_numpy()
+    out = np.full(len(frame), np.nan)
+    if np.any(ok):
+        out[ok] = np.min(lowest[ok], axis=1)
+    return out
+
+
+def _claims_section(study, ref, traj, base, m) -> str:
+    """Set the claims beside the computed values along the reference trajectory, with a note.
+
+    The numbers and the reasoning are those of docs/physics.md §7.
+    """
+    robot = study["robot"]
+    rows = traj[(traj.trajectory == ref["trajectory"]) & (traj.design_id == base)]
+    cat = rows[rows.model == "catenary"].sort_values("t")
+    st = rows[rows.model == "straight"].sort_values("t")
+    tp = [f"tension_platform_{i}" for i in range(1, m + 1)]
+    te = [f"tension_exit_{i}" for i in range(1, m + 1)]
+    c = cat[tp].to_numpy()
+    s_ = st[tp].to_numpy() if len(st) == len(cat) else np.full_like(c, np.nan)
+    computed = claims.computed_values(c, s_, cat[te].to_numpy())
+    comparisons = claims.compare_claims(ref["claims"], computed)
+    table = pd.DataFrame([{"quantity": k.quantity,
+                           "meaning": claims.CLAIM_DESCRIPTIONS.get(k.quantity, ""),
+                           "claimed": k.claimed, "computed": k.computed,
+                           "verdict": k.verdict} for k in comparisons])
+    per = robot.get("per_cable") or {}
+    densities = np.asarray(per.get("density") or [robot["density"]] * m, float)
+    w = densities * robot["gravity"]
+    exits_z = np.array(robot["exits"], float)[:, 2]
+    reach = 0.0
+    if robot.get("rigid") and robot.get("attachments"):
+        reach = float(np.max(np.linalg.norm(np.array(robot["attachments"], float), axis=1)))
+    z = cat["z"].to_numpy()
+    rise = float(np.max(exits_z) - np.min(z) + reach) if len(z) else 0.0
+    omega = claims.omega_bound(float(np.max(w)), rise, c)
+    estimate = claims.half_weight_ratio(w, cat[[f"length_{i}" for i in range(1, m + 1)]]
+                                        .to_numpy(), robot["mass"] * robot["gravity"])
+    return (f"<p>Source: {html.escape(ref['source'])}; trajectory "
+            f"<code>{html.escape(ref['trajectory'])}</code>, design {base}. A claim agrees "
+            f"when the computed value is within {100 * claims.TOLERANCE:g} % of it.</p>"
+            + _table(table) + claims.note_html(comparisons, omega, estimate))
 
 
 def build_report(out_dir) -> Path:
@@ -197,37 +255,8 @@ def build_report(out_dir) -> Path:
     # -- reference claims ------------------------------------------------------------------
     ref = study.get("reference")
     if ref and traj is not None:
-        rows = traj[(traj.trajectory == ref["trajectory"]) & (traj.design_id == base)]
-        cat = rows[rows.model == "catenary"]
-        st = rows[rows.model == "straight"]
-        tp = [f"tension_platform_{i}" for i in range(1, m + 1)]
-        te = [f"tension_exit_{i}" for i in range(1, m + 1)]
-        c, s_ = cat[tp].to_numpy(), st[tp].to_numpy()
-        eps = 100 * (c - s_) / s_
-        omega = 100 * (cat[te].to_numpy() - c) / c
-        computed = {"tension_ratio": float(np.nanmean(c / s_)),
-                    "epsilon_max_percent": float(np.nanmax(eps)),
-                    "epsilon_mean_percent": float(np.nanmean(eps)),
-                    "omega_max_percent": float(np.nanmax(omega))}
-        table = pd.DataFrame([{"quantity": k, "claimed": v, "computed": computed[k]}
-                              for k, v in ref["claims"]])
-        w = robot["density"] * robot["gravity"]
-        rise = float(np.max(np.array(robot["exits"])[:, 2]) - cat["z"].min())
-        text = (f"<p>Source: {html.escape(ref['source'])}; trajectory "
-                f"<code>{html.escape(ref['trajectory'])}</code>, design {base}.</p>"
-                + _table(table) +
-                "<p class='note'>The claimed and computed values differ. Along a catenary the "
-                "tension grows linearly with height, T_B − T_A = w h, so the exit-end tension "
-                f"can exceed the platform-end one by at most w h ≤ {w:.2f} N/m × "
-                f"{rise:.1f} m = {w * rise:.0f} N, while the platform-end tensions here are "
-                f"at least {np.nanmin(c):.0f} N: ω cannot exceed "
-                f"{100 * w * rise / np.nanmin(c):.1f} %. The sag raises the tensions because "
-                "each cable hangs about half its own weight on the platform, which predicts "
-                "a ratio near 1 + Σ w L / (2 m g) = "
-                f"{1 + np.nanmean(np.sum(w * cat[[f'length_{i}' for i in range(1, m + 1)]].to_numpy(), axis=1)) / (2 * robot['mass'] * robot['gravity']):.2f}"  # noqa: E501
-                ", not 2. These figures follow from the stated parameters; the paper's do "
-                "not (shared PHYSICS.md §4).</p>")
-        sections.append(("Comparison with the published claims", text))
+        sections.append(("Comparison with the published claims",
+                         _claims_section(study, ref, traj, base, m)))
 
     # -- workspace maps --------------------------------------------------------------------
     worst = _worst_by_design(out_dir / "results", m)
@@ -247,10 +276,9 @@ def build_report(out_dir) -> Path:
     x, y, z = f["x"].to_numpy(), f["y"].to_numpy(), f["z"].to_numpy()
     status = f["status"].astype(str).to_numpy()
     codes = np.array([STATUS_NAMES.index(s) for s in status])
-    upper = np.nanmax(np.maximum(f[[f"tension_exit_{i}" for i in range(1, m + 1)]].to_numpy(),
-                                 f[[f"tension_platform_{i}" for i in range(1, m + 1)]]
-                                 .to_numpy()), axis=1)
-    lowest = np.nanmin(f[[f"lowest_z_{i}" for i in range(1, m + 1)]].to_numpy(), axis=1)
+    ok = status == "ok"
+    upper = _upper_tension(f, m, ok)
+    lowest = _lowest_point(f, m, ok)
     parts = [f"<p>Governing design point {governing} (the largest worst-case tension, "
              f"{model} model), on three z slices.</p>"]
     parts.append(figure(figures.workspace_maps(
@@ -275,11 +303,11 @@ def build_report(out_dir) -> Path:
             stride = int(np.prod(sizes[j + 1:])) if j + 1 < len(sizes) else 1
             idx = (worst["design_id"].to_numpy() // stride) % sizes[j]
             per_model = {}
+            values = worst["worst"].to_numpy(dtype=float)
             for mdl in study["models"]:
-                sel = worst["model"].to_numpy() == mdl
-                ws = [float(np.nanmax(np.where(sel & (idx == k), worst["worst"], np.nan)))
-                      if np.any(sel & (idx == k) & worst["worst"].notna()) else np.nan
-                      for k in range(len(options))]
+                sel = (worst["model"].to_numpy() == mdl) & np.isfinite(values)
+                ws = [float(np.max(values[sel & (idx == k)])) if np.any(sel & (idx == k))
+                      else np.nan for k in range(len(options))]
                 per_model[mdl] = (options, ws)
             per_key[key] = {"unit": study["grid_units"][key], "models": per_model}
         sections.append(("Sensitivity", "<p>Worst-case tension over the workspace against "
