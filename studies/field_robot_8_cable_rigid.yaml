@@ -25,7 +25,7 @@ trajectories:
     profile: smooth
 sizing:
   objective: min-max               # size for the best distribution, not the workspace's
-  safety_factor: 3.15              # ISO 4308 M1 lower end; raise for your duty class
+  safety_factor: 3.15              # Z_p of class M1 (docs/physics.md §8); raise for your duty
   catalogue: ../configs/cables/steel_6x19_iwrc_1960.yaml
   drum_radius: 0.15                # m
   drum_ratio: 18

@@ -1,7 +1,7 @@
 # The camera robot of Liu & Qiu (2015): both cable models along the paper's sloping path
 # (section 4.1: (25, 25, 5) -> (65, 53, 18) m in 10 s), over a workspace grid, for a small
 # grid of platform masses and pulley heights; sizes the steel rope and the winch motors, and
-# sets the paper's claims beside what its parameters give (PHYSICS.md section 4).
+# sets the paper's claims beside what its parameters give (docs/physics.md §7).
 name: liu-qiu-2015-camera-robot
 robot: ../configs/liu_qiu_2015_camera_robot.yaml
 models: [catenary, straight]
@@ -24,7 +24,7 @@ trajectories:
     profile: smooth
     samples: 121
 sizing:
-  safety_factor: 5                 # ISO 4308 / FEM general purpose; fibre tables quote 5:1
+  safety_factor: 5                 # Z_p, docs/physics.md §8: general purpose; fibre tables 5:1
   catalogue: ../configs/cables/steel_6x19_iwrc_1960.yaml
   select_cable: true               # choose the rope, with density feedback
   drum_radius: 0.1                 # m, to the rope axis

@@ -15,7 +15,7 @@ PAPER_PATH = ROOT / "configs" / "liu_qiu_2015_path.csv"
 
 @pytest.fixture(scope="session")
 def camera_robot() -> Robot:
-    """The paper's robot (PHYSICS.md section 4; Table 1 of Liu & Qiu)."""
+    """The paper's robot (docs/physics.md §7; Table 1 of Liu & Qiu)."""
     return load_robot(CAMERA_ROBOT)
 
 

@@ -1,4 +1,4 @@
-"""One cable: PHYSICS.md's vectors and identities, MoorPy, limits and derivatives."""
+"""One cable: the test vectors and identities of docs/physics.md §6, MoorPy, limits, derivatives."""
 
 import numpy as np
 import pytest
@@ -6,12 +6,12 @@ import pytest
 from explorer.physics import cable_state, catenary, catenary_from_length, straight
 from explorer.physics.catenary import cable_kernel
 
-W = 1.8424      # N/m, PHYSICS.md section 1 test vectors
+W = 1.8424      # N/m, docs/physics.md §6 test vectors
 L, Hh = 35.3553, 18.0
 
 
 def test_vector_given_horizontal_tension():
-    """PHYSICS.md section 1, row 'inextensible, given H'."""
+    """docs/physics.md §6, row 'inextensible, given H'."""
     s = catenary(L, Hh, W, 800.0)
     assert s.slope_platform == pytest.approx(0.463704478, rel=1e-9)
     assert s.slope_exit == pytest.approx(0.555092903, rel=1e-9)
@@ -19,7 +19,7 @@ def test_vector_given_horizontal_tension():
 
 
 def test_vector_given_length():
-    """PHYSICS.md section 1, row 'inextensible, given L0'."""
+    """docs/physics.md §6, row 'inextensible, given L0'."""
     s = catenary_from_length(L, Hh, W, 39.68233848707254)
     assert s.horizontal_tension == pytest.approx(800.0, rel=1e-9)
     assert s.vertical_platform == pytest.approx(370.963582, rel=1e-8)
@@ -27,7 +27,7 @@ def test_vector_given_length():
 
 
 def test_vector_very_slack_u_shape():
-    """PHYSICS.md section 1, row 'inextensible, very slack (U)': the low point is inside."""
+    """docs/physics.md §6, row 'inextensible, very slack (U)': the low point is inside."""
     s = catenary_from_length(L, Hh, W, 50.0)
     assert s.horizontal_tension == pytest.approx(24.5804048, rel=1e-8)
     assert s.vertical_platform == pytest.approx(-26.9573167, rel=1e-8)
@@ -50,7 +50,7 @@ def _random_cables(rng, n=2000):
 
 
 def test_identities_on_random_cables():
-    """V_B - V_A = w L0 and T_B - T_A = w h (PHYSICS.md section 1), including U shapes and
+    """V_B - V_A = w L0 and T_B - T_A = w h (docs/physics.md §2, §6), including U shapes and
     exits below the platform; the lowest tension is never above either end's."""
     span, rise, w, x = _random_cables(np.random.default_rng(1))
     s = cable_state(span, rise, w, x)
@@ -64,7 +64,7 @@ def test_identities_on_random_cables():
 
 
 def test_light_cable_equals_straight():
-    """Rho -> 0: the catenary tends to the straight massless cable (PHYSICS.md section 1)."""
+    """Rho -> 0: the catenary tends to the straight massless cable (docs/physics.md §2)."""
     span, rise, _, x = _random_cables(np.random.default_rng(2), 500)
     heavy = cable_state(span, rise, 1e-9, x)
     light = straight(span, rise, x)
@@ -121,7 +121,7 @@ def test_derivatives_against_finite_differences():
 
 def test_vertical_cable_is_the_limit_of_near_vertical_ones():
     """A cable right under its exit (l = 0) is an ordinary cable: finite, and the limit of
-    l -> 0 at fixed chord tension (PHYSICS.md section 2), with T_B - T_A = w h."""
+    l -> 0 at fixed chord tension (docs/physics.md §2), with T_B - T_A = w h."""
     for h in (18.0, -7.0):
         for x in (3.0, 50.0, 800.0):
             exact = cable_kernel(0.0, h, 1.84, x)
@@ -172,7 +172,7 @@ def test_bad_parameters_raise():
     (100, 0, 100.5, 1e6, {"H": 506.709429, "V_A": -92.5806, "V_B": 92.5806}),
 ])
 def test_elastic_vectors(l, h, L0, EA, expected):
-    """PHYSICS.md section 1, the four elastic rows (taut, near-vertical slack, level)."""
+    """docs/physics.md §6, the four elastic rows (taut, near-vertical slack, level; §3)."""
     from explorer.physics import elastic_catenary
 
     s = elastic_catenary(l, h, W, L0, EA)

@@ -19,7 +19,7 @@ from explorer.solvers.status import INFEASIBLE_BOUNDS, OK
 from .conftest import ROOT, random_robot
 
 FIELD_ROBOT = ROOT / "configs" / "field_robot_8_cable_rigid.yaml"
-W_TEST = 1.8424   # N/m, PHYSICS.md section 1 test vectors
+W_TEST = 1.8424   # N/m, docs/physics.md §6 test vectors
 MINMAX_ACCURACY = 1e-9    # relative: the epigraph barrier's gap is ~3e-10 (see _epigraph)
 
 
@@ -38,7 +38,7 @@ def _poses(rng, n, angle=0.15):
 def _independent_rows(robot, poses, H, V):
     """Force and moment residuals from scratch (scipy's rotation, numpy cross products).
 
-    PHYSICS.md section 2: sum f_i + m g + F = 0 and sum (R b_i) x f_i + (R c) x m g + M = 0,
+    docs/physics.md §4: sum f_i + m g + F = 0 and sum (R b_i) x f_i + (R c) x m g + M = 0,
     f_i = H_i u_i + V_i e_z with u_i the horizontal unit vector from A_i = p + R b_i to B_i.
     """
     R = Rotation.from_euler("xyz", poses[:, 3:6]).as_matrix()
@@ -58,7 +58,7 @@ def _structure(robot, pose):
     """Straight-cable structure matrix (6, m) and required wrench W (6,) at a 6-DOF pose.
 
     Columns [u_i; (R b_i) x u_i] with u_i the unit vector from A_i = p + R b_i to B_i;
-    W = -(m g; (R c) x m g) (PHYSICS.md section 2), built with scipy's rotation.
+    W = -(m g; (R c) x m g) (docs/physics.md §4), built with scipy's rotation.
     """
     R = Rotation.from_euler("xyz", pose[3:6]).as_matrix()
     arms = robot.attachments @ R.T
@@ -77,7 +77,7 @@ def _structure(robot, pose):
     (100.0, 0.0, 100.5, 1e6, 506.709429, -92.5806),
 ])
 def test_elastic_kernel_vectors(l, h, L0, EA, H, VA):
-    """Given H, the solver's elastic cable gives PHYSICS.md section 1's V_A and L0."""
+    """Given H, the solver's elastic cable gives the V_A and L0 of docs/physics.md §6 (§3)."""
     x = H * math.hypot(l, h) / l
     r = elastic_kernel(l, h, W_TEST, EA, x)
     assert r[0] == pytest.approx(H, rel=1e-12)

@@ -121,7 +121,7 @@ def test_design_that_misses_its_workspace_is_not_sized(tmp_path):
 
 def test_motor_figures_follow_the_formulas(tmp_path):
     """Drum torque T r, motor torque T r / (i eta) + (J_m + J_d / i^2) a i / r, speed v i / r,
-    power T v / eta (PHYSICS.md section 6), recomputed from the trajectory's own tensions,
+    power T v / eta (docs/physics.md §8), recomputed from the trajectory's own tensions,
     speeds and accelerations."""
     from explorer.storage.trajectories import cable_rates
 

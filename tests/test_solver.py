@@ -37,7 +37,7 @@ def test_centre_of_rectangular_frame(camera_robot):
 
 
 def test_paper_path_epsilon_is_fifty_percent(camera_robot, paper_path):
-    """PHYSICS.md section 4: along the paper's path the catenary tensions are about 1.5x the
+    """docs/physics.md §7: along the paper's path the catenary tensions are about 1.5x the
     straight ones (epsilon 50-53 %, not the paper's 186 %) and omega stays below 8.5 %
     (T_B - T_A = w h <= 33 N against platform tensions above 400 N)."""
     cat = solve_tensions(camera_robot, paper_path)
@@ -53,13 +53,13 @@ def test_paper_path_epsilon_is_fifty_percent(camera_robot, paper_path):
     mg = camera_robot.platform_mass * camera_robot.gravity
     predicted = 1 + np.sum(camera_robot.weight_per_length * cat.length, axis=1) / (2 * mg)
     ratio = cat.tension_platform.sum(axis=1) / st.tension_platform.sum(axis=1)
-    # PHYSICS.md gives this as an estimate ("~"): it ignores how the sag turns the cables,
+    # docs/physics.md §7 gives this as an estimate ("~"): it ignores how the sag turns the cables,
     # which moves the ratio by up to 2.3 % on this path
     np.testing.assert_allclose(ratio, predicted, rtol=0.03)
 
 
 def test_paper_method_diverges_at_its_start_pose(camera_robot, paper_path):
-    """PHYSICS.md section 3: at (25, 25, 5) the paper's fixed point diverges (H goes negative
+    """docs/physics.md §5: at (25, 25, 5) the paper's fixed point diverges (H goes negative
     after about 8 iterations); where it ends, its frozen-J QP leaves an equilibrium residual."""
     res = solve_tensions(camera_robot, paper_path, method="liu-qiu-2015")
     assert res.status[0] == DIVERGED
@@ -177,7 +177,7 @@ def test_light_cables_solve_as_straight(camera_robot):
 
 @pytest.mark.parametrize("objective", ["min-variance", "min-norm"])
 def test_pose_right_under_an_exit_is_ordinary(objective):
-    """A pose right under an exit (l = 0) is solved like any other (PHYSICS.md section 2):
+    """A pose right under an exit (l = 0) is solved like any other (docs/physics.md §2):
     finite, no NaN, the vertical cable carries H = 0 and T_B - T_A = w h."""
     robot = Robot(exit_points=[[0, 0, 25], [60, 0, 25], [60, 60, 25], [0, 60, 25], [30, 30, 30]],
                   platform_mass=40, cable_density=0.3, min_tension=5, max_tension=8000,

@@ -1,6 +1,14 @@
-# HMPE (Dyneema-class) 12-strand single braid, one vendor's table.
-# Source: shared/reference/PHYSICS.md section 6 (minimum breaking loads; fibre-rope tables
-# quote the working load at 5:1). About 10x steel's strength per weight.
+# HMPE (high-modulus polyethylene, Dyneema-class) 12-strand single-braid fibre rope
+# (docs/physics.md §8).
+# Rope type: ISO 10325, "Fibre ropes - High modulus polyethylene - 8-strand braided ropes,
+# 12-strand braided ropes and covered ropes", which specifies these constructions and their
+# designation and leaves the strength of a given fibre grade to the rope maker.
+# Values: the three sizes (3/8, 1/2 and 5/8 in), their linear densities and minimum breaking
+# loads are one vendor's table, as recorded when the project started; which vendor, product and
+# edition was not recorded and could not be confirmed here. They are not ISO 10325 values.
+# Confirm every figure against the maker's datasheet of the rope actually bought before using
+# a selection from this catalogue. (Fibre-rope tables quote the working load at 5:1 of the
+# breaking load; about 10x steel's strength per weight, which is what changes the sag.)
 name: hmpe-12-strand
 cables:
   - {name: "HMPE 12-strand 9.5 mm",  diameter: 0.0095, density: 0.048, breaking_load: 80100.0}

@@ -1,7 +1,16 @@
-# Steel wire rope 6x19 (or 6x36) IWRC, rope grade 1960 N/mm^2.
-# Source: shared/reference/PHYSICS.md section 6: ISO 2408 minimum breaking force
-# F_min = K d^2 R_r / 1000 kN with K ~ 0.356, mass ~ 0.40 d^2 kg/100 m (d in mm).
-# Treat as +-3 %; confirm with a supplier's datasheet before buying.
+# Steel wire rope, stranded, 6x19 (or 6x36) class with an independent wire rope core (IWRC),
+# rope grade R_r = 1960 N/mm^2 (docs/physics.md §8).
+# Source: the formulas of ISO 2408, "Steel wire ropes - Requirements" (d the nominal diameter
+# in mm):
+#   minimum breaking force  F_min = K d^2 R_r / 1000 kN, with the minimum breaking force factor
+#                           K = 0.356 of 6x19 and 6x36 class ropes with IWRC;
+#   mass per length         about 0.40 d^2 kg per 100 m (nominal length mass factor 0.40).
+#   Example, 10 mm: 0.356 x 10^2 x 1960 / 1000 = 69.8 kN and 0.40 x 10^2 / 100 = 0.400 kg/m;
+#   each row below is these two formulas (breaking force rounded to 0.1 kN).
+# K and the mass factor are the usual values for this rope class; they were not checked here
+# against a copy of the standard's tables, and a maker's ropes differ by construction
+# (treat each figure as +-3 %). Confirm against ISO 2408's table for the construction and the
+# supplier's datasheet before buying.
 name: steel-6x19-iwrc-1960
 cables:
   - {name: "steel 6x19 IWRC 4 mm",  diameter: 0.004, density: 0.064, breaking_load: 11200.0}
