@@ -260,6 +260,7 @@ def test_rigid_straight_verdicts_agree_with_lp(field_robot):
 
 # --- objectives ------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_min_max_never_exceeds_min_variance(field_robot, camera_robot):
     """Per pose, min-max's largest tension <= min-variance's (to round-off), on the rigid robot
     and on the paper's point mass; and it is lower somewhere."""
@@ -382,6 +383,7 @@ def test_solve_cli_rigid_writes_orientation(tmp_path):
 
 # --- studies ---------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_rigid_study_with_min_max_sizing(tmp_path):
     """A small study of the 8-cable robot (grid over cable.stiffness, an orientation, a
     turning trajectory, sizing with objective min-max) runs through `explorer run`: results
@@ -431,6 +433,7 @@ def test_rigid_study_with_min_max_sizing(tmp_path):
         assert worst <= upper * (1 + 1e-9)
 
 
+@pytest.mark.slow
 def test_min_max_fallback_bracket_is_feasible_and_near_the_lp(field_robot):
     """The bracket that stands in when the epigraph barrier fails (_general._min_max) returns a
     feasible equilibrium whose largest tension is at most 0.5 % above the LP optimum and never

@@ -189,6 +189,7 @@ def paper_like_run(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_sizing_files(paper_like_run):
     """sizing.parquet and sizing.csv: one row per design x model with the issue's columns."""
     frame = pd.read_parquet(paper_like_run / "sizing.parquet")
@@ -206,6 +207,7 @@ def test_sizing_files(paper_like_run):
     assert (frame["breaking_load"] >= frame["required_breaking_load"]).all()
 
 
+@pytest.mark.slow
 def test_report_rebuilt_from_stored_results_is_the_same(paper_like_run, tmp_path):
     """`explorer report DIR` rebuilds index.html and every figure from the stored results
     (no solving), identical to the ones the run wrote; every image it names exists."""
@@ -226,6 +228,7 @@ def test_report_rebuilt_from_stored_results_is_the_same(paper_like_run, tmp_path
         assert words in page
 
 
+@pytest.mark.slow
 def test_report_renders_in_headless_chromium(paper_like_run, tmp_path):
     """The page renders, not blank, in Debian's chromium (.ci/run installs it)."""
     browser = shutil.which("chromium") or shutil.which("chromium-browser")

@@ -245,6 +245,7 @@ def test_kkt_conditions_on_random_robots(objective):
     assert checked > 30
 
 
+@pytest.mark.slow
 def test_against_a_slow_global_search():
     """On random small robots: no feasible point found by SLSQP from 24 random starts beats
     the engine's answer (the lowest optimum), and where the engine says infeasible-bounds,
@@ -272,6 +273,7 @@ def test_against_a_slow_global_search():
     assert compared > 15 and infeasible > 3
 
 
+@pytest.mark.slow
 def test_straight_verdicts_match_linear_programming(camera_robot):
     """Massless cables: feasibility is a linear program, solved exactly by HiGHS; every ok,
     infeasible-bounds and infeasible-reach verdict must agree with it."""

@@ -160,6 +160,7 @@ def embedded_run(tmp_path_factory):
     return study, tmp / "out", _read(tmp / "out")
 
 
+@pytest.mark.slow
 def test_results_are_the_engines_answers(embedded_run):
     """Each row equals `explorer solve` for its design and model; every grid key is a column
     under its exact name."""
@@ -179,6 +180,7 @@ def test_results_are_the_engines_answers(embedded_run):
             assert rows["platform.mass"].iloc[0] == study.design_values(design)["platform.mass"]
 
 
+@pytest.mark.slow
 def test_manifest_records_the_run(embedded_run):
     """manifest.json: hashes of the study and robot, versions, grid, chunks, counts, speed."""
     study, out, frame = embedded_run
@@ -193,6 +195,7 @@ def test_manifest_records_the_run(embedded_run):
     assert m["versions"]["numpy"] and m["throughput_per_s"] > 0
 
 
+@pytest.mark.slow
 def test_rerun_skips_finished_chunks_and_refuses_changed_studies(tmp_path, capsys):
     """A rerun skips every finished chunk and leaves its file untouched; a changed study is
     refused with exit code 2 unless --fresh."""
@@ -212,6 +215,7 @@ def test_rerun_skips_finished_chunks_and_refuses_changed_studies(tmp_path, capsy
     assert json.loads((out / "manifest.json").read_text())["objective"] == "min-norm"
 
 
+@pytest.mark.slow
 def test_failed_chunk_is_recorded_and_the_rest_goes_on(tmp_path, capsys, monkeypatch):
     """A chunk that raises is retried, then recorded as failed with its error; the other
     chunks finish; the run ends non-zero naming it; a rerun completes it."""
@@ -229,6 +233,7 @@ def test_failed_chunk_is_recorded_and_the_rest_goes_on(tmp_path, capsys, monkeyp
     assert json.loads((out / "manifest.json").read_text())["chunks_done"] == [0, 1, 2, 3]
 
 
+@pytest.mark.slow
 def test_worker_killed_mid_run_loses_nothing(tmp_path, embedded_run, monkeypatch):
     """A worker process that dies mid-chunk (os._exit) is replaced; its chunk is redone and
     the results equal an uninterrupted run."""
@@ -255,6 +260,7 @@ def _run_then_signal(tmp_path, sig):
     return path, out, proc
 
 
+@pytest.mark.slow
 def test_sigkill_and_resume_equals_an_uninterrupted_run(tmp_path, embedded_run):
     """SIGKILL of the whole run leaves a state that a rerun completes: no half-written file
     is taken as whole, finished chunks are skipped, results equal an uninterrupted run."""
@@ -275,6 +281,7 @@ def _free_port():
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_external_dask_cluster_equals_embedded(tmp_path, embedded_run):
     """A real `dask scheduler` and two `dask worker` processes on 127.0.0.1: --scheduler
     gives the same results as the embedded cluster."""
@@ -315,6 +322,7 @@ def test_points_file_workspace(tmp_path):
         load_study(write_study(tmp_path, workspace={"points": "pts.csv", "relative": True}))
 
 
+@pytest.mark.slow
 def test_ctrl_c_then_rerun_equals_an_uninterrupted_run(tmp_path, embedded_run):
     """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) ends the run with
     exit code 130 and an 'interrupted' manifest; a rerun completes it, equal to one run."""

@@ -71,6 +71,7 @@ def write_study_tmp(trajectories):
     return write_study(tmp, dict(BASE, trajectories=trajectories))
 
 
+@pytest.mark.slow
 def test_speed_of_a_cable_whose_length_changes_linearly(trajectory_run):
     """Moving straight towards exit 1 at constant speed v, the massless cable 1 shortens at
     exactly v: speed_1 = -v, acceleration_1 = 0 (analytic case named by the issue)."""
@@ -83,6 +84,7 @@ def test_speed_of_a_cable_whose_length_changes_linearly(trajectory_run):
     np.testing.assert_allclose(np.diff(rows["length_1"]), -v * 0.5, rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_epsilon_and_omega_follow_their_definitions(trajectory_run):
     """Epsilon (Eq. 10) and omega (Eq. 11) of the paper, recomputed from the table's own
     tensions; defined on catenary rows only."""
@@ -100,6 +102,7 @@ def test_epsilon_and_omega_follow_their_definitions(trajectory_run):
         assert st[f"epsilon_{i}"].isna().all() and st[f"omega_{i}"].isna().all()
 
 
+@pytest.mark.slow
 def test_mcap_matches_the_parquet_table(trajectory_run):
     """Read back with the mcap library: one channel per (trajectory, design, model), the
     issue's topics, JSON schema/encoding, message counts, monotonic log times in ns from the
@@ -147,6 +150,7 @@ def test_mcap_matches_the_parquet_table(trajectory_run):
     assert saw_null          # the path that leaves the frame has infeasible samples
 
 
+@pytest.mark.slow
 def test_trajectory_parquet_columns(trajectory_run):
     """The issue's columns, with units in the field metadata."""
     import pyarrow.parquet as pq
@@ -163,6 +167,7 @@ def test_trajectory_parquet_columns(trajectory_run):
     assert schema.field("epsilon_1").metadata[b"unit"] == b"%"
 
 
+@pytest.mark.slow
 def test_trajectory_chunks_resume(trajectory_run, capsys):
     """A rerun skips the finished trajectory chunks too, and rebuilds identical outputs."""
     study, out, table = trajectory_run

@@ -237,9 +237,10 @@ def note_html(comparisons, omega, ratio_estimate, tolerance: float = TOLERANCE) 
                      "of it.")
     elif off:
         names = ", ".join(f"<code>{html.escape(c.quantity)}</code>" for c in off)
+        agree = len(done) - len(off)
         parts.append(f"{len(off)} of {len(comparisons)} claims differ from the computed values "
-                     f"by more than {tol} of the claim ({names}); "
-                     f"{len(done) - len(off)} agree within it.")
+                     f"by more than {tol} of the claim ({names})"
+                     + (f"; {agree} agree within it." if agree else "."))
     if missing:
         parts.append(f"{len(missing)} could not be computed: the trajectory has no feasible "
                      "sample in both models.")
