@@ -4,6 +4,11 @@ Reads ``DIR/study.json`` (the resolved study, written by the run), ``DIR/manifes
 ``DIR/results/``, ``DIR/trajectories.parquet`` and ``DIR/sizing.parquet`` when present, and
 writes ``DIR/index.html`` with its figures in ``DIR/figures/*.png``. The page uses relative
 links only, so the folder works offline and can be copied whole.
+
+Rows that are not ``ok`` carry NaN tensions; they are masked out before any reduction, so a
+design with no feasible pose gives blank maps and ``-`` cells, never a numpy RuntimeWarning.
+A study's published claims are compared by :mod:`explorer.reporting.claims`
+(docs/physics.md §7).
 """
 
 from __future__ import annotations
