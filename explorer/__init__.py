@@ -1,6 +1,7 @@
 """explorer: worst-case cable tensions of large cable-driven parallel robots with sag.
 
-The public API, listed once here.
+The public API, listed once here (docs/api.md). ``load_study``, ``run_study`` and
+``build_report`` are imported on first use, so that ``import explorer`` stays light.
 """
 
 from .errors import ExplorerWarning, InputError
@@ -9,5 +10,19 @@ from .solvers import STATUS_NAMES, TensionResult, equilibrium_residual, solve_te
 from .study import load_robot, read_poses
 
 __all__ = ["ExplorerWarning", "InputError", "Robot", "STATUS_NAMES", "TensionResult",
-           "cable_state", "catenary", "catenary_from_length", "equilibrium_residual",
-           "load_robot", "read_poses", "solve_tensions", "straight"]
+           "build_report", "cable_state", "catenary", "catenary_from_length",
+           "equilibrium_residual", "load_robot", "load_study", "read_poses", "run_study",
+           "solve_tensions", "straight"]
+
+_LAZY = {"load_study": ("explorer.study.spec", "load_study"),
+         "run_study": ("explorer.runner", "run_study"),
+         "build_report": ("explorer.reporting", "build_report")}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        from importlib import import_module
+
+        module, attribute = _LAZY[name]
+        return getattr(import_module(module), attribute)
+    raise AttributeError(f"module 'explorer' has no attribute {name!r}")

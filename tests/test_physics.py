@@ -133,7 +133,7 @@ def test_vertical_cable_is_the_limit_of_near_vertical_ones():
 
 
 def test_vertical_pull_shape():
-    """The property the infeasibility certificate relies on (explorer.solvers._point_mass):
+    """The property the infeasibility certificate relies on (explorer.solvers.feasibility):
     for an exit above the platform V_A rises with the chord tension and is concave, then
     convex (one inflection at most); for an exit below it, V_A is concave."""
     rng = np.random.default_rng(5)

@@ -13,7 +13,6 @@ from explorer import load_robot
 from explorer.physics import Robot
 from explorer.physics.elastic import elastic_catenary, elastic_kernel
 from explorer.solvers import solve_tensions
-from explorer.solvers import tension as tension_module
 from explorer.solvers.status import INFEASIBLE_BOUNDS, OK
 
 from .conftest import ROOT, random_robot
@@ -312,16 +311,35 @@ def test_mid_range_is_potts_closed_form_for_straight_cables(field_robot):
     assert checked > 50
 
 
+def _point_mass_oracle(robot, poses, objective):
+    """Solve with the retired specialised 3-row kernel (tests/point_mass_kernel.py)."""
+    from types import SimpleNamespace
+
+    from explorer.solvers.tension import OBJECTIVES
+
+    from .point_mass_kernel import solve_batch
+
+    N, m = poses.shape[0], robot.n_cables
+    x, status = np.empty((N, m)), np.empty(N, dtype=np.int64)
+    iterations, nu = np.empty(N, dtype=np.int64), np.zeros((N, 3))
+    out, residual = np.empty((6, m, N)), np.empty(N)
+    solve_batch(poses, robot.exit_points, robot.weight_per_length.copy(), robot.min_tension,
+                robot.max_tension, robot.wrench, OBJECTIVES[objective], 50, x, status,
+                iterations, nu, out, residual)
+    return SimpleNamespace(status=status, tension_exit=out[3].T)
+
+
 def test_general_kernel_equals_point_mass_kernel():
-    """The general kernel (n rows) and the specialised 3-row kernel solve the same point-mass
-    problems to the same optimum (two implementations of one problem)."""
+    """The one kernel (n rows) and the retired specialised 3-row kernel, kept as an oracle in
+    tests/point_mass_kernel.py, solve the same point-mass problems to the same optimum (two
+    implementations of one problem)."""
     rng = np.random.default_rng(12)
     for _ in range(4):
         robot = random_robot(rng, m=int(rng.integers(4, 7)))
         poses = rng.uniform([20, 20, 0], [80, 80, 12], (400, 3))
         for objective in ("min-variance", "min-norm"):
-            a = tension_module._solve_newton(robot, poses, "catenary", objective, 50)
-            b = tension_module._solve_general(robot, poses, "catenary", objective, 50)
+            a = _point_mass_oracle(robot, poses, objective)
+            b = solve_tensions(robot, poses, objective=objective)
             both = (a.status == OK) & (b.status == OK)
             assert np.sum(both) > 40
             assert np.mean(a.status == b.status) > 0.99
@@ -435,10 +453,12 @@ def test_rigid_study_with_min_max_sizing(tmp_path):
 
 @pytest.mark.slow
 def test_min_max_fallback_bracket_is_feasible_and_near_the_lp(field_robot):
-    """The bracket that stands in when the epigraph barrier fails (_general._min_max) returns a
+    """The bracket that stands in when the epigraph barrier fails (min_max_bracket) returns a
     feasible equilibrium whose largest tension is at most 0.5 % above the LP optimum and never
     below it (straight cables: HiGHS gives the optimum)."""
-    from explorer.solvers import _general as G
+    from explorer.physics.geometry import pose_rows
+    from explorer.solvers._min_max import min_max_bracket
+    from explorer.solvers._work import allocate, work
 
     poses = _poses(np.random.default_rng(13), 8)
     robot = field_robot
@@ -448,13 +468,14 @@ def test_min_max_fallback_bracket_is_feasible_and_near_the_lp(field_robot):
         l, h, chord = np.empty(m), np.empty(m), np.empty(m)
         arm, A, B = np.empty((m, 3)), np.empty((n, m)), np.empty((n, m))
         W, R = np.empty(n), np.empty((3, 3))
-        assert G.pose_rows(pose, robot.exit_points, robot.attachments, robot.centre_of_mass,
+        assert pose_rows(pose, robot.exit_points, robot.attachments, robot.centre_of_mass,
                            robot.platform_mass * robot.gravity, robot.external_wrench, True,
                            l, h, chord, arm, A, B, W, R)
         x = start.tension_platform[p].copy()       # straight cables: chord tension = tension
         lo, hi = np.empty(m), np.empty(m)
-        G._min_max(x, l, h, np.zeros(m), np.full(m, np.inf), A, B, W, robot.min_tension,
-                   robot.max_tension, lo, hi, 50, G._workspace(m, n), np.empty(m))
+        store = allocate(m, n)
+        min_max_bracket(x, l, h, np.zeros(m), np.full(m, np.inf), A, B, W, robot.min_tension,
+                        robot.max_tension, lo, hi, 50, work(store), np.empty(m))
         J, Wj = _structure(robot, pose)
         assert np.max(np.abs(J @ x - Wj)) < 1e-9 * np.max(np.abs(Wj))
         assert np.all(x >= 100.0 * (1 - 1e-9)) and np.all(x <= 15000.0)

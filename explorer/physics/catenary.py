@@ -3,7 +3,7 @@
 The kernels here are scalar functions compiled with numba; the public functions broadcast
 them over arrays of any shape (typically ``(n_poses, n_cables)``).
 
-Geometry, per PHYSICS.md section 1: the cable runs from its platform attachment ``A`` to its
+Geometry, per docs/physics.md §1-§2: the cable runs from its platform attachment ``A`` to its
 exit ``B``; ``l`` is the horizontal span ``||(B - A)_xy||`` [m] and ``h = z_B - z_A`` [m] the
 rise (negative when the exit is below the platform).
 
@@ -27,12 +27,14 @@ References
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
 __all__ = [
+    "CableEval",
     "CableState",
     "catenary",
     "cable_state",
@@ -46,6 +48,14 @@ _SERIES_BETA = 0.05
 # sinh overflows past ~710; beyond this beta the cable carries astronomically large tensions
 # (its sag is hundreds of spans) and the values saturate instead of overflowing.
 _MAX_BETA = 700.0
+
+#: One cable evaluated at a chord tension (what :func:`cable_kernel` returns): horizontal
+#: tension ``H`` [N]; vertical pulls ``V_A`` on the platform (up positive) and ``V_B`` on the
+#: frame (down positive) [N]; tensions ``T_A``, ``T_B`` at the ends and ``T_low`` the smallest
+#: along the cable [N]; unstretched length ``L0`` [m]; height ``z_low`` of the lowest point
+#: relative to the attachment [m]; ``dV = dV_A/dx`` [-]; ``d2V = d2V_A/dx2`` [1/N];
+#: ``alpha = dH/dx = l/c`` [-].
+CableEval = namedtuple("CableEval", "H V_A V_B T_A T_B T_low L0 z_low dV d2V alpha")
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -65,12 +75,8 @@ def cable_kernel(l, h, w, x):
 
     Returns
     -------
-    tuple of float
-        ``(H, V_A, V_B, T_A, T_B, T_low, L0, z_low, dV, d2V, alpha)``: horizontal tension [N];
-        vertical pull on the platform, up positive [N]; vertical pull on the frame at the exit,
-        down positive [N]; tensions at the platform end and at the exit [N]; smallest tension
-        along the cable [N]; unstretched length [m]; height of the lowest point relative to
-        the attachment [m]; ``dV_A/dx`` [-]; ``d2V_A/dx2`` [1/N]; ``alpha = dH/dx = l/c`` [-].
+    CableEval
+        ``(H, V_A, V_B, T_A, T_B, T_low, L0, z_low, dV, d2V, alpha)``, see :data:`CableEval`.
 
     Notes
     -----
@@ -86,12 +92,12 @@ def cable_kernel(l, h, w, x):
     """
     c = math.sqrt(l * l + h * h)
     if w == 0.0 or c == 0.0:
-        # massless straight cable (PHYSICS.md section 1, the w -> 0 limit)
+        # massless straight cable (docs/physics.md §2, the w -> 0 limit)
         if c == 0.0:
-            return 0.0, 0.0, 0.0, x, x, x, 0.0, 0.0, 0.0, 0.0, 0.0
+            return CableEval(0.0, 0.0, 0.0, x, x, x, 0.0, 0.0, 0.0, 0.0, 0.0)
         alpha = l / c
         va = x * h / c
-        return alpha * x, va, va, x, x, x, c, min(0.0, h), h / c, 0.0, alpha
+        return CableEval(alpha * x, va, va, x, x, x, c, min(0.0, h), h / c, 0.0, alpha)
     if l == 0.0:
         # vertical cable: H = 0, the limit l -> 0 at fixed x of the catenary (see module notes)
         a = w * abs(h) / x
@@ -103,9 +109,9 @@ def cable_kernel(l, h, w, x):
         if h > 0.0:
             ta = t_low
             tb = t_low + w * h
-            return 0.0, ta, tb, ta, tb, ta, h, 0.0, dv, d2, 0.0
+            return CableEval(0.0, ta, tb, ta, tb, ta, h, 0.0, dv, d2, 0.0)
         ta = t_low + w * abs(h)
-        return 0.0, -ta, -t_low, ta, t_low, t_low, abs(h), h, -dv, -d2, 0.0
+        return CableEval(0.0, -ta, -t_low, ta, t_low, t_low, abs(h), h, -dv, -d2, 0.0)
     alpha = l / c
     H = alpha * x
     beta = w * c / (2.0 * x)            # = w l / (2 H)
@@ -156,15 +162,25 @@ def cable_kernel(l, h, w, x):
     one_m = 1.0 - qb
     dv_dh = sa + beta * ca * one_m
     d2v_dh2 = (beta * beta / H) * (sa * one_m * one_m + ca * qbb)
-    return H, va, vb, ta, tb, t_low, length, z_low, alpha * dv_dh, alpha * alpha * d2v_dh2, alpha
+    return CableEval(H, va, vb, ta, tb, t_low, length, z_low, alpha * dv_dh,
+                     alpha * alpha * d2v_dh2, alpha)
 
 
 @numba.njit(cache=True, error_model="numpy")
 def _kernel_array(l, h, w, x, out):
     for i in range(l.shape[0]):
         r = cable_kernel(l[i], h[i], w[i], x[i])
-        for j in range(11):
-            out[j, i] = r[j]
+        out[0, i] = r.H
+        out[1, i] = r.V_A
+        out[2, i] = r.V_B
+        out[3, i] = r.T_A
+        out[4, i] = r.T_B
+        out[5, i] = r.T_low
+        out[6, i] = r.L0
+        out[7, i] = r.z_low
+        out[8, i] = r.dV
+        out[9, i] = r.d2V
+        out[10, i] = r.alpha
 
 
 @dataclass(frozen=True)
@@ -254,7 +270,7 @@ def catenary(span, rise, weight_per_length, horizontal_tension):
 
     Notes
     -----
-    Eq. (1)-(2) of [1]_ in the rearranged form of PHYSICS.md section 1. Identities:
+    Eq. (1)-(2) of [1]_ in the rearranged form of docs/physics.md §2. Identities:
     ``V_B - V_A = w L0`` and ``T_B - T_A = w h``.
 
     References
@@ -286,7 +302,7 @@ def _length_to_chord_tension(l, h, w, target, max_iterations):
     hi = math.log(1e12 * (w * c + 1.0))
     for _ in range(max_iterations):
         mid = 0.5 * (lo + hi)
-        length = cable_kernel(l, h, w, math.exp(mid))[6]
+        length = cable_kernel(l, h, w, math.exp(mid)).L0
         if length > target:      # too slack: pull harder
             lo = mid
         else:

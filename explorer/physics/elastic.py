@@ -12,6 +12,7 @@ References
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numba
@@ -19,7 +20,13 @@ import numpy as np
 
 from .catenary import cable_kernel
 
-__all__ = ["ElasticState", "elastic_catenary", "elastic_kernel"]
+__all__ = ["ElasticEval", "ElasticState", "elastic_catenary", "elastic_kernel"]
+
+#: One elastic cable evaluated at a chord tension (what :func:`elastic_kernel` returns): the
+#: fields of :data:`explorer.physics.catenary.CableEval` (``L0`` unstretched), then the
+#: stretched length ``L`` [m] and ``dL0 = dL0/dx`` [m/N].
+ElasticEval = namedtuple("ElasticEval",
+                         "H V_A V_B T_A T_B T_low L0 z_low dV d2V alpha L dL0")
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -204,10 +211,10 @@ def elastic_kernel(l, h, w, ea, x):
 
     Returns
     -------
-    tuple of float
+    ElasticEval
         The 11 values of :func:`~explorer.physics.catenary.cable_kernel` (``L0`` unstretched;
         ``d2V`` is the inextensible cable's, used only as curvature by the solvers), the
-        stretched length [m] and ``dL0/dx`` [m/N] (NaN where the tensions are the
+        stretched length ``L`` [m] and ``dL0 = dL0/dx`` [m/N] (NaN where the tensions are the
         inextensible cable's, so that ``T_B - T_A = w h`` holds exactly).
 
     Notes
@@ -217,19 +224,22 @@ def elastic_kernel(l, h, w, ea, x):
     ``L0 (1 + T_low / EA) + w L0^2 / (2 EA) = |h|``.
     """
     r = cable_kernel(l, h, w, x)
+    H, va, vb, ta, tb, t_low, L0, z_low, dv, d2v, alpha = r
     if not math.isfinite(ea) or w == 0.0:
         if not math.isfinite(ea):
-            return r + (r[6], math.nan)
+            return ElasticEval(H, va, vb, ta, tb, t_low, L0, z_low, dv, d2v, alpha, L0,
+                               math.nan)
         # massless elastic cable: straight, tension x, stretched to the chord
         q = 1.0 + x / ea
-        return r[:6] + (r[6] / q,) + r[7:] + (r[6], -r[6] / (ea * q * q))
-    H, va, vb, ta, tb, t_low, L0, z_low, dv, d2v, alpha = r
+        return ElasticEval(H, va, vb, ta, tb, t_low, L0 / q, z_low, dv, d2v, alpha, L0,
+                           -L0 / (ea * q * q))
     if l == 0.0:
         # L0 (1 + t_low / EA) + w L0^2 / (2 EA) = |h|, the smaller positive root
         p = 1.0 + t_low / ea
         q = w / (2.0 * ea)
         L0 = 2.0 * abs(h) / (p + math.sqrt(p * p + 4.0 * q * abs(h)))
-        return H, va, vb, ta, tb, t_low, L0, z_low, dv, d2v, alpha, abs(h), math.nan
+        return ElasticEval(H, va, vb, ta, tb, t_low, L0, z_low, dv, d2v, alpha, abs(h),
+                           math.nan)
     # Newton on Irvine's equations in (V_A, L0) at fixed H, from the inextensible cable,
     # with step halving on |f1| + |f2|; NaN everywhere if it fails
     L0 = L0 / (1.0 + 0.5 * (ta + tb) / ea)
@@ -260,7 +270,7 @@ def elastic_kernel(l, h, w, ea, x):
         norm = n2
     if not (norm <= 1e-9 * scale):
         nan = math.nan
-        return nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, alpha, nan, nan
+        return ElasticEval(nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, alpha, nan, nan)
     # derivatives in H at fixed geometry, by the implicit function theorem (the Jacobian is
     # the last evaluated one: at the final (V_A, L0))
     vb = va + w * L0
@@ -281,5 +291,5 @@ def elastic_kernel(l, h, w, ea, x):
         t_low = min(ta, tb)
         z_low = min(0.0, h)
     stretch = (vb * tb - va * ta + H * H * (math.asinh(b) - math.asinh(a))) / (2.0 * w * ea)
-    return (H, va, vb, ta, tb, t_low, L0, z_low, alpha * dva_dh, d2v, alpha, L0 + stretch,
-            alpha * dl0_dh)
+    return ElasticEval(H, va, vb, ta, tb, t_low, L0, z_low, alpha * dva_dh, d2v, alpha,
+                       L0 + stretch, alpha * dl0_dh)

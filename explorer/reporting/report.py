@@ -24,6 +24,7 @@ import pyarrow.dataset as ds
 
 from ..errors import InputError
 from ..solvers.status import STATUS_NAMES
+from ..storage import layout
 from . import claims, figures
 
 STATUS_COLOURS = {"ok": "#2ca02c", "infeasible-reach": "#7f7f7f",
@@ -180,9 +181,9 @@ def _claims_section(study, ref, traj, base, m) -> str:
 def build_report(out_dir) -> Path:
     """Write ``DIR/index.html`` and ``DIR/figures/*.png`` from the stored results."""
     out_dir = Path(out_dir)
-    study = _read_json(out_dir / "study.json")
-    manifest = _read_json(out_dir / "manifest.json")
-    fig_dir = out_dir / "figures"
+    study = _read_json(out_dir / layout.STUDY_JSON)
+    manifest = _read_json(out_dir / layout.MANIFEST)
+    fig_dir = out_dir / layout.FIGURES
     fig_dir.mkdir(exist_ok=True)
     m = len(study["robot"]["exits"])
     grid_keys = [k for k, _ in study["grid"]]
@@ -193,7 +194,7 @@ def build_report(out_dir) -> Path:
     def figure(fig, name):
         figures.save(fig, fig_dir / name)
         images.append(name)
-        return f"<img src='figures/{name}' alt='{html.escape(name)}'>"
+        return f"<img src='{layout.FIGURES}/{name}' alt='{html.escape(name)}'>"
 
     # -- summary ---------------------------------------------------------------------------
     counts = {name: 0 for name in STATUS_NAMES}
@@ -232,7 +233,7 @@ def build_report(out_dir) -> Path:
     sections.append(("Summary", "".join(summary)))
 
     # -- trajectories ----------------------------------------------------------------------
-    traj_path = out_dir / "trajectories.parquet"
+    traj_path = out_dir / layout.TRAJECTORY_TABLE
     traj = None
     if traj_path.exists():
         traj = pd.read_parquet(traj_path)
@@ -264,12 +265,12 @@ def build_report(out_dir) -> Path:
                          _claims_section(study, ref, traj, base, m)))
 
     # -- workspace maps --------------------------------------------------------------------
-    worst = _worst_by_design(out_dir / "results", m)
+    worst = _worst_by_design(out_dir / layout.RESULTS, m)
     cat_worst = worst[worst.model == "catenary"] if "catenary" in set(worst.model) else worst
     governing = int(cat_worst.sort_values("worst", ascending=False)["design_id"].iloc[0]) \
         if cat_worst["worst"].notna().any() else base
     model = "catenary" if "catenary" in study["models"] else study["models"][0]
-    dataset = ds.dataset(out_dir / "results", format="parquet")
+    dataset = ds.dataset(out_dir / layout.RESULTS, format="parquet")
     cols = ["x", "y", "z", "status"] + [f"tension_exit_{i}" for i in range(1, m + 1)] \
         + [f"tension_platform_{i}" for i in range(1, m + 1)] \
         + [f"lowest_z_{i}" for i in range(1, m + 1)]
@@ -321,7 +322,7 @@ def build_report(out_dir) -> Path:
                                                       "tension"), "sensitivity.png")))
 
     # -- sizing ----------------------------------------------------------------------------
-    sizing_path = out_dir / "sizing.parquet"
+    sizing_path = out_dir / layout.SIZING_TABLE
     if sizing_path.exists():
         import pyarrow.parquet as pq
 
@@ -362,8 +363,8 @@ def build_report(out_dir) -> Path:
             "of this folder; units SI unless named.</p></body></html>")
     tmp = out_dir / f".index.html.tmp-{os.getpid()}"
     tmp.write_text(page, encoding="utf-8")
-    os.replace(tmp, out_dir / "index.html")
+    os.replace(tmp, out_dir / layout.REPORT_INDEX)
     for stale in fig_dir.glob("*.png"):
         if stale.name not in images:
             stale.unlink()
-    return out_dir / "index.html"
+    return out_dir / layout.REPORT_INDEX

@@ -1,9 +1,9 @@
 """Per-cable tension bounds as intervals of chord tension, for inextensible and elastic cables.
 
-Shared by the point-mass and the general kernels: the smallest tension along a cable rises
-with its chord tension ``x``; the largest is quasi-convex in ``x`` (it grows without bound as
-the cable goes slack and as it is pulled taut), so ``T_min <= smallest`` and
-``largest <= T_max`` hold on one interval ``[lo, hi]``.
+Used by the kernel (:mod:`explorer.solvers._kernel`) and the min-max bracket: the smallest
+tension along a cable rises with its chord tension ``x``; the largest is quasi-convex in
+``x`` (it grows without bound as the cable goes slack and as it is pulled taut), so
+``T_min <= smallest`` and ``largest <= T_max`` hold on one interval ``[lo, hi]``.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import numba
 
 from ..physics.catenary import cable_kernel
 from ..physics.elastic import elastic_kernel
+from .tolerances import GOLDEN_ITERATIONS, INTERVAL_ITERATIONS
 
 __all__ = ["cable_interval", "lower_end"]
 
@@ -27,9 +28,10 @@ def _tension_of(l, h, w, ea, logx, upper):
     stand in: the smallest tension is H in both, the largest is far above any bound in both.
     """
     r = elastic_kernel(l, h, w, ea, math.exp(logx))
-    if math.isnan(r[3]):
-        r = cable_kernel(l, h, w, math.exp(logx)) + (math.nan, math.nan)
-    return max(r[3], r[4]) if upper else r[5]
+    if math.isnan(r.T_A):
+        s = cable_kernel(l, h, w, math.exp(logx))
+        return max(s.T_A, s.T_B) if upper else s.T_low
+    return max(r.T_A, r.T_B) if upper else r.T_low
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -41,7 +43,7 @@ def _crossing(l, h, w, ea, a, b, target, upper):
     fa = _tension_of(l, h, w, ea, a, upper) - target
     fb = _tension_of(l, h, w, ea, b, upper) - target
     side = 0
-    for _ in range(100):
+    for _ in range(INTERVAL_ITERATIONS):
         if b - a <= 1e-14 * max(1.0, abs(a), abs(b)):
             break
         cc = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
@@ -110,7 +112,7 @@ def cable_interval(l, h, w, ea, tmin, tmax):
         x2 = a + gr * (b - a)
         f1 = _tension_of(l, h, w, ea, x1, True)
         f2 = _tension_of(l, h, w, ea, x2, True)
-        for _ in range(200):
+        for _ in range(GOLDEN_ITERATIONS):
             if f1 < f2:
                 b = x2
                 x2 = x1

@@ -16,13 +16,11 @@ import numpy as np
 import piqp
 
 from ..physics.catenary import cable_state
+from ..physics.geometry import cable_geometry
+from .feasibility import reach_verdict
+from .result import result_from_chord
 from .status import DIVERGED, INFEASIBLE_BOUNDS, INFEASIBLE_REACH, NOT_CONVERGED, OK
-
-# Step 5's stop threshold is not given in the paper: stop when max |H_j - H_{j-1}| is below
-# this fraction of max H.
-FIXED_POINT_TOL = 1e-9
-# An iterate beyond this multiple of the weight carried has run away.
-RUNAWAY = 1e6
+from .tolerances import FIXED_POINT_TOL, RUNAWAY
 
 
 def _pose_geometry(robot, pose):
@@ -69,12 +67,9 @@ class _FrozenQP:
 
 
 def _straight_reachable(robot, pose):
-    from . import _point_mass
-
     span, rise, ux, uy = (np.nan_to_num(a) for a in _pose_geometry(robot, pose))
     W = robot.wrench
-    return _point_mass.reach_verdict(ux, uy, span, rise, W[0], W[1], W[2],
-                                     np.empty(robot.n_cables)) != 0
+    return reach_verdict(ux, uy, span, rise, W[0], W[1], W[2], np.empty(robot.n_cables)) != 0
 
 
 def solve_liu_qiu(robot, poses, model, objective, max_iterations):
@@ -90,9 +85,6 @@ def solve_liu_qiu(robot, poses, model, objective, max_iterations):
     ``H`` and the equilibrium residual ``|J(H) H - W|`` it leaves, which the frozen-J QP does
     not drive to zero.
     """
-    from .tension import _geometry as geometry
-    from .tension import result_from_chord
-
     N, m = poses.shape[0], robot.n_cables
     w = robot.weight_per_length if model == "catenary" else np.zeros(m)
     W = robot.wrench
@@ -142,7 +134,7 @@ def solve_liu_qiu(robot, poses, model, objective, max_iterations):
             continue
         H_out[p] = H_opt
         status[p] = OK
-    span_all, rise_all, _, _ = geometry(robot.exit_points, poses)
+    span_all, rise_all, _, _ = cable_geometry(robot.exit_points, poses)
     with np.errstate(divide="ignore", invalid="ignore"):
         chord_tension = H_out * np.hypot(span_all, rise_all) / span_all
     return result_from_chord(robot, poses, model, chord_tension, status, iterations, objective,

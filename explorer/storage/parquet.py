@@ -23,22 +23,11 @@ import pyarrow.parquet as pq
 
 from ..errors import InputError
 from ..physics.robot import ANGLES, ROTATION
+from ..solvers.result import PER_CABLE
 from ..solvers.status import STATUS_NAMES
 from .layout import FORMAT_VERSION, VERSION_KEY, temporary_path
 
 __all__ = ["FORMAT_VERSION", "PER_CABLE", "atomic_write_table", "read_table", "result_table"]
-
-# per-cable column stem -> (TensionResult attribute, unit, description)
-PER_CABLE = {
-    "horizontal": ("horizontal", "N", "horizontal tension H"),
-    "vertical": ("vertical", "N", "vertical pull on the platform, up positive"),
-    "tension_platform": ("tension_platform", "N", "tension at the platform end"),
-    "tension_exit": ("tension_exit", "N", "tension at the exit (pulley) end"),
-    "length": ("length", "m", "unstretched length"),
-    "lowest_z": ("lowest_z", "m", "height of the cable's lowest point"),
-    "stretched_length": ("stretched_length", "m", "length under load (elastic cables)"),
-}
-
 
 def _field(name, array, unit, description):
     meta = {"unit": unit, "description": description}

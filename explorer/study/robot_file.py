@@ -25,7 +25,7 @@ The contract::
 ``cable`` may also be a list with one such mapping per exit, for frames with different ropes
 or winches. With ``platform.attachments`` the poses are ``x, y, z, roll, pitch, yaw`` (m, rad):
 the platform's reference point and ``R = Rz(yaw) Ry(pitch) Rx(roll)``, see
-:func:`explorer.solvers._general.rotation`.
+:func:`explorer.physics.geometry.rotation` (docs/physics.md §4).
 """
 
 from __future__ import annotations

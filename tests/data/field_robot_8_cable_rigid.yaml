@@ -3,7 +3,7 @@
 # edge 1 m from the corner; the cables cross (CoGiRo's pattern: each cable runs to the
 # platform's top corner on the far side along its edge), which gives the platform rotational
 # stiffness about every axis while gravity keeps all cables taut.
-# Rope: 8 mm steel 6x19 IWRC (PHYSICS.md section 6: 0.256 kg/m, 44.7 kN breaking load),
+# Rope: 8 mm steel 6x19 IWRC (docs/physics.md §8: 0.256 kg/m, 44.7 kN breaking load),
 # EA ~ 100 GPa x 0.40 d^2 metallic area ~ 2.6e6 N.
 name: field-robot-8-cable-rigid
 gravity: 9.80665

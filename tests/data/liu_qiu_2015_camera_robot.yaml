@@ -1,6 +1,6 @@
 # The camera robot of Liu & Qiu (2015), section 4.1 and Table 1 of
 # "Cable tension distributions of a cable-driven parallel robot with non-negligible cable mass".
-# Values as checked in shared/reference/PHYSICS.md section 4.
+# Values as checked in docs/physics.md §7.
 name: liu-qiu-2015-camera-robot
 gravity: 9.8            # m/s^2 (the paper's value)
 platform:

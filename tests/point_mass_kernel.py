@@ -1,6 +1,6 @@
 """Compiled kernel: sag-coupled tension distribution of a point-mass platform, pose by pose.
 
-The problem solved at each pose (PHYSICS.md sections 2-3), in the chord tensions ``x`` of the
+The problem solved at each pose (docs/physics.md §4-§5; retired from explorer/, kept as a test oracle), in the chord tensions ``x`` of the
 cables (see :mod:`explorer.physics.catenary`)::
 
     minimise    f(x)                                  (objective)
@@ -25,9 +25,9 @@ import math
 import numba
 import numpy as np
 
-from ..physics.catenary import cable_kernel
-from ._intervals import cable_interval
-from .status import INFEASIBLE_BOUNDS, INFEASIBLE_REACH, NOT_CONVERGED, OK
+from explorer.physics.catenary import cable_kernel
+from explorer.solvers._intervals import cable_interval
+from explorer.solvers.status import INFEASIBLE_BOUNDS, INFEASIBLE_REACH, NOT_CONVERGED, OK
 
 MIN_VARIANCE = 0
 MIN_NORM = 1

@@ -1,0 +1,419 @@
+"""The compiled kernel: the sag-coupled tension distribution of any robot, pose by pose.
+
+Each pose gives ``n`` equilibrium rows (3 for a point mass; 6, forces and moments about the
+reference point, for a rigid platform) of one form in the chord tensions ``x`` of the ``m``
+cables (:func:`explorer.physics.geometry.pose_rows`, docs/physics.md §4)::
+
+    G(x) = A x + B V(x) = W
+
+and the problem (docs/physics.md §5)::
+
+    minimise    f(x)                  (the objective)
+    subject to  G(x) = W              (n rows)
+                lo_i <= x_i <= hi_i   (T_min <= smallest tension, largest tension <= T_max)
+
+Cables may be inextensible or elastic (:func:`explorer.physics.elastic.elastic_kernel`), or
+massless (``w = 0``: the straight model). Path per pose:
+
+1. reach (:func:`~explorer.solvers.feasibility.reach_verdict`, point mass);
+2. Newton on the KKT conditions from the "hefty cable" straight-line solution (each cable
+   also lifts half its own weight; Gouttefarde et al., ICRA 2012): the answer when no bound
+   is violated (:func:`~explorer.solvers._newton.newton`);
+3. otherwise the per-cable intervals of ``x`` (an empty one proves infeasibility) and a
+   bounded solve, by one of two strategies:
+
+   - *interior* (point mass, inextensible cables, min-variance or min-norm): the pairwise
+     dual certificate first (exact and cheap when only the vertical row is nonlinear), then
+     the barrier method from an interior point and an active-set polish;
+   - *active set* (every other case): active-set Newton from the clipped answer; where that
+     fails, phase one, whose least residual either gives an interior start for the barrier
+     and polish or the multipliers of a certificate of infeasibility;
+
+4. ``min-max``: the barrier method on the epigraph form from the min-variance answer
+   (:mod:`explorer.solvers._min_max`), the bracket as its fallback.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numba
+import numpy as np
+
+from ..physics.geometry import pose_rows
+from ._intervals import cable_interval, lower_end
+from ._min_max import epigraph, min_max_bracket
+from ._newton import (
+    MIN_MAX,
+    MIN_NORM,
+    MIN_VARIANCE,
+    barrier,
+    bounds_met,
+    evaluate,
+    in_box,
+    inextensible,
+    newton,
+    residual,
+)
+from ._phase_one import phase_one
+from ._work import allocate, borrowed, work
+from .feasibility import certificate, pairwise_certificate, reach_verdict
+from .status import INFEASIBLE_BOUNDS, INFEASIBLE_REACH, NOT_CONVERGED, OK
+from .tolerances import (
+    BARRIER_FACTOR,
+    EQ_TOL,
+    FINAL_RESIDUAL_FACTOR,
+    PHASE_ONE_FACTOR,
+    POLISH_GAP,
+)
+
+__all__ = ["KernelOutput", "solve_batch"]
+
+#: What :func:`solve_batch` writes, per pose (N,) or per pose and cable (N, m): the status
+#: code, iterations used, the equilibrium residual [N], and per cable H, V_A, T_A, T_B [N],
+#: the unstretched length, the lowest point's height and the stretched length [m]. NaN
+#: where the status is not ``ok``.
+KernelOutput = namedtuple("KernelOutput", "status iterations residual horizontal vertical "
+                          "tension_platform tension_exit length lowest_z stretched_length")
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _polish(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws, x_keep):
+    """Active-set Newton from the barrier's answer; keeps that answer if the polish fails.
+
+    Bounds within POLISH_GAP of the box width are taken as active. Returns (polished,
+    iterations); ``x`` leaves with the answer.
+    """
+    active = ws.active
+    m = x.shape[0]
+    for i in range(m):
+        x_keep[i] = x[i]
+        gap = POLISH_GAP * (hi[i] - lo[i])
+        active[i] = 0
+        if x[i] - lo[i] < gap:
+            active[i] = -1
+        elif hi[i] - x[i] < gap:
+            active[i] = 1
+    polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, True, max_iter, ws)
+    return polished, its
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax, max_iter, ws,
+                    x_keep, scratch, reachable, converged_free):
+    """Solve within the box by the interior strategy (point mass, inextensible cables).
+
+    ``reachable``: the reach verdict proved the pose reachable for sure; ``converged_free``:
+    the free Newton iteration converged. Returns (verdict, iterations).
+    """
+    st = ws.cable
+    active = ws.active
+    nu = ws.nu
+    m = x.shape[0]
+    if m == 3:
+        # determinate: the free solve found the equilibrium; it is the only one when the
+        # exits are above the platform and the pulls span the plane (each V_i rises with its
+        # tension along a one-parameter family of the same sign)
+        if converged_free and reachable:
+            return INFEASIBLE_BOUNDS, 0
+        return NOT_CONVERGED, 0
+    evaluate(l, h, w, ea, x, st)
+    if pairwise_certificate(l, h, w, st.alpha, scratch[4], scratch[5], lo, hi, W, x,
+                            scratch[0], scratch[1], scratch[2], scratch[3]):
+        return INFEASIBLE_BOUNDS, 0
+    # start strictly inside the box: near the free answer when it ended inside, else at the
+    # box's geometric middle
+    inside = in_box(x, lo, hi)
+    for i in range(m):
+        if not (lo[i] < x[i] < hi[i]):
+            inside = False
+    for i in range(m):
+        span_i = hi[i] - lo[i]
+        if not inside:
+            x[i] = math.sqrt(lo[i] * hi[i])
+        x[i] = min(max(x[i], lo[i] + 1e-3 * span_i), hi[i] - 1e-3 * span_i)
+        active[i] = 0
+    for k in range(nu.shape[0]):
+        nu[k] = 0.0
+    ok, total = barrier(x, l, h, w, ea, A, B, W, objective, mid, lo, hi,
+                        BARRIER_FACTOR * max_iter, ws)
+    if ok:
+        polished, its = _polish(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws,
+                                x_keep)
+        total += its
+        evaluate(l, h, w, ea, x, st)
+        if not (polished and bounds_met(x, st, tmin, tmax)):
+            for i in range(m):
+                x[i] = x_keep[i]
+            evaluate(l, h, w, ea, x, st)
+        ok = bounds_met(x, st, tmin, tmax)
+    for i in range(m):
+        active[i] = 0
+    return (OK if ok else NOT_CONVERGED), total
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws, x_keep,
+                      scratch, feasible_only):
+    """Solve within the box by the active-set strategy (any point in it: ``feasible_only``).
+
+    Returns (verdict, iterations), verdict OK, INFEASIBLE_BOUNDS (proved) or NOT_CONVERGED;
+    ``x`` holds the starting point and leaves with the answer.
+    """
+    st = ws.cable
+    c = ws.c
+    active = ws.active
+    n, m = A.shape
+    total = 0
+    # 1. active-set Newton from the clipped point
+    for i in range(m):
+        active[i] = 0
+        if x[i] <= lo[i]:
+            x[i] = lo[i]
+            active[i] = -1
+        elif x[i] >= hi[i]:
+            x[i] = hi[i]
+            active[i] = 1
+        x_keep[i] = x[i]
+    ok, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, True, max_iter, ws)
+    total += its
+    if ok and in_box(x, lo, hi):
+        return OK, total
+    # 2. phase one from inside the box
+    for i in range(m):
+        span_i = hi[i] - lo[i]
+        xi = x_keep[i]
+        if not (lo[i] < xi < hi[i]):
+            xi = math.sqrt(lo[i] * hi[i]) if lo[i] > 0.0 else 0.5 * (lo[i] + hi[i])
+        x[i] = min(max(xi, lo[i] + 1e-3 * span_i), hi[i] - 1e-3 * span_i)
+    feasible, its = phase_one(x, l, h, w, ea, A, B, W, lo, hi, PHASE_ONE_FACTOR * max_iter, ws)
+    total += its
+    if not feasible:
+        lam = ws.nu
+        for k in range(n):
+            lam[k] = -c[k]
+        if certificate(l, h, w, ea, A, B, W, lo, hi, lam):
+            return INFEASIBLE_BOUNDS, total
+        if n == 3 and inextensible(ea):
+            # a point mass: the pairwise certificate (pairs of cables' slopes)
+            ones = scratch[6]
+            for i in range(m):
+                ones[i] = 1.0
+            if pairwise_certificate(l, h, w, ones, A[0], A[1], lo, hi, W, x, scratch[0],
+                                    scratch[1], scratch[2], scratch[3]):
+                return INFEASIBLE_BOUNDS, total
+        return NOT_CONVERGED, total
+    if feasible_only:
+        return OK, total
+    # 3. barrier from the phase-one point (strictly inside), then the active-set polish
+    for i in range(m):
+        span_i = hi[i] - lo[i]
+        x[i] = min(max(x[i], lo[i] + 1e-9 * span_i), hi[i] - 1e-9 * span_i)
+        x_keep[i] = x[i]
+    ok, its = barrier(x, l, h, w, ea, A, B, W, objective, mid, lo, hi,
+                      BARRIER_FACTOR * max_iter, ws)
+    total += its
+    if not ok:
+        for i in range(m):
+            x[i] = x_keep[i]
+        evaluate(l, h, w, ea, x, st)
+        return NOT_CONVERGED, total
+    polished, its = _polish(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws,
+                            x_keep)
+    total += its
+    if not (polished and in_box(x, lo, hi)):
+        for i in range(m):
+            x[i] = x_keep[i]
+        evaluate(l, h, w, ea, x, st)
+    return OK, total
+
+
+@numba.njit(cache=True, error_model="numpy", nogil=True)
+def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
+                objective, max_iter, out):
+    """Solve every pose of ``poses`` (N, 6) [m, rad]; results go into ``out`` (KernelOutput).
+
+    ``attach`` (m, 3) and ``com`` (3,) are the body-frame attachment points and centre of
+    mass [m] of a rigid platform (``rigid``); ``weight`` = m g [N]; ``wrench`` (6,) the
+    external wrench [N, N m]; ``w`` (m,) [N/m] is zero for the massless straight model;
+    ``ea`` (m,) [N] is ``inf`` for inextensible cables; ``tmin``, ``tmax`` (m,) [N];
+    ``objective`` a code of :mod:`explorer.solvers._newton`.
+    """
+    m = exits.shape[0]
+    n = 6 if rigid else 3
+    size_t = m + 1 + n
+    # the storage of every work array, owned here (alive until _solve_poses returns)
+    owned = (np.empty((16, m)), np.empty((7, m)), np.empty((2, n, m)), np.empty((2, n)),
+             np.empty((m, 3)), np.empty((3, 3)), np.empty((size_t, size_t)),
+             np.empty(size_t))
+    _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
+                 objective, max_iter, out, allocate(m, n), owned)
+
+
+@numba.njit(cache=True, error_model="numpy", nogil=True)
+def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
+                 objective, max_iter, out, store, owned):
+    """Run the pose loop of :func:`solve_batch` on borrowed views of ``store`` and ``owned``."""
+    N = poses.shape[0]
+    m = exits.shape[0]
+    n = 6 if rigid else 3
+    ws = work(store)
+    st = ws.cable
+    c = ws.c
+    nu = ws.nu
+    active = ws.active
+    vectors = borrowed(owned[0])
+    l, h, chord = vectors[0], vectors[1], vectors[2]
+    x, lo, hi, mid = vectors[3], vectors[4], vectors[5], vectors[6]
+    x_keep, x_best, ux, uy = vectors[7], vectors[8], vectors[9], vectors[10]
+    angles, zero_w, inf_ea, d_t = vectors[11], vectors[12], vectors[13], vectors[14]
+    scratch = borrowed(owned[1])
+    for i in range(m):
+        zero_w[i] = 0.0
+        inf_ea[i] = math.inf
+    rows = borrowed(owned[2])
+    A, B = rows[0], rows[1]
+    W = borrowed(owned[3])[0]
+    W_hefty = borrowed(owned[3])[1]
+    arm = borrowed(owned[4])
+    R = borrowed(owned[5])
+    K_t = borrowed(owned[6])
+    r_t = borrowed(owned[7])
+    poses = borrowed(poses)
+    exits = borrowed(exits)
+    attach = borrowed(attach)
+    w = borrowed(w)
+    ea = borrowed(ea)
+    tmin = borrowed(tmin)
+    tmax = borrowed(tmax)
+    interior = (not rigid) and inextensible(ea) and (objective == MIN_VARIANCE
+                                                     or objective == MIN_NORM)
+    same_tmax = True
+    for i in range(m):
+        if tmax[i] != tmax[0]:
+            same_tmax = False
+    for p in range(N):
+        for i in range(m):
+            out.horizontal[p, i] = np.nan
+            out.vertical[p, i] = np.nan
+            out.tension_platform[p, i] = np.nan
+            out.tension_exit[p, i] = np.nan
+            out.length[p, i] = np.nan
+            out.lowest_z[p, i] = np.nan
+            out.stretched_length[p, i] = np.nan
+        out.residual[p] = np.nan
+        out.iterations[p] = 0
+        if not pose_rows(poses[p], exits, attach, com, weight, wrench, rigid, l, h, chord,
+                         arm, A, B, W, R):
+            out.status[p] = INFEASIBLE_REACH
+            continue
+        reach = 2
+        if not rigid:
+            for i in range(m):
+                ux[i] = A[0, i] * chord[i] / l[i] if l[i] > 0.0 else 0.0
+                uy[i] = A[1, i] * chord[i] / l[i] if l[i] > 0.0 else 0.0
+            reach = reach_verdict(ux, uy, l, h, W[0], W[1], W[2], angles)
+            if reach == 0:
+                out.status[p] = INFEASIBLE_REACH
+                continue
+        scale = 1e-300
+        for k in range(n):
+            scale = max(scale, abs(W[k]))
+        for i in range(m):
+            mid[i] = 0.5 * (tmin[i] + tmax[i])
+        # start: the straight-line problem where each cable also lifts half its own weight
+        for k in range(n):
+            W_hefty[k] = W[k]
+            for i in range(m):
+                W_hefty[k] += 0.5 * w[i] * chord[i] * B[k, i]
+        for i in range(m):
+            x[i] = 1.0
+            active[i] = 0
+        for k in range(n):
+            nu[k] = 0.0
+        first = objective if objective != MIN_MAX else MIN_VARIANCE
+        newton(x, l, h, zero_w, inf_ea, A, B, W_hefty, first, mid, lo, hi, False, 1, ws)
+        # a cable the straight problem leaves slack or pushing starts taut enough that its
+        # sag stays a fraction of its chord (beta <= 1/2), and never below its lower bound;
+        # the straight problem's multipliers are the first estimate of the catenary's
+        for i in range(m):
+            floor = max(tmin[i], w[i] * chord[i], 1e-3 * scale / m)
+            if not (x[i] > floor) or not math.isfinite(x[i]):
+                x[i] = floor
+        ok, total = newton(x, l, h, w, ea, A, B, W, first, mid, lo, hi, False, max_iter, ws)
+        converged_free = ok
+        if ok:
+            ok = bounds_met(x, st, tmin, tmax)
+        verdict = OK
+        tcap = math.inf
+        if ok and objective == MIN_MAX and same_tmax:
+            # a feasible start: only the lower ends are needed when every cable has the same
+            # T_max (then t < T_max bounds every cable's largest tension)
+            tcap = tmax[0]
+            for i in range(m):
+                lo[i] = lower_end(l[i], h[i], w[i], ea[i], tmin[i], tmax[i])
+                hi[i] = math.inf
+        if not ok or (objective == MIN_MAX and not math.isfinite(tcap)):
+            empty = False
+            for i in range(m):
+                lo[i], hi[i] = cable_interval(l[i], h[i], w[i], ea[i], tmin[i], tmax[i])
+                if lo[i] > hi[i]:
+                    empty = True
+            if empty:
+                out.status[p] = INFEASIBLE_BOUNDS
+                out.iterations[p] = total
+                continue
+            if not ok:
+                if interior:
+                    for i in range(m):
+                        scratch[4, i] = ux[i]
+                        scratch[5, i] = uy[i]
+                    verdict, its = _solve_interior(x, l, h, w, ea, A, B, W, first, mid, lo,
+                                                   hi, tmin, tmax, max_iter, ws, x_keep,
+                                                   scratch, reach == 1, converged_free)
+                else:
+                    verdict, its = _solve_active_set(x, l, h, w, ea, A, B, W, first, mid, lo,
+                                                     hi, max_iter, ws, x_keep, scratch,
+                                                     objective == MIN_MAX)
+                total += its
+        if verdict == OK and objective == MIN_MAX:
+            # from inside the box: the barrier on the epigraph; the bracket if it fails
+            for i in range(m):
+                x_keep[i] = x[i]
+                if math.isfinite(hi[i]):
+                    span_i = hi[i] - lo[i]
+                    x[i] = min(max(x[i], lo[i] + 1e-6 * span_i), hi[i] - 1e-6 * span_i)
+                else:
+                    x[i] = max(x[i], lo[i] * (1.0 + 1e-6) + 1e-300)
+            done, its = epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap,
+                                 BARRIER_FACTOR * max_iter, ws, K_t, r_t, d_t, x_best)
+            total += its
+            if not done:
+                for i in range(m):
+                    x[i] = x_keep[i]
+                its = min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter,
+                                      ws, x_best)
+                total += its
+        if verdict == OK and (not ok or objective == MIN_MAX):
+            evaluate(l, h, w, ea, x, st)
+            if not bounds_met(x, st, tmin, tmax):
+                verdict = NOT_CONVERGED
+        out.iterations[p] = total
+        if verdict != OK:
+            out.status[p] = verdict
+            continue
+        res = residual(x, st, A, B, W, c)
+        if not (res <= EQ_TOL * scale * FINAL_RESIDUAL_FACTOR):
+            out.status[p] = NOT_CONVERGED
+            continue
+        out.status[p] = OK
+        out.residual[p] = res
+        for i in range(m):
+            out.horizontal[p, i] = st.H[i]
+            out.vertical[p, i] = st.V[i]
+            out.tension_platform[p, i] = st.T_A[i]
+            out.tension_exit[p, i] = st.T_B[i]
+            out.length[p, i] = st.L0[i]
+            out.lowest_z[p, i] = st.z_low[i] + poses[p, 2] + arm[i, 2]
+            out.stretched_length[p, i] = st.L[i]

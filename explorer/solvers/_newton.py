@@ -1,0 +1,441 @@
+"""Newton's method on the KKT conditions, and the barrier method, for ``G(x) = A x + B V(x) = W``.
+
+The shared building blocks of the one tension-distribution kernel
+(:mod:`explorer.solvers._kernel`): cable evaluation, the equilibrium residual and Jacobian,
+the objectives' gradients and Hessians, a small dense linear solve, Newton-KKT iterations with
+an optional primal active set, and a primal barrier method with an l1-merit line search
+(docs/physics.md §5). Every array argument is a borrowed view (:mod:`._work`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..physics.elastic import elastic_kernel
+from .tolerances import (
+    ACCEPT_STEP,
+    BARRIER_MU_FLOOR,
+    BARRIER_MU_START,
+    BOUND_TOL,
+    EQ_TOL,
+    LINE_SEARCH_HALVINGS,
+    RELEASE_TOL,
+    STAGNATION_WINDOW,
+)
+
+__all__ = ["MID_RANGE", "MIN_MAX", "MIN_NORM", "MIN_VARIANCE", "barrier", "bounds_met",
+           "evaluate", "hessian", "in_box", "inextensible", "jacobian", "lin_solve", "newton",
+           "objective_value", "residual", "residual_l1"]
+
+# objective codes of the kernel (names in explorer.solvers.tension.OBJECTIVES)
+MIN_VARIANCE = 0
+MIN_NORM = 1
+MID_RANGE = 2
+MIN_MAX = 3
+
+
+@numba.njit(cache=True, error_model="numpy")
+def lin_solve(K, rhs, n):
+    """Solve K[:n,:n] y = rhs[:n] in place (rhs becomes y); partial pivoting. False if singular."""
+    for col in range(n):
+        piv = col
+        best = abs(K[col, col])
+        for r in range(col + 1, n):
+            v = abs(K[r, col])
+            if v > best:
+                best = v
+                piv = r
+        if best == 0.0 or not math.isfinite(best):
+            return False
+        if piv != col:
+            for j in range(n):
+                K[col, j], K[piv, j] = K[piv, j], K[col, j]
+            rhs[col], rhs[piv] = rhs[piv], rhs[col]
+        inv = 1.0 / K[col, col]
+        for r in range(col + 1, n):
+            f = K[r, col] * inv
+            if f != 0.0:
+                for j in range(col, n):
+                    K[r, j] -= f * K[col, j]
+                rhs[r] -= f * rhs[col]
+    for col in range(n - 1, -1, -1):
+        s = rhs[col]
+        for j in range(col + 1, n):
+            s -= K[col, j] * rhs[j]
+        rhs[col] = s / K[col, col]
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def evaluate(l, h, w, ea, x, st):
+    """Evaluate every cable at ``x`` [N] into ``st`` (:data:`~._work.Cables`)."""
+    for i in range(l.shape[0]):
+        r = elastic_kernel(l[i], h[i], w[i], ea[i], x[i])
+        st.H[i] = r.H
+        st.V[i] = r.V_A
+        st.T_A[i] = r.T_A
+        st.T_B[i] = r.T_B
+        st.T_low[i] = r.T_low
+        st.L0[i] = r.L0
+        st.z_low[i] = r.z_low
+        st.dV[i] = r.dV
+        st.d2V[i] = r.d2V
+        st.alpha[i] = r.alpha
+        st.L[i] = r.L
+        st.dL0[i] = r.dL0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def residual(x, st, A, B, W, c):
+    """Fill ``c = A x + B V - W``; return max |c|."""
+    n, m = A.shape
+    worst = 0.0
+    for k in range(n):
+        s = -W[k]
+        for i in range(m):
+            s += A[k, i] * x[i] + B[k, i] * st.V[i]
+        c[k] = s
+        worst = max(worst, abs(s))
+    return worst
+
+
+@numba.njit(cache=True, error_model="numpy")
+def residual_l1(x, st, A, B, W, c):
+    """Fill ``c = A x + B V - W``; return sum |c|."""
+    residual(x, st, A, B, W, c)
+    s = 0.0
+    for k in range(c.shape[0]):
+        s += abs(c[k])
+    return s
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jacobian(st, A, B, J):
+    n, m = A.shape
+    for k in range(n):
+        for i in range(m):
+            J[k, i] = A[k, i] + B[k, i] * st.dV[i]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def objective_value(x, st, objective, mid):
+    m = x.shape[0]
+    f = 0.0
+    if objective == MIN_VARIANCE:
+        hbar = 0.0
+        for i in range(m):
+            hbar += st.H[i]
+        hbar /= m
+        for i in range(m):
+            f += (st.H[i] - hbar) ** 2
+        return f / m
+    if objective == MIN_NORM:
+        for i in range(m):
+            f += st.H[i] ** 2 + st.V[i] ** 2
+        return f
+    for i in range(m):
+        f += (x[i] - mid[i]) ** 2
+    return f
+
+
+@numba.njit(cache=True, error_model="numpy")
+def hessian(x, st, objective, mid, nu, B, grad, Hm):
+    """Gradient and (convexified) Hessian of the Lagrangian ``f + nu . G`` in x.
+
+    The constraint curvature ``(B^T nu)_i d2V_i`` (and min-norm's ``2 V_i d2V_i``) is kept
+    only where it is positive, so that the Newton step is a descent step; that changes the
+    path, never the KKT point the iteration converges to.
+    """
+    n, m = B.shape
+    for i in range(m):
+        for j in range(m):
+            Hm[i, j] = 0.0
+    for i in range(m):
+        nub = 0.0
+        for k in range(n):
+            nub += nu[k] * B[k, i]
+        curv = nub * st.d2V[i]
+        if objective == MIN_NORM:
+            curv += 2.0 * st.V[i] * st.d2V[i]
+        Hm[i, i] = max(curv, 0.0)
+    if objective == MIN_VARIANCE:
+        hbar = 0.0
+        for i in range(m):
+            hbar += st.H[i]
+        hbar /= m
+        for i in range(m):
+            a = st.alpha[i]
+            grad[i] = 2.0 / m * a * (st.H[i] - hbar)
+            for j in range(m):
+                Hm[i, j] -= 2.0 / (m * m) * a * st.alpha[j]
+            Hm[i, i] += 2.0 / m * a * a
+    elif objective == MIN_NORM:
+        for i in range(m):
+            a = st.alpha[i]
+            grad[i] = 2.0 * a * st.H[i] + 2.0 * st.V[i] * st.dV[i]
+            Hm[i, i] += 2.0 * a * a + 2.0 * st.dV[i] * st.dV[i]
+    else:
+        for i in range(m):
+            grad[i] = 2.0 * (x[i] - mid[i])
+            Hm[i, i] += 2.0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, bounded, max_iter, ws):
+    """Newton-KKT iterations from ``x`` (updated in place); returns (converged, iterations).
+
+    ``bounded``: a primal active set keeps ``x`` in [lo, hi] (``active[i]`` -1/+1 at a
+    bound, released when its multiplier has the wrong sign). Unbounded, steps keep x > 0.
+    """
+    st, c, J, Hm, grad, K, r, d, nu, active, free, _ = ws
+    n, m = A.shape
+    scale = 1e-300
+    for k in range(n):
+        scale = max(scale, abs(W[k]))
+    evaluate(l, h, w, ea, x, st)
+    for it in range(max_iter):
+        residual(x, st, A, B, W, c)
+        jacobian(st, A, B, J)
+        hessian(x, st, objective, mid, nu, B, grad, Hm)
+        nf = 0
+        for i in range(m):
+            if active[i] == 0:
+                free[nf] = i
+                nf += 1
+            d[i] = 0.0
+            if active[i] < 0:
+                d[i] = lo[i] - x[i]
+            elif active[i] > 0:
+                d[i] = hi[i] - x[i]
+        if nf < n:
+            return False, it
+        size = nf + n
+        for a in range(size):
+            for b in range(size):
+                K[a, b] = 0.0
+        for a in range(nf):
+            i = free[a]
+            s = -grad[i]
+            for j in range(m):
+                if active[j] != 0:
+                    s -= Hm[i, j] * d[j]
+            r[a] = s
+            for b in range(nf):
+                K[a, b] = Hm[i, free[b]]
+            for k in range(n):
+                K[a, nf + k] = J[k, i]
+                K[nf + k, a] = J[k, i]
+        for k in range(n):
+            s = -c[k]
+            for j in range(m):
+                if active[j] != 0:
+                    s -= J[k, j] * d[j]
+            r[nf + k] = s
+        if not lin_solve(K, r, size):
+            return False, it
+        for a in range(nf):
+            d[free[a]] = r[a]
+        for k in range(n):
+            nu[k] = r[nf + k]
+        # multipliers of the active bounds: dL/dx_i must not point into the box
+        worst = 0.0
+        worst_i = -1
+        if bounded:
+            for i in range(m):
+                if active[i] != 0:
+                    g = grad[i]
+                    for j in range(m):
+                        g += Hm[i, j] * d[j]
+                    for k in range(n):
+                        g += nu[k] * J[k, i]
+                    viol = g * active[i]
+                    if viol > worst:
+                        worst = viol
+                        worst_i = i
+        t = 1.0
+        block = -1
+        block_side = 0
+        for a in range(nf):
+            i = free[a]
+            if bounded:
+                if x[i] + d[i] < lo[i]:
+                    ti = (lo[i] - x[i]) / d[i]
+                    if ti < t:
+                        t, block, block_side = ti, i, -1
+                elif x[i] + d[i] > hi[i]:
+                    ti = (hi[i] - x[i]) / d[i]
+                    if ti < t:
+                        t, block, block_side = ti, i, 1
+            elif x[i] + d[i] < 0.1 * x[i]:
+                ti = 0.9 * x[i] / (-d[i])
+                if ti < t:
+                    t = ti
+        t = max(t, 0.0)
+        dmax = 0.0
+        xmax = 0.0
+        for i in range(m):
+            step = d[i] if active[i] != 0 else t * d[i]
+            x[i] += step
+            if active[i] < 0:
+                x[i] = lo[i]
+            elif active[i] > 0:
+                x[i] = hi[i]
+            dmax = max(dmax, abs(step))
+            xmax = max(xmax, abs(x[i]))
+        if block >= 0:
+            active[block] = block_side
+            x[block] = lo[block] if block_side < 0 else hi[block]
+        evaluate(l, h, w, ea, x, st)
+        if block >= 0:
+            continue
+        if dmax <= ACCEPT_STEP * xmax:
+            if residual(x, st, A, B, W, c) <= EQ_TOL * scale:
+                if worst_i >= 0 and worst > RELEASE_TOL * (1.0 + abs(grad[worst_i])):
+                    active[worst_i] = 0
+                    continue
+                return True, it + 1
+    return False, max_iter
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _barrier_merit(x, st, objective, mid, lo, hi, mu, rho, A, B, W, c):
+    f = objective_value(x, st, objective, mid)
+    for i in range(x.shape[0]):
+        f -= mu * (math.log(x[i] - lo[i]) + math.log(hi[i] - x[i]))
+    return f + rho * residual_l1(x, st, A, B, W, c)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def barrier(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws):
+    """Primal barrier method with an l1-merit line search inside the box [lo, hi].
+
+    Minimises ``f - mu sum(log(x - lo) + log(hi - x))`` subject to ``G(x) = W`` for a
+    falling ``mu``, each by Newton-KKT steps kept inside the box (fraction to the boundary
+    0.99) and shortened until the merit ``f + barrier + rho |c|_1`` falls (Armijo). Converged
+    means equilibrium within EQ_TOL and ``mu`` at its floor: the answer is within
+    ``2 m mu_floor`` of the optimum of the objective. ``x`` must start strictly inside.
+    Returns (converged, iterations).
+    """
+    st, c, J, Hm, grad, K, r, d, nu, active, free, x_trial = ws
+    n, m = A.shape
+    scale = 1e-300
+    for k in range(n):
+        scale = max(scale, abs(W[k]))
+    fscale = (scale / m) ** 2
+    mu = BARRIER_MU_START * fscale
+    mu_floor = BARRIER_MU_FLOOR * fscale
+    rho = 0.0
+    size = m + n
+    evaluate(l, h, w, ea, x, st)
+    for k in range(n):
+        nu[k] = 0.0
+    best_c = np.inf
+    last_c = np.inf
+    for it in range(max_iter):
+        cmax = residual(x, st, A, B, W, c)
+        jacobian(st, A, B, J)
+        hessian(x, st, objective, mid, nu, B, grad, Hm)
+        for a in range(size):
+            for b in range(size):
+                K[a, b] = 0.0
+        for i in range(m):
+            sl = x[i] - lo[i]
+            su = hi[i] - x[i]
+            bar_g = -mu / sl + mu / su
+            for j in range(m):
+                K[i, j] = Hm[i, j]
+            K[i, i] += mu / (sl * sl) + mu / (su * su)
+            for k in range(n):
+                K[i, m + k] = J[k, i]
+                K[m + k, i] = J[k, i]
+            grad[i] += bar_g
+            r[i] = -grad[i]
+        cnorm = 0.0
+        for k in range(n):
+            r[m + k] = -c[k]
+            cnorm += abs(c[k])
+        if not lin_solve(K, r, size):
+            return False, it
+        dmax = 0.0
+        xmax = 0.0
+        slope = 0.0
+        for i in range(m):
+            d[i] = r[i]
+            dmax = max(dmax, abs(d[i]))
+            xmax = max(xmax, abs(x[i]))
+            slope += grad[i] * d[i]
+        numax = 0.0
+        for k in range(n):
+            numax = max(numax, abs(r[m + k]))
+        if rho < 1.1 * numax:
+            rho = 2.0 * numax
+        t = 1.0
+        for i in range(m):
+            if d[i] < 0.0:
+                t = min(t, 0.99 * (x[i] - lo[i]) / (-d[i]))
+            elif d[i] > 0.0:
+                t = min(t, 0.99 * (hi[i] - x[i]) / d[i])
+        phi0 = _barrier_merit(x, st, objective, mid, lo, hi, mu, rho, A, B, W, c)
+        dphi = slope - rho * cnorm
+        accepted = False
+        for _ in range(LINE_SEARCH_HALVINGS):
+            for i in range(m):
+                x_trial[i] = x[i] + t * d[i]
+                if not (lo[i] < x_trial[i] < hi[i]):
+                    x_trial[i] = x[i] + 0.5 * ((lo[i] if d[i] < 0.0 else hi[i]) - x[i])
+            evaluate(l, h, w, ea, x_trial, st)
+            phi = _barrier_merit(x_trial, st, objective, mid, lo, hi, mu, rho, A, B, W, c)
+            if phi <= phi0 + 1e-4 * t * min(dphi, 0.0) or t * dmax <= 1e-15 * xmax:
+                accepted = True
+                break
+            t *= 0.5
+        for i in range(m):
+            x[i] = x_trial[i]
+        for k in range(n):
+            nu[k] = r[m + k]
+        cmax = residual(x, st, A, B, W, c)
+        feasible = cmax <= EQ_TOL * scale
+        if not accepted and not feasible:
+            return False, it + 1
+        best_c = min(best_c, cmax)
+        if it % STAGNATION_WINDOW == STAGNATION_WINDOW - 1:
+            if not feasible and best_c > 0.5 * last_c:
+                return False, it + 1
+            last_c = best_c
+        inner_done = (t == 1.0 and accepted and dmax <= 1e-3 * xmax
+                      and cmax <= 1e-6 * scale)
+        if (feasible and (t * dmax <= 1e-6 * xmax or not accepted)) or \
+                (inner_done and mu > mu_floor):
+            if mu <= mu_floor:
+                return True, it + 1
+            mu = max(0.1 * mu, mu_floor)
+    return False, max_iter
+
+
+@numba.njit(cache=True, error_model="numpy")
+def bounds_met(x, st, tmin, tmax):
+    for i in range(x.shape[0]):
+        tol = BOUND_TOL * tmax[i]
+        t_up = max(st.T_A[i], st.T_B[i])
+        if st.T_low[i] < tmin[i] - tol or t_up > tmax[i] + tol or not (x[i] > 0.0):
+            return False
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def inextensible(ea):
+    for i in range(ea.shape[0]):
+        if math.isfinite(ea[i]):
+            return False
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def in_box(x, lo, hi):
+    for i in range(x.shape[0]):
+        if not (lo[i] <= x[i] <= hi[i]):
+            return False
+    return True

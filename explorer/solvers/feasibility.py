@@ -1,0 +1,346 @@
+"""Feasibility verdicts: reach, and dual certificates that no tensions within bounds exist.
+
+Every verdict here is a proof, never a guess (docs/physics.md §5):
+
+- :func:`reach_verdict`: no positive horizontal pulls balance the horizontal wrench (a cone
+  test on the cables' horizontal directions), or every exit is at or below the platform;
+- :func:`pairwise_certificate` (point mass, inextensible cables): weak duality on the
+  vertical pull, with multipliers of the two horizontal equations from pairs of cables;
+- :func:`certificate` (any platform, elastic too): weak duality on all rows for given
+  multipliers (phase one's least residual gives them).
+
+Both certificates rest on a checked property of a cable's vertical pull ``V(x)``: concave,
+then convex in the chord tension, with one inflection (concave only when the exit is below
+the platform), so that every 1-D extreme they need is exact.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+
+from ..physics.catenary import cable_kernel
+from ..physics.elastic import elastic_kernel
+from .tolerances import (
+    CERTIFICATE_TOL,
+    COMPASS_STEPS,
+    EXTREME_ITERATIONS,
+    INFLECTION_BISECTIONS,
+)
+
+__all__ = ["certificate", "pairwise_certificate", "reach_verdict"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+@numba.njit(cache=True, error_model="numpy")
+def reach_verdict(ux, uy, l, h, wx, wy, wz, angles):
+    """Classify reachability: 0 unreachable (certain), 1 reachable (certain), 2 undecided.
+
+    Unreachable when no strictly positive horizontal tensions balance ``(wx, wy)`` (the 2-D
+    cone test on the cables' horizontal directions), or when every exit lies at or below the
+    platform while the platform must be held up. Reachable for sure when the horizontal
+    directions positively span the plane, the wrench has no horizontal part and every exit is
+    above the platform: scaling the tensions then reaches any upward force.
+    """
+    m = l.shape[0]
+    all_up = True
+    any_up = False
+    for i in range(m):
+        if h[i] <= 0.0:
+            all_up = False
+        else:
+            any_up = True
+    if wz > 0.0 and not any_up:
+        return 0
+    k = 0
+    for i in range(m):
+        if l[i] > 0.0:
+            v = math.atan2(uy[i], ux[i])
+            j = k
+            while j > 0 and angles[j - 1] > v:       # insertion sort
+                angles[j] = angles[j - 1]
+                j -= 1
+            angles[j] = v
+            k += 1
+    if k == 0:
+        if wx == 0.0 and wy == 0.0:
+            return 1 if all_up else 2
+        return 0
+    a = angles
+    gap = a[0] + _TWO_PI - a[k - 1]
+    start = a[0]
+    for j in range(1, k):
+        g = a[j] - a[j - 1]
+        if g > gap:
+            gap = g
+            start = a[j]
+    if gap < math.pi:
+        if wx == 0.0 and wy == 0.0 and all_up:
+            return 1
+        return 2
+    # the directions lie in a closed half-plane: the cone is [start, start + width]
+    if wx == 0.0 and wy == 0.0:
+        return 0
+    width = _TWO_PI - gap
+    rel = math.atan2(wy, wx) - start
+    while rel < 0.0:
+        rel += _TWO_PI
+    while rel >= _TWO_PI:
+        rel -= _TWO_PI
+    if width == 0.0:
+        return 2 if rel == 0.0 else 0
+    if 0.0 < rel < width:
+        return 2
+    return 0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _inflection(l, h, w, lo, hi):
+    """Chord tension in [lo, hi] where d2V/dx2 changes sign (hi if it stays negative).
+
+    Checked property of the catenary (tests/test_physics.py): for an exit above the platform
+    ``V`` is concave, then convex, with one inflection; for an exit below it, concave.
+    """
+    if w == 0.0:
+        return hi
+    if cable_kernel(l, h, w, hi).d2V <= 0.0:
+        return hi
+    if cable_kernel(l, h, w, lo).d2V >= 0.0:
+        return lo
+    a = math.log(lo)
+    b = math.log(hi)
+    for _ in range(INFLECTION_BISECTIONS):
+        mid = 0.5 * (a + b)
+        if cable_kernel(l, h, w, math.exp(mid))[9] < 0.0:
+            a = mid
+        else:
+            b = mid
+        if b - a < 1e-10:
+            break
+    return math.exp(0.5 * (a + b))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _extreme_1d(l, h, w, s, a, b, find_max):
+    """Return max (or min) over x in [a, b] of phi(x) = V(x) - s x.
+
+    ``phi`` must be concave (``find_max``) or convex (not ``find_max``) on [a, b]; the extreme
+    is an endpoint, or the root of ``phi' = dV - s`` found by safeguarded Newton
+    (``phi'' = d2V``), whose final bracket is evaluated too.
+    """
+    ra = cable_kernel(l, h, w, a)
+    if not (b > a):
+        return ra.V_A - s * a
+    rb = cable_kernel(l, h, w, b)
+    ga = ra.dV - s
+    gb = rb.dV - s
+    sign = 1.0 if find_max else -1.0
+    # phi' falls (concave) when maximising, rises (convex) when minimising
+    if sign * ga <= 0.0:
+        return ra.V_A - s * a
+    if sign * gb >= 0.0:
+        return rb.V_A - s * b
+    lo_ = a
+    hi_ = b
+    x = 0.5 * (a + b)
+    for _ in range(EXTREME_ITERATIONS):
+        r = cable_kernel(l, h, w, x)
+        g = r.dV - s
+        if sign * g > 0.0:
+            lo_ = x
+        else:
+            hi_ = x
+        xn = x - g / r.d2V if r.d2V != 0.0 else 0.5 * (lo_ + hi_)
+        if not (lo_ < xn < hi_):
+            xn = 0.5 * (lo_ + hi_)
+        done = abs(xn - x) <= 1e-13 * x or hi_ - lo_ <= 1e-13 * hi_
+        x = xn
+        if done:
+            break
+    best = cable_kernel(l, h, w, x).V_A - s * x
+    for y in (lo_, hi_):
+        v = cable_kernel(l, h, w, y).V_A - s * y
+        if (find_max and v > best) or (not find_max and v < best):
+            best = v
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _dual_bound(l, h, w, ax, ay, lo, hi, infl, lam0, lam1, W, upper):
+    """Weak-duality bound on the vertical pull over Q = {x in box : horizontal equilibrium}.
+
+    For any multipliers lam of the two horizontal equations,
+    ``max_Q sum V_i <= lam.W_xy + sum_i max_{x_i} (V_i(x_i) - lam.a_i x_i)`` (``upper``), and
+    ``min_Q sum V_i >= lam.W_xy + sum_i min_{x_i} (V_i(x_i) - lam.a_i x_i)``; each 1-D extreme
+    is exact because ``V_i - s x`` is concave below the inflection and convex above it.
+    """
+    total = lam0 * W[0] + lam1 * W[1]
+    for i in range(l.shape[0]):
+        s = lam0 * ax[i] + lam1 * ay[i]
+        cut = min(max(infl[i], lo[i]), hi[i])
+        if upper:
+            v = _extreme_1d(l[i], h[i], w[i], s, lo[i], cut, True)
+            v = max(v, cable_kernel(l[i], h[i], w[i], hi[i]).V_A - s * hi[i])
+        else:
+            v = _extreme_1d(l[i], h[i], w[i], s, cut, hi[i], False)
+            v = min(v, cable_kernel(l[i], h[i], w[i], lo[i]).V_A - s * lo[i])
+        total += v
+    return total
+
+
+@numba.njit(cache=True, error_model="numpy")
+def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, slope):
+    """Return True when weak duality proves that no x in [lo, hi] holds the platform.
+
+    Candidate multipliers come from pairs of cables (``lam.a_j = dV_j``, ``lam.a_k = dV_k``:
+    the dual of a vertex of Q, at the slopes of ``x_hint``) and lam = 0; a compass search then
+    refines the best. Any lam that pushes the upper bound below W_z, or the lower bound above
+    it, is a proof (up to the 1e-9 |W| tolerance).
+    """
+    m = l.shape[0]
+    tol = CERTIFICATE_TOL * max(abs(W[0]), abs(W[1]), abs(W[2]), 1.0)
+    for i in range(m):
+        ax[i] = alpha[i] * ux[i]
+        ay[i] = alpha[i] * uy[i]
+        infl[i] = _inflection(l[i], h[i], w[i], lo[i], hi[i])
+        xi = min(max(x_hint[i], lo[i]), hi[i]) if math.isfinite(x_hint[i]) else lo[i]
+        slope[i] = cable_kernel(l[i], h[i], w[i], xi).dV
+    for upper in (True, False):
+        best = _dual_bound(l, h, w, ax, ay, lo, hi, infl, 0.0, 0.0, W, upper)
+        b0 = 0.0
+        b1 = 0.0
+        for j in range(m):
+            for k in range(j + 1, m):
+                det = ax[j] * ay[k] - ax[k] * ay[j]
+                if det == 0.0:
+                    continue
+                lam0 = (slope[j] * ay[k] - slope[k] * ay[j]) / det
+                lam1 = (ax[j] * slope[k] - ax[k] * slope[j]) / det
+                v = _dual_bound(l, h, w, ax, ay, lo, hi, infl, lam0, lam1, W, upper)
+                if (upper and v < best) or (not upper and v > best):
+                    best = v
+                    b0 = lam0
+                    b1 = lam1
+        if (upper and best < W[2] - tol) or (not upper and best > W[2] + tol):
+            return True
+        step = 0.1 * (abs(b0) + abs(b1)) + 0.01
+        for _ in range(COMPASS_STEPS):
+            improved = False
+            for dirn in range(4):
+                t0 = b0 + (step if dirn == 0 else (-step if dirn == 1 else 0.0))
+                t1 = b1 + (step if dirn == 2 else (-step if dirn == 3 else 0.0))
+                v = _dual_bound(l, h, w, ax, ay, lo, hi, infl, t0, t1, W, upper)
+                if (upper and v < best) or (not upper and v > best):
+                    best = v
+                    b0 = t0
+                    b1 = t1
+                    improved = True
+                    break
+            if (upper and best < W[2] - tol) or (not upper and best > W[2] + tol):
+                return True
+            if not improved:
+                step *= 0.5
+                if step < 1e-9 * (abs(b0) + abs(b1) + 1e-3):
+                    break
+    return False
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _dv(l, h, w, ea, x):
+    return elastic_kernel(l, h, w, ea, x).dV
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _max_1d(l, h, w, ea, p, q, a, b):
+    """Return an upper bound on max over x in [a, b] of g(x) = p x + q V(x), tight to round-off.
+
+    Uses the checked shape of a cable's vertical pull (tests/test_physics.py): ``V`` is concave
+    then convex in x (one inflection; concave only when the exit is below the platform), so
+    ``V'`` falls then rises. Golden section on ``V'`` finds the inflection; on the piece where
+    g is concave its maximiser is an endpoint or the one root of ``g'``, bracketed by
+    bisection, and the concavity bound ``g(y) + |g'(y)| (bracket width)`` covers the rest; on
+    the piece where g is convex the maximum is an endpoint.
+    """
+    ga = p * a + q * elastic_kernel(l, h, w, ea, a).V_A
+    if not (b > a):
+        return ga
+    gb = p * b + q * elastic_kernel(l, h, w, ea, b).V_A
+    best = max(ga, gb)
+    if q == 0.0:
+        return best
+    # inflection: argmin of V' over [a, b], golden section on log x
+    u0 = math.log(a)
+    u1 = math.log(b)
+    gr = 0.6180339887498949
+    y1 = u1 - gr * (u1 - u0)
+    y2 = u0 + gr * (u1 - u0)
+    f1 = _dv(l, h, w, ea, math.exp(y1))
+    f2 = _dv(l, h, w, ea, math.exp(y2))
+    for _ in range(80):
+        if u1 - u0 <= 1e-12 * max(1.0, abs(u0)):
+            break
+        if f1 < f2:
+            u1 = y2
+            y2 = y1
+            f2 = f1
+            y1 = u1 - gr * (u1 - u0)
+            f1 = _dv(l, h, w, ea, math.exp(y1))
+        else:
+            u0 = y1
+            y1 = y2
+            f1 = f2
+            y2 = u0 + gr * (u1 - u0)
+            f2 = _dv(l, h, w, ea, math.exp(y2))
+    xi = math.exp(0.5 * (u0 + u1))
+    xi = min(max(xi, a), b)
+    best = max(best, p * xi + q * elastic_kernel(l, h, w, ea, xi).V_A)
+    # g concave where q V'' < 0: below the inflection for q > 0, above it for q < 0
+    lo_, hi_ = (a, xi) if q > 0.0 else (xi, b)
+    if hi_ > lo_:
+        gl = p + q * _dv(l, h, w, ea, lo_)
+        gh = p + q * _dv(l, h, w, ea, hi_)
+        if gl > 0.0 > gh:
+            for _ in range(200):
+                mid = 0.5 * (lo_ + hi_)
+                gm = p + q * _dv(l, h, w, ea, mid)
+                if gm > 0.0:
+                    lo_ = mid
+                else:
+                    hi_ = mid
+                if hi_ - lo_ <= 1e-15 * hi_:
+                    break
+            for y in (lo_, hi_):
+                gy = p * y + q * elastic_kernel(l, h, w, ea, y).V_A
+                slope = abs(p + q * _dv(l, h, w, ea, y))
+                best = max(best, gy + slope * (hi_ - lo_))
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy")
+def certificate(l, h, w, ea, A, B, W, lo, hi, lam):
+    """Return True when ``lam`` proves that no x in [lo, hi] satisfies ``G(x) = W``.
+
+    Weak duality: ``lam . G(x) <= sum_i max_{[lo_i, hi_i]} (lam.A_i x + lam.B_i V_i(x))``
+    for every x in the box, so a right-hand side below ``lam . W`` (by more than round-off)
+    leaves no equilibrium in the box.
+    """
+    n, m = A.shape
+    lw = 0.0
+    lnorm = 0.0
+    for k in range(n):
+        lw += lam[k] * W[k]
+        lnorm += abs(lam[k]) * (abs(W[k]) + 1.0)
+    total = 0.0
+    size = 0.0
+    for i in range(m):
+        p = 0.0
+        q = 0.0
+        for k in range(n):
+            p += lam[k] * A[k, i]
+            q += lam[k] * B[k, i]
+        v = _max_1d(l[i], h[i], w[i], ea[i], p, q, lo[i], hi[i])
+        total += v
+        size += abs(v)
+    return total < lw - CERTIFICATE_TOL * (lnorm + size)

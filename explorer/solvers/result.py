@@ -1,0 +1,155 @@
+"""The result of a batched solve, its columns, and its packing from chord tensions.
+
+:class:`TensionResult` holds one row per pose; :data:`PER_CABLE` names its per-cable columns
+(stem, unit, description), the ones ``explorer solve`` writes and
+:meth:`TensionResult.to_frame` gives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..physics.catenary import cable_state
+from ..physics.geometry import cable_geometry, equilibrium_residual
+from ..physics.robot import ANGLES
+from .status import NOT_CONVERGED, OK, STATUS_NAMES
+from .tolerances import BOUND_TOL, RESIDUAL_LIMIT
+
+__all__ = ["PER_CABLE", "TensionResult", "result_from_chord"]
+
+#: per-cable column stem -> (TensionResult attribute, unit, description)
+PER_CABLE = {
+    "horizontal": ("horizontal", "N", "horizontal tension H"),
+    "vertical": ("vertical", "N", "vertical pull on the platform, up positive"),
+    "tension_platform": ("tension_platform", "N", "tension at the platform end"),
+    "tension_exit": ("tension_exit", "N", "tension at the exit (pulley) end"),
+    "length": ("length", "m", "unstretched length"),
+    "lowest_z": ("lowest_z", "m", "height of the cable's lowest point"),
+    "stretched_length": ("stretched_length", "m", "length under load (elastic cables)"),
+}
+
+
+@dataclass(frozen=True)
+class TensionResult:
+    """Per-pose answers of a batched solve; arrays of shape (N,) or (N, m).
+
+    Attributes
+    ----------
+    poses : ndarray (N, 3) or (N, 6)
+        Platform positions [m] (and roll, pitch, yaw [rad] for a rigid platform).
+    status : ndarray (N,) int8
+        Status codes, see :mod:`explorer.solvers.status`.
+    horizontal : ndarray (N, m)
+        Horizontal tension H [N].
+    vertical : ndarray (N, m)
+        Vertical pull of each cable on the platform, up positive [N].
+    tension_platform, tension_exit : ndarray (N, m)
+        Tension at the platform end and at the exit [N].
+    length : ndarray (N, m)
+        Unstretched length [m].
+    lowest_z : ndarray (N, m)
+        Height of the cable's lowest point [m] (clearance over the floor z = 0).
+    residual : ndarray (N,)
+        Largest equilibrium residual ``|sum f_i - W|`` over the rows [N; N m for the moment
+        rows of a rigid platform].
+    stretched_length : ndarray (N, m)
+        Length under load [m] (equal to ``length`` for inextensible cables).
+    iterations : ndarray (N,)
+        Newton (or fixed-point) iterations used.
+    model, objective, method : str
+    """
+
+    poses: np.ndarray
+    status: np.ndarray
+    horizontal: np.ndarray
+    vertical: np.ndarray
+    tension_platform: np.ndarray
+    tension_exit: np.ndarray
+    length: np.ndarray
+    lowest_z: np.ndarray
+    residual: np.ndarray
+    stretched_length: np.ndarray
+    iterations: np.ndarray
+    model: str
+    objective: str
+    method: str
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """``status == ok`` per pose."""
+        return self.status == OK
+
+    @property
+    def status_names(self) -> np.ndarray:
+        """Status names per pose (object array of str)."""
+        return np.asarray(STATUS_NAMES, dtype=object)[self.status]
+
+    def counts(self) -> dict[str, int]:
+        """Count the poses of each status name."""
+        return {name: int(np.sum(self.status == code)) for code, name in enumerate(STATUS_NAMES)}
+
+    def to_frame(self):
+        """Return the result as a pandas DataFrame with the columns of ``explorer solve``.
+
+        ``x, y, z`` [m] (then ``roll, pitch, yaw`` [rad] for a rigid platform), ``status``
+        (name), ``feasible``, ``residual`` [N], ``iterations``, then for each cable
+        ``i = 1..m`` the :data:`PER_CABLE` columns ``horizontal_i``, ... [N, m].
+        """
+        import pandas as pd
+
+        columns = {axis: self.poses[:, k] for k, axis in enumerate("xyz")}
+        if self.poses.shape[1] == 6:
+            columns.update({a: self.poses[:, 3 + k] for k, a in enumerate(ANGLES)})
+        columns["status"] = pd.Categorical.from_codes(self.status.astype(np.int8),
+                                                      categories=list(STATUS_NAMES))
+        columns["feasible"] = self.feasible
+        columns["residual"] = self.residual
+        columns["iterations"] = self.iterations.astype(np.int32)
+        for stem, (attr, _, _) in PER_CABLE.items():
+            values = getattr(self, attr)
+            for i in range(values.shape[1]):
+                columns[f"{stem}_{i + 1}"] = values[:, i]
+        return pd.DataFrame(columns)
+
+
+def result_from_chord(robot, poses, model, x, status, iterations, objective, method,
+                      check=True):
+    """Evaluate the cables at chord tensions ``x`` [N] and pack a TensionResult.
+
+    Used by the frozen-structure-matrix methods (inextensible cables, point mass). With
+    ``check``, an ``ok`` row whose residual or bounds fail becomes ``not-converged``.
+    """
+    span, rise, _, _ = cable_geometry(robot.exit_points, poses)
+    w = np.broadcast_to(robot.weight_per_length if model == "catenary"
+                        else np.zeros(robot.n_cables), span.shape)
+    ok = status == OK
+    xs = np.where(ok[:, None], x, 1.0)
+    st = cable_state(span, rise, w, xs)
+    fields = {
+        "stretched_length": st.unstretched_length,
+        "horizontal": st.horizontal_tension,
+        "vertical": st.vertical_platform,
+        "tension_platform": st.tension_platform,
+        "tension_exit": st.tension_exit,
+        "length": st.unstretched_length,
+        "lowest_z": st.lowest_z + poses[:, 2:3],
+    }
+    residual = equilibrium_residual(robot, poses, fields["horizontal"], fields["vertical"])
+    status = status.copy()
+    if check:
+        # the answer must hold: residual within the promise, bounds met
+        tol = BOUND_TOL * robot.max_tension
+        t_up = np.maximum(st.tension_platform, st.tension_exit)
+        good = ((residual <= RESIDUAL_LIMIT * np.max(np.abs(robot.wrench)))
+                & np.all(st.tension_lowest >= robot.min_tension - tol, axis=1)
+                & np.all(t_up <= robot.max_tension + tol, axis=1))
+        status[ok & ~good] = NOT_CONVERGED
+        ok = status == OK
+    for k in fields:
+        fields[k] = np.where(ok[:, None], fields[k], np.nan)
+    residual = np.where(ok, residual, np.nan)
+    return TensionResult(poses=poses, status=status.astype(np.int8), residual=residual,
+                         iterations=iterations, model=model, objective=objective, method=method,
+                         **fields)

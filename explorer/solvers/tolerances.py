@@ -1,0 +1,94 @@
+"""Every tolerance and iteration cap of the tension solvers, with what it bounds and why.
+
+Relative tolerances are fractions of the pose's own scale: ``|W|`` (the largest entry of the
+wrench the cables must supply, N or N m), a cable's ``T_max``, or the chord tensions ``x``.
+"""
+
+# -- what an answer must meet -------------------------------------------------------------
+#: The promise of an ``ok`` pose: the equilibrium residual recomputed from the cables' pulls
+#: is at most this fraction of ``|W|`` (1e-9 m g for a point mass).
+RESIDUAL_LIMIT = 1e-9
+#: Converged Newton iterate: equilibrium residual at most ``EQ_TOL |W|``, ten times inside the
+#: promise so that the independent recomputation (other rounding) still meets it.
+EQ_TOL = 1e-10
+#: An ``ok`` answer's residual, as the kernel measures it, may be at most this multiple of
+#: ``EQ_TOL |W|`` (the barrier and the bracket end within round-off of EQ_TOL).
+FINAL_RESIDUAL_FACTOR = 10.0
+#: A bound is met when violated by less than ``BOUND_TOL T_max`` [N] (round-off of the
+#: catenary's tensions, ~1e-13 relative, far inside).
+BOUND_TOL = 1e-9
+
+# -- Newton on the KKT conditions ---------------------------------------------------------
+#: Default per-pose iteration cap of ``newton-kkt`` (free and active-set Newton; typically 2
+#: steps from the hefty-cable start on the camera robot).
+NEWTON_ITERATIONS = 50
+#: A Newton step below this fraction of ``max |x|`` ends the iteration once the residual is
+#: checked: Newton's quadratic rate leaves an error of the order of its square (1e-10).
+ACCEPT_STEP = 1e-5
+#: An active bound is released when its multiplier has the wrong sign by more than
+#: ``RELEASE_TOL (1 + |grad|)``: round-off of the multiplier estimate, not a real sign.
+RELEASE_TOL = 1e-9
+
+# -- barrier (interior point) on the objective --------------------------------------------
+#: Iteration cap of the barrier method, as a multiple of the Newton cap (it takes ~10 Newton
+#: steps per decade of mu over 7 decades).
+BARRIER_FACTOR = 20
+#: First and last barrier weights, relative to ``(|W| / m)^2`` (the objective's scale). The
+#: polish that follows makes the answer exact; a lower floor would put the barrier's optimum
+#: closer to a bound than one ulp of it.
+BARRIER_MU_START = 1e-2
+BARRIER_MU_FLOOR = 1e-9
+#: The barrier's answer within this fraction of its box width of a bound: that bound is
+#: taken as active by the active-set polish.
+POLISH_GAP = 1e-6
+#: Step halvings of a line search before it gives up (2^-40: below round-off).
+LINE_SEARCH_HALVINGS = 40
+#: An infeasible barrier or phase one stops when its best residual has not halved within
+#: this many iterations.
+STAGNATION_WINDOW = 200
+
+# -- phase one (least residual of equilibrium in the box) ---------------------------------
+#: Iteration cap of phase one, as a multiple of the Newton cap.
+PHASE_ONE_FACTOR = 40
+#: Phase one stops at a residual below this fraction of ``|W|`` and hands over to the exact
+#: Newton projection; above it at the end, the pose is not feasible by phase one.
+PHASE_ONE_HANDOVER = 1e-3
+#: Its barrier weight falls to this fraction of ``|W|^2 / m`` (near-zero residuals resolved).
+PHASE_ONE_MU_FLOOR = 1e-14
+#: Newton projection steps on the equations alone after phase one.
+PROJECTION_ITERATIONS = 30
+
+# -- min-max ------------------------------------------------------------------------------
+#: Relative width of the bracket on the largest tension when the bracket fallback runs.
+MINMAX_RTOL = 1e-6
+#: Steps of that bracket.
+MINMAX_BRACKET_STEPS = 200
+#: Barrier weights of the epigraph method, relative to the largest tension over m: the
+#: answer is within ``3 m mu`` of a KKT point (about 3e-10 relative at the floor).
+EPIGRAPH_MU_START = 1e-3
+EPIGRAPH_MU_FLOOR = 1e-11
+#: Step halvings of the epigraph's line search.
+EPIGRAPH_HALVINGS = 50
+
+# -- per-cable intervals and certificates -------------------------------------------------
+#: Regula falsi (Illinois) steps for an interval end; the bracket on log x closes to 1e-14.
+INTERVAL_ITERATIONS = 100
+#: Golden-section steps for the smallest largest tension of one cable.
+GOLDEN_ITERATIONS = 200
+#: Bisections for the inflection of a cable's vertical pull (to 1e-10 in log x).
+INFLECTION_BISECTIONS = 60
+#: Safeguarded Newton steps for a 1-D extreme of a certificate.
+EXTREME_ITERATIONS = 60
+#: Compass-search steps refining the multipliers of the pairwise certificate.
+COMPASS_STEPS = 80
+#: A certificate proves infeasibility only by more than this fraction of its own size.
+CERTIFICATE_TOL = 1e-9
+
+# -- the paper's method (liu-qiu-2015) ----------------------------------------------------
+#: Default iteration cap of the paper's fixed point.
+FIXED_POINT_ITERATIONS = 200
+#: Step 5's stop threshold is not given in the paper: stop when ``max |H_j - H_{j-1}|`` is
+#: below this fraction of ``max H``.
+FIXED_POINT_TOL = 1e-9
+#: An iterate beyond this multiple of the weight carried has run away (diverged).
+RUNAWAY = 1e6
