@@ -22,7 +22,7 @@ def uniform_poses(n, seed=20150101):
     return np.column_stack([rng.uniform(*BOX[k], n) for k in "xyz"])
 
 
-def _time(function, repeat=1):
+def _time(function, repeat=2):
     best = np.inf
     for _ in range(repeat):
         start = time.perf_counter()

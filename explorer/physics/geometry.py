@@ -74,8 +74,8 @@ def pose_rows(pose, exits, attach, com, weight, wrench, rigid, l, h, chord, arm,
 
     Parameters
     ----------
-    pose : ndarray (6,)
-        ``x, y, z`` [m] and ``roll, pitch, yaw`` [rad] (ignored for a point mass).
+    pose : ndarray (6,), or (3,) for a point mass
+        ``x, y, z`` [m] and ``roll, pitch, yaw`` [rad] (not read for a point mass).
     exits : ndarray (m, 3)
         Exit points [m].
     attach : ndarray (m, 3)

@@ -57,7 +57,7 @@ from ._newton import (
     residual,
 )
 from ._phase_one import phase_one
-from ._work import allocate, borrowed, work
+from ._work import C_ALPHA, C_H, C_L, C_L0, C_T_A, C_T_B, C_V, C_Z_LOW, allocate, borrowed, work
 from .feasibility import certificate, pairwise_certificate, reach_verdict
 from .status import INFEASIBLE_BOUNDS, INFEASIBLE_REACH, NOT_CONVERGED, OK
 from .tolerances import (
@@ -119,7 +119,7 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
             return INFEASIBLE_BOUNDS, 0
         return NOT_CONVERGED, 0
     evaluate(l, h, w, ea, x, st)
-    if pairwise_certificate(l, h, w, st.alpha, scratch[4], scratch[5], lo, hi, W, x,
+    if pairwise_certificate(l, h, w, st[C_ALPHA], scratch[4], scratch[5], lo, hi, W, x,
                             scratch[0], scratch[1], scratch[2], scratch[3]):
         return INFEASIBLE_BOUNDS, 0
     # start strictly inside the box: near the free answer when it ended inside, else at the
@@ -232,7 +232,10 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter,
 @numba.njit(cache=True, error_model="numpy", nogil=True)
 def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
                 objective, max_iter, out):
-    """Solve every pose of ``poses`` (N, 6) [m, rad]; results go into ``out`` (KernelOutput).
+    """Solve every pose of ``poses`` [m, rad]; results go into ``out`` (KernelOutput).
+
+    ``poses`` is (N, 6) ``x, y, z, roll, pitch, yaw`` for a rigid platform, (N, 3) or wider
+    for a point mass (only ``x, y, z`` are read).
 
     ``attach`` (m, 3) and ``com`` (3,) are the body-frame attachment points and centre of
     mass [m] of a rigid platform (``rigid``); ``weight`` = m g [N]; ``wrench`` (6,) the
@@ -247,8 +250,16 @@ def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, t
     owned = (np.empty((16, m)), np.empty((7, m)), np.empty((2, n, m)), np.empty((2, n)),
              np.empty((m, 3)), np.empty((3, 3)), np.empty((size_t, size_t)),
              np.empty(size_t))
+    # The Schur-complement Newton step (_newton.schur_solve) serves the point mass; rigid
+    # platforms and min-max keep the full solve. Both answer the same systems, to round-off,
+    # but two algorithms downstream are sensitive to round-off in their start: min-max's
+    # epigraph barrier (a 1e-14 change of its start moved one pose in 1,000 of a random
+    # 5-cable robot by 8e-6) and, on the rigid robot, mid-range where its optimum is nearly
+    # flat (1 % of the poses reach another point within 2e-5 of the same objective). Until
+    # those are made robust, they keep the rounding of the full solve.
+    schur = (not rigid) and objective != MIN_MAX
     _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                 objective, max_iter, out, allocate(m, n), owned)
+                 objective, max_iter, out, allocate(m, n, schur), owned)
 
 
 @numba.njit(cache=True, error_model="numpy", nogil=True)
@@ -410,10 +421,10 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         out.status[p] = OK
         out.residual[p] = res
         for i in range(m):
-            out.horizontal[p, i] = st.H[i]
-            out.vertical[p, i] = st.V[i]
-            out.tension_platform[p, i] = st.T_A[i]
-            out.tension_exit[p, i] = st.T_B[i]
-            out.length[p, i] = st.L0[i]
-            out.lowest_z[p, i] = st.z_low[i] + poses[p, 2] + arm[i, 2]
-            out.stretched_length[p, i] = st.L[i]
+            out.horizontal[p, i] = st[C_H, i]
+            out.vertical[p, i] = st[C_V, i]
+            out.tension_platform[p, i] = st[C_T_A, i]
+            out.tension_exit[p, i] = st[C_T_B, i]
+            out.length[p, i] = st[C_L0, i]
+            out.lowest_z[p, i] = st[C_Z_LOW, i] + poses[p, 2] + arm[i, 2]
+            out.stretched_length[p, i] = st[C_L, i]

@@ -14,6 +14,7 @@ import numpy as np
 from ._intervals import cable_interval
 from ._newton import bounds_met, evaluate, jacobian, lin_solve, residual, residual_l1
 from ._phase_one import phase_one
+from ._work import C_ALPHA, C_D2V, C_DL0, C_DV, C_H, C_L0, C_T_A, C_T_B, C_V
 from .feasibility import certificate
 from .tolerances import (
     EPIGRAPH_HALVINGS,
@@ -37,20 +38,20 @@ def upper_tension(st, i, h, w):
     ones ``T_B' = (alpha H + V_B V_B') / T_B`` with ``V_B = V_A + w L0``); the second is
     the inextensible platform-end tension's, used only as curvature.
     """
-    H = st.H[i]
-    V = st.V[i]
-    a = st.alpha[i]
-    dv = st.dV[i]
-    ta = st.T_A[i]
+    H = st[C_H, i]
+    V = st[C_V, i]
+    a = st[C_ALPHA, i]
+    dv = st[C_DV, i]
+    ta = st[C_T_A, i]
     dta = (a * H + V * dv) / ta
-    d2ta = max((a * a + dv * dv + V * st.d2V[i] - dta * dta) / ta, 0.0)
+    d2ta = max((a * a + dv * dv + V * st[C_D2V, i] - dta * dta) / ta, 0.0)
     if h <= 0.0:
         return ta, dta, d2ta
-    tb = st.T_B[i]
-    dl0 = st.dL0[i]
+    tb = st[C_T_B, i]
+    dl0 = st[C_DL0, i]
     if math.isnan(dl0):
         return tb, dta, d2ta
-    vb = V + w * st.L0[i]
+    vb = V + w * st[C_L0, i]
     return tb, (a * H + vb * (dv + w * dl0)) / tb, d2ta
 
 
@@ -92,7 +93,7 @@ def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_tri
     within ``3 m mu`` (about 3e-10 relative) of a KKT point. ``x`` must start inside the box;
     ``K`` is (m + 1 + n) square. Returns (converged, iterations).
     """
-    st, c, J, Hm, grad, _, _, _, nu, _, _, _ = ws
+    st, c, J, Hm, grad, _, _, _, nu, _, _, _, _ = ws
     n, m = A.shape
     size = m + 1 + n
     scale = 1e-300
@@ -129,7 +130,7 @@ def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_tri
             sl = x[i] - lo[i]
             gx = mu * du / su - mu / sl
             K[i, i] = (mu * du * du / (su * su) + mu * d2u / su + mu / (sl * sl)
-                       + max(nub * st.d2V[i], 0.0))
+                       + max(nub * st[C_D2V, i], 0.0))
             if math.isfinite(hi[i]):
                 sh = hi[i] - x[i]
                 gx += mu / sh
@@ -205,8 +206,8 @@ def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_tri
 @numba.njit(cache=True, error_model="numpy")
 def largest_tension(st):
     t = 0.0
-    for i in range(st.H.shape[0]):
-        t = max(t, st.T_A[i], st.T_B[i])
+    for i in range(st.shape[1]):
+        t = max(t, st[C_T_A, i], st[C_T_B, i])
     return t
 
 

@@ -15,6 +15,7 @@ import numba
 import numpy as np
 
 from ..physics.elastic import elastic_kernel
+from ._work import C_ALPHA, C_D2V, C_DL0, C_DV, C_H, C_L, C_L0, C_T_A, C_T_B, C_T_LOW, C_V, C_Z_LOW
 from .tolerances import (
     ACCEPT_STEP,
     BARRIER_MU_FLOOR,
@@ -28,7 +29,7 @@ from .tolerances import (
 
 __all__ = ["MID_RANGE", "MIN_MAX", "MIN_NORM", "MIN_VARIANCE", "barrier", "bounds_met",
            "evaluate", "hessian", "in_box", "inextensible", "jacobian", "lin_solve", "newton",
-           "objective_value", "residual", "residual_l1"]
+           "objective_value", "residual", "residual_l1", "schur_solve"]
 
 # objective codes of the kernel (names in explorer.solvers.tension.OBJECTIVES)
 MIN_VARIANCE = 0
@@ -71,21 +72,21 @@ def lin_solve(K, rhs, n):
 
 @numba.njit(cache=True, error_model="numpy")
 def evaluate(l, h, w, ea, x, st):
-    """Evaluate every cable at ``x`` [N] into ``st`` (:data:`~._work.Cables`)."""
+    """Evaluate every cable at ``x`` [N] into ``st`` (12, m), rows :data:`~._work.CABLE_ROWS`."""
     for i in range(l.shape[0]):
         r = elastic_kernel(l[i], h[i], w[i], ea[i], x[i])
-        st.H[i] = r.H
-        st.V[i] = r.V_A
-        st.T_A[i] = r.T_A
-        st.T_B[i] = r.T_B
-        st.T_low[i] = r.T_low
-        st.L0[i] = r.L0
-        st.z_low[i] = r.z_low
-        st.dV[i] = r.dV
-        st.d2V[i] = r.d2V
-        st.alpha[i] = r.alpha
-        st.L[i] = r.L
-        st.dL0[i] = r.dL0
+        st[C_H, i] = r.H
+        st[C_V, i] = r.V_A
+        st[C_T_A, i] = r.T_A
+        st[C_T_B, i] = r.T_B
+        st[C_T_LOW, i] = r.T_low
+        st[C_L0, i] = r.L0
+        st[C_Z_LOW, i] = r.z_low
+        st[C_DV, i] = r.dV
+        st[C_D2V, i] = r.d2V
+        st[C_ALPHA, i] = r.alpha
+        st[C_L, i] = r.L
+        st[C_DL0, i] = r.dL0
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -96,7 +97,7 @@ def residual(x, st, A, B, W, c):
     for k in range(n):
         s = -W[k]
         for i in range(m):
-            s += A[k, i] * x[i] + B[k, i] * st.V[i]
+            s += A[k, i] * x[i] + B[k, i] * st[C_V, i]
         c[k] = s
         worst = max(worst, abs(s))
     return worst
@@ -117,7 +118,7 @@ def jacobian(st, A, B, J):
     n, m = A.shape
     for k in range(n):
         for i in range(m):
-            J[k, i] = A[k, i] + B[k, i] * st.dV[i]
+            J[k, i] = A[k, i] + B[k, i] * st[C_DV, i]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -127,14 +128,14 @@ def objective_value(x, st, objective, mid):
     if objective == MIN_VARIANCE:
         hbar = 0.0
         for i in range(m):
-            hbar += st.H[i]
+            hbar += st[C_H, i]
         hbar /= m
         for i in range(m):
-            f += (st.H[i] - hbar) ** 2
+            f += (st[C_H, i] - hbar) ** 2
         return f / m
     if objective == MIN_NORM:
         for i in range(m):
-            f += st.H[i] ** 2 + st.V[i] ** 2
+            f += st[C_H, i] ** 2 + st[C_V, i] ** 2
         return f
     for i in range(m):
         f += (x[i] - mid[i]) ** 2
@@ -157,30 +158,108 @@ def hessian(x, st, objective, mid, nu, B, grad, Hm):
         nub = 0.0
         for k in range(n):
             nub += nu[k] * B[k, i]
-        curv = nub * st.d2V[i]
+        curv = nub * st[C_D2V, i]
         if objective == MIN_NORM:
-            curv += 2.0 * st.V[i] * st.d2V[i]
+            curv += 2.0 * st[C_V, i] * st[C_D2V, i]
         Hm[i, i] = max(curv, 0.0)
     if objective == MIN_VARIANCE:
         hbar = 0.0
         for i in range(m):
-            hbar += st.H[i]
+            hbar += st[C_H, i]
         hbar /= m
         for i in range(m):
-            a = st.alpha[i]
-            grad[i] = 2.0 / m * a * (st.H[i] - hbar)
+            a = st[C_ALPHA, i]
+            grad[i] = 2.0 / m * a * (st[C_H, i] - hbar)
             for j in range(m):
-                Hm[i, j] -= 2.0 / (m * m) * a * st.alpha[j]
+                Hm[i, j] -= 2.0 / (m * m) * a * st[C_ALPHA, j]
             Hm[i, i] += 2.0 / m * a * a
     elif objective == MIN_NORM:
         for i in range(m):
-            a = st.alpha[i]
-            grad[i] = 2.0 * a * st.H[i] + 2.0 * st.V[i] * st.dV[i]
-            Hm[i, i] += 2.0 * a * a + 2.0 * st.dV[i] * st.dV[i]
+            a = st[C_ALPHA, i]
+            grad[i] = 2.0 * a * st[C_H, i] + 2.0 * st[C_V, i] * st[C_DV, i]
+            Hm[i, i] += 2.0 * a * a + 2.0 * st[C_DV, i] * st[C_DV, i]
     else:
         for i in range(m):
             grad[i] = 2.0 * (x[i] - mid[i])
             Hm[i, i] += 2.0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def schur_solve(objective, st, Hm, J, free, nf, r, S):
+    """Solve the Newton-KKT system on the free cables by its Schur complement, in place.
+
+    The system is ``[H_ff J_f^T; J_f 0] [d; nu] = r`` (``r[:nf]``, then ``r[nf:nf + n]``)
+    with ``H_ff = D - c a a^T``: ``D`` diagonal and, for min-variance, the rank-one term of
+    the variance (``c = 2 / m^2``, ``a`` the cables' ``alpha``; ``c = 0`` otherwise). With
+    ``s = a^T d`` the unknowns ``(nu, s)`` solve the (n + 1) system
+    ``[J Z, -c J z; a^T Z, 1 - c a^T z] [nu; s] = [J y - r_c; a^T y]`` (``Z = D^-1 J^T``,
+    ``z = D^-1 a``, ``y = D^-1 r_f``), and ``d = y + c z s - Z nu``: the full system's
+    solution in O(n^2 m) instead of O((m + n)^3). Returns False, changing nothing in ``r``,
+    when an entry of ``D`` is not safely positive (the caller then solves in full). ``S``
+    (2 n + 4, >= max(nf, n + 2)) is work space.
+    """
+    n = J.shape[0]
+    m = Hm.shape[0]
+    if S.shape[0] == 0:                 # no work space: the caller solves in full
+        return False
+    c = 2.0 / (m * m) if objective == MIN_VARIANCE else 0.0
+    zr = n + 1          # rows zr .. zr + n - 1: Z^T
+    yr = 2 * n + 1      # row yr: y; row yr + 1: z; row yr + 2: the small right-hand side
+    dmax = 0.0
+    for a in range(nf):
+        i = free[a]
+        dmax = max(dmax, Hm[i, i] + c * st[C_ALPHA, i] * st[C_ALPHA, i])
+    for a in range(nf):
+        i = free[a]
+        alpha = st[C_ALPHA, i]
+        di = Hm[i, i] + c * alpha * alpha
+        if not (di > 1e-12 * dmax):
+            return False
+        inv = 1.0 / di
+        for k in range(n):
+            S[zr + k, a] = J[k, i] * inv
+        S[yr, a] = r[a] * inv
+        S[yr + 1, a] = alpha * inv
+    rhs = S[yr + 2]
+    size = n + 1 if c != 0.0 else n
+    for k in range(n):
+        jy = 0.0
+        jz = 0.0
+        for a in range(nf):
+            jki = J[k, free[a]]
+            jy += jki * S[yr, a]
+            jz += jki * S[yr + 1, a]
+            for j in range(n):
+                if a == 0:
+                    S[k, j] = 0.0
+                S[k, j] += jki * S[zr + j, a]
+        if c != 0.0:
+            S[k, n] = -c * jz
+        rhs[k] = jy - r[nf + k]
+    if c != 0.0:
+        ay = 0.0
+        az = 0.0
+        for j in range(n):
+            S[n, j] = 0.0
+        for a in range(nf):
+            alpha = st[C_ALPHA, free[a]]
+            ay += alpha * S[yr, a]
+            az += alpha * S[yr + 1, a]
+            for j in range(n):
+                S[n, j] += alpha * S[zr + j, a]
+        S[n, n] = 1.0 - c * az
+        rhs[n] = ay
+    if not lin_solve(S, rhs, size):
+        return False
+    s = rhs[n] if c != 0.0 else 0.0
+    for a in range(nf):
+        v = S[yr, a] + c * S[yr + 1, a] * s
+        for k in range(n):
+            v -= S[zr + k, a] * rhs[k]
+        r[a] = v
+    for k in range(n):
+        r[nf + k] = rhs[k]
+    return True
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -190,7 +269,7 @@ def newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, bounded, max_iter, w
     ``bounded``: a primal active set keeps ``x`` in [lo, hi] (``active[i]`` -1/+1 at a
     bound, released when its multiplier has the wrong sign). Unbounded, steps keep x > 0.
     """
-    st, c, J, Hm, grad, K, r, d, nu, active, free, _ = ws
+    st, c, J, Hm, grad, K, r, d, nu, active, free, _, S = ws
     n, m = A.shape
     scale = 1e-300
     for k in range(n):
@@ -213,9 +292,6 @@ def newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, bounded, max_iter, w
         if nf < n:
             return False, it
         size = nf + n
-        for a in range(size):
-            for b in range(size):
-                K[a, b] = 0.0
         for a in range(nf):
             i = free[a]
             s = -grad[i]
@@ -223,19 +299,25 @@ def newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, bounded, max_iter, w
                 if active[j] != 0:
                     s -= Hm[i, j] * d[j]
             r[a] = s
-            for b in range(nf):
-                K[a, b] = Hm[i, free[b]]
-            for k in range(n):
-                K[a, nf + k] = J[k, i]
-                K[nf + k, a] = J[k, i]
         for k in range(n):
             s = -c[k]
             for j in range(m):
                 if active[j] != 0:
                     s -= J[k, j] * d[j]
             r[nf + k] = s
-        if not lin_solve(K, r, size):
-            return False, it
+        if not schur_solve(objective, st, Hm, J, free, nf, r, S):
+            for a in range(size):
+                for b in range(size):
+                    K[a, b] = 0.0
+            for a in range(nf):
+                i = free[a]
+                for b in range(nf):
+                    K[a, b] = Hm[i, free[b]]
+                for k in range(n):
+                    K[a, nf + k] = J[k, i]
+                    K[nf + k, a] = J[k, i]
+            if not lin_solve(K, r, size):
+                return False, it
         for a in range(nf):
             d[free[a]] = r[a]
         for k in range(n):
@@ -319,7 +401,7 @@ def barrier(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws):
     ``2 m mu_floor`` of the optimum of the objective. ``x`` must start strictly inside.
     Returns (converged, iterations).
     """
-    st, c, J, Hm, grad, K, r, d, nu, active, free, x_trial = ws
+    st, c, J, Hm, grad, K, r, d, nu, active, free, x_trial, _ = ws
     n, m = A.shape
     scale = 1e-300
     for k in range(n):
@@ -419,8 +501,8 @@ def barrier(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws):
 def bounds_met(x, st, tmin, tmax):
     for i in range(x.shape[0]):
         tol = BOUND_TOL * tmax[i]
-        t_up = max(st.T_A[i], st.T_B[i])
-        if st.T_low[i] < tmin[i] - tol or t_up > tmax[i] + tol or not (x[i] > 0.0):
+        t_up = max(st[C_T_A, i], st[C_T_B, i])
+        if st[C_T_LOW, i] < tmin[i] - tol or t_up > tmax[i] + tol or not (x[i] > 0.0):
             return False
     return True
 

@@ -13,6 +13,7 @@ import math
 import numba
 
 from ._newton import evaluate, jacobian, lin_solve, residual
+from ._work import C_D2V
 from .tolerances import (
     EQ_TOL,
     LINE_SEARCH_HALVINGS,
@@ -34,7 +35,7 @@ def phase_one(x, l, h, w, ea, A, B, W, lo, hi, max_iter, ws):
     (minimum-norm, on the cables away from their bounds) then make it exact. Returns
     (feasible, iterations); on return ``c`` holds ``G(x) - W`` at ``x``.
     """
-    st, c, J, Hm, grad, K, r, d, nu, active, free, x_trial = ws
+    st, c, J, Hm, grad, K, r, d, nu, active, free, x_trial, _ = ws
     n, m = A.shape
     scale = 1e-300
     for k in range(n):
@@ -67,7 +68,7 @@ def phase_one(x, l, h, w, ea, A, B, W, lo, hi, max_iter, ws):
             curv = 0.0
             for k in range(n):
                 curv += c[k] * B[k, i]
-            curv *= st.d2V[i]
+            curv *= st[C_D2V, i]
             for j in range(m):
                 s = 0.0
                 for k in range(n):
@@ -134,7 +135,7 @@ def project(x, l, h, w, ea, A, B, W, lo, hi, ws):
     cables away from their bounds, each step kept halfway from the bounds). Returns
     (equilibrium within EQ_TOL reached, iterations); on return ``c`` holds ``G(x) - W``.
     """
-    st, c, J, Hm, grad, K, r, d, nu, active, free, x_trial = ws
+    st, c, J, Hm, grad, K, r, d, nu, active, free, x_trial, _ = ws
     n, m = A.shape
     scale = 1e-300
     for k in range(n):

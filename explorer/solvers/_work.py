@@ -18,19 +18,22 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["Cables", "Work", "allocate", "borrowed", "work"]
+__all__ = ["CABLE_ROWS", "Work", "allocate", "borrowed", "work"]
 
-#: Every cable evaluated at the current chord tensions, each field (m,): see
-#: :data:`explorer.physics.elastic.ElasticEval` (``V`` is ``V_A``).
-Cables = namedtuple("Cables", "H V T_A T_B T_low L0 z_low dV d2V alpha L dL0")
+#: Rows of ``Work.cable`` (12, m): every cable evaluated at the current chord tensions, the
+#: fields of :data:`explorer.physics.elastic.ElasticEval` in its order (``V`` is ``V_A``). One
+#: 2-D array, not a tuple of 12: a compiled call passes each array as 7 machine words.
+CABLE_ROWS = ("H", "V", "T_A", "T_B", "T_LOW", "L0", "Z_LOW", "DV", "D2V", "ALPHA", "L", "DL0")
+C_H, C_V, C_T_A, C_T_B, C_T_LOW, C_L0, C_Z_LOW, C_DV, C_D2V, C_ALPHA, C_L, C_DL0 = range(12)
 
-#: The work arrays of one pose solve, reused across the poses of a batch: ``cable`` (Cables),
+#: The work arrays of one pose solve, reused across the poses of a batch: ``cable`` (12, m),
+#: rows :data:`CABLE_ROWS`,
 #: the equilibrium residual ``c`` (n,), its Jacobian ``J`` (n, m), the objective's Hessian
 #: ``Hm`` (m, m) and gradient ``grad`` (m,), the KKT matrix ``K`` and right-hand side ``r``
 #: (m + n + 1), the step ``d`` (m,), the multipliers ``nu`` (n,), the active set ``active``
 #: (m,) (0 free, -1 at lo, +1 at hi), the free cables ``free`` (m,), a trial point
-#: ``x_trial`` (m,).
-Work = namedtuple("Work", "cable c J Hm grad K r d nu active free x_trial")
+#: ``x_trial`` (m,), and ``schur`` (2 n + 4, m + n + 1) for the Schur-complement solve.
+Work = namedtuple("Work", "cable c J Hm grad K r d nu active free x_trial schur")
 
 
 @intrinsic
@@ -51,20 +54,23 @@ def borrowed(a):
 
 
 @numba.njit(cache=True)
-def allocate(m, n):
-    """Storage of the work arrays (owned by the caller, alive for the whole batch)."""
+def allocate(m, n, schur=True):
+    """Storage of the work arrays (owned by the caller, alive for the whole batch).
+
+    Without ``schur`` the Schur-complement work space is empty, and every Newton-KKT system
+    is solved in full (:func:`explorer.solvers._newton.schur_solve`).
+    """
     size = m + n + 1
     return (np.zeros((12, m)), np.zeros(n), np.zeros((n, m)), np.zeros((m, m)), np.zeros(m),
             np.zeros((size, size)), np.zeros(size), np.zeros(m), np.zeros(n),
-            np.zeros(m, dtype=np.int64), np.zeros(m, dtype=np.int64), np.zeros(m))
+            np.zeros(m, dtype=np.int64), np.zeros(m, dtype=np.int64), np.zeros(m),
+            np.zeros((2 * n + 4 if schur else 0, size)))
 
 
 @numba.njit(cache=True)
 def work(store):
     """Borrowed :data:`Work` over the storage of :func:`allocate`."""
-    s = borrowed(store[0])
-    cable = Cables(s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10], s[11])
-    return Work(cable, borrowed(store[1]), borrowed(store[2]), borrowed(store[3]),
+    return Work(borrowed(store[0]), borrowed(store[1]), borrowed(store[2]), borrowed(store[3]),
                 borrowed(store[4]), borrowed(store[5]), borrowed(store[6]), borrowed(store[7]),
                 borrowed(store[8]), borrowed(store[9]), borrowed(store[10]),
-                borrowed(store[11]))
+                borrowed(store[11]), borrowed(store[12]))

@@ -52,8 +52,10 @@ def _weights(robot, model):
 
 def _solve_engine(robot, poses, model, objective, max_iterations):
     N, m = poses.shape[0], robot.n_cables
-    full = np.zeros((N, 6))
-    full[:, :poses.shape[1]] = poses
+    full = poses
+    if robot.rigid and poses.shape[1] == 3:       # a level platform: zero roll, pitch, yaw
+        full = np.zeros((N, 6))
+        full[:, :3] = poses
     out = _kernel.KernelOutput(
         status=np.empty(N, dtype=np.int8), iterations=np.empty(N, dtype=np.int64),
         residual=np.empty(N), **{k: np.empty((N, m)) for k in _kernel.KernelOutput._fields[3:]})
