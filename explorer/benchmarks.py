@@ -23,8 +23,15 @@ def uniform_poses(n, seed=20150101):
 
 
 def _time(function, repeat=2):
+    """Best wall time of ``repeat`` runs [s] and the last result.
+
+    The previous result is released before each run, so that a run reuses its memory
+    instead of paying the first touch of fresh pages again.
+    """
     best = np.inf
+    out = None
     for _ in range(repeat):
+        out = None
         start = time.perf_counter()
         out = function()
         best = min(best, time.perf_counter() - start)
@@ -122,7 +129,7 @@ def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1
     lines = [f"# explorer bench: {robot.name}, poses uniform in x {BOX['x']}, y {BOX['y']}, "
              f"z {BOX['z']} m; one core ({os.cpu_count()} on this machine); the 8-cable rows: "
              "rigid_poses() (x in [-24, 24], y in [-15, 15], z in [2, 20] m, angles in "
-             "[-0.1, 0.1] rad)",
+             "[-0.1, 0.1] rad); each row the best of two runs",
              "",
              "| what | poses | time [s] | per pose [us] | poses/s | notes |",
              "|---|---:|---:|---:|---:|---|"]
@@ -171,7 +178,7 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
         for design in range(spec.n_designs):           # the same pose-solves, one core
             design_robot = spec.design_robot(design)
             poses = spec.workspace.poses(design_robot)
-            seconds, _ = _time(lambda: solve_tensions(design_robot, poses))
+            seconds, _ = _time(lambda: solve_tensions(design_robot, poses), repeat=1)
             kernel_s += seconds
         kernel_rate = rows / kernel_s
         out = Path(tmp) / "out"

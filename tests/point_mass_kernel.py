@@ -1,6 +1,6 @@
-"""Compiled kernel: sag-coupled tension distribution of a point-mass platform, pose by pose.
+"""The retired specialised point-mass kernel, kept as a test oracle (was explorer/solvers).
 
-The problem solved at each pose (docs/physics.md §4-§5; retired from explorer/, kept as a test oracle), in the chord tensions ``x`` of the
+The problem solved at each pose (docs/physics.md §4-§5), in the chord tensions ``x`` of the
 cables (see :mod:`explorer.physics.catenary`)::
 
     minimise    f(x)                                  (objective)

@@ -68,7 +68,8 @@ from .tolerances import (
     POLISH_GAP,
 )
 
-__all__ = ["KernelOutput", "solve_batch"]
+__all__ = ["KernelOutput", "kernel_for", "solve_batch_active_set", "solve_batch_interior",
+           "solve_batch_min_max"]
 
 #: What :func:`solve_batch` writes, per pose (N,) or per pose and cable (N, m): the status
 #: code, iterations used, the equilibrium residual [N], and per cable H, V_A, T_A, T_B [N],
@@ -76,6 +77,18 @@ __all__ = ["KernelOutput", "solve_batch"]
 #: where the status is not ``ok``.
 KernelOutput = namedtuple("KernelOutput", "status iterations residual horizontal vertical "
                           "tension_platform tension_exit length lowest_z stretched_length")
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _yes(m):
+    """Return True, typed as a run-time bool (a literal argument would compile newton again)."""
+    return m >= 0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _one(m):
+    """Return 1, typed as a run-time integer (see :func:`_yes`)."""
+    return 1 if m >= 0 else 0
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -95,17 +108,20 @@ def _polish(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws, x_kee
             active[i] = -1
         elif hi[i] - x[i] < gap:
             active[i] = 1
-    polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, True, max_iter, ws)
+    polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m), max_iter,
+                           ws)
     return polished, its
 
 
 @numba.njit(cache=True, error_model="numpy")
 def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax, max_iter, ws,
-                    x_keep, scratch, reachable, converged_free):
+                    x_keep, scratch, reachable, converged_free, feasible_only):
     """Solve within the box by the interior strategy (point mass, inextensible cables).
 
     ``reachable``: the reach verdict proved the pose reachable for sure; ``converged_free``:
-    the free Newton iteration converged. Returns (verdict, iterations).
+    the free Newton iteration converged; ``scratch[4]``, ``scratch[5]``: the cables'
+    horizontal directions. Returns (verdict, iterations). Same arguments as
+    :func:`_solve_active_set` (``feasible_only`` is not used: min-max takes that one).
     """
     st = ws.cable
     active = ws.active
@@ -154,8 +170,8 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws, x_keep,
-                      scratch, feasible_only):
+def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax, max_iter,
+                      ws, x_keep, scratch, reachable, converged_free, feasible_only):
     """Solve within the box by the active-set strategy (any point in it: ``feasible_only``).
 
     Returns (verdict, iterations), verdict OK, INFEASIBLE_BOUNDS (proved) or NOT_CONVERGED;
@@ -176,7 +192,7 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter,
             x[i] = hi[i]
             active[i] = 1
         x_keep[i] = x[i]
-    ok, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, True, max_iter, ws)
+    ok, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m), max_iter, ws)
     total += its
     if ok and in_box(x, lo, hi):
         return OK, total
@@ -229,9 +245,34 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter,
     return OK, total
 
 
+@numba.njit(cache=True, error_model="numpy")
+def _min_max_refine(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, tcap, max_iter, ws, x_keep,
+                    x_best, K_t, r_t, d_t):
+    """min-max from a feasible start: the barrier on the epigraph, the bracket if it fails.
+
+    Returns the iterations used; ``x`` leaves with the answer.
+    """
+    m = x.shape[0]
+    for i in range(m):
+        x_keep[i] = x[i]
+        if math.isfinite(hi[i]):
+            span_i = hi[i] - lo[i]
+            x[i] = min(max(x[i], lo[i] + 1e-6 * span_i), hi[i] - 1e-6 * span_i)
+        else:
+            x[i] = max(x[i], lo[i] * (1.0 + 1e-6) + 1e-300)
+    done, total = epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, BARRIER_FACTOR * max_iter,
+                           ws, K_t, r_t, d_t, x_best)
+    if not done:
+        for i in range(m):
+            x[i] = x_keep[i]
+        total += min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws,
+                                 x_best)
+    return total
+
+
 @numba.njit(cache=True, error_model="numpy", nogil=True)
-def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                objective, max_iter, out):
+def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
+                 objective, max_iter, out, interior, min_max):
     """Solve every pose of ``poses`` [m, rad]; results go into ``out`` (KernelOutput).
 
     ``poses`` is (N, 6) ``x, y, z, roll, pitch, yaw`` for a rigid platform, (N, 3) or wider
@@ -259,13 +300,18 @@ def solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, t
     # those are made robust, they keep the rounding of the full solve.
     schur = (not rigid) and objective != MIN_MAX
     _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                 objective, max_iter, out, allocate(m, n, schur), owned)
+                 objective, max_iter, out, allocate(m, n, schur), owned, interior, min_max)
 
 
 @numba.njit(cache=True, error_model="numpy", nogil=True)
 def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                 objective, max_iter, out, store, owned):
-    """Run the pose loop of :func:`solve_batch` on borrowed views of ``store`` and ``owned``."""
+                 objective, max_iter, out, store, owned, interior, min_max):
+    """Run the pose loop of :func:`_solve_batch` on borrowed views of ``store`` and ``owned``.
+
+    ``interior`` and ``min_max`` are None or True, and decide at compile time which code this
+    specialisation holds (numba prunes ``is None`` branches on the argument's type): the
+    interior strategy instead of the active-set one, and the min-max refinement.
+    """
     N = poses.shape[0]
     m = exits.shape[0]
     n = 6 if rigid else 3
@@ -298,8 +344,6 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     ea = borrowed(ea)
     tmin = borrowed(tmin)
     tmax = borrowed(tmax)
-    interior = (not rigid) and inextensible(ea) and (objective == MIN_VARIANCE
-                                                     or objective == MIN_NORM)
     same_tmax = True
     for i in range(m):
         if tmax[i] != tmax[0]:
@@ -344,7 +388,8 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         for k in range(n):
             nu[k] = 0.0
         first = objective if objective != MIN_MAX else MIN_VARIANCE
-        newton(x, l, h, zero_w, inf_ea, A, B, W_hefty, first, mid, lo, hi, False, 1, ws)
+        newton(x, l, h, zero_w, inf_ea, A, B, W_hefty, first, mid, lo, hi, not _yes(m),
+               _one(m), ws)
         # a cable the straight problem leaves slack or pushing starts taut enough that its
         # sag stays a fraction of its chord (beta <= 1/2), and never below its lower bound;
         # the straight problem's multipliers are the first estimate of the catenary's
@@ -352,7 +397,8 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             floor = max(tmin[i], w[i] * chord[i], 1e-3 * scale / m)
             if not (x[i] > floor) or not math.isfinite(x[i]):
                 x[i] = floor
-        ok, total = newton(x, l, h, w, ea, A, B, W, first, mid, lo, hi, False, max_iter, ws)
+        ok, total = newton(x, l, h, w, ea, A, B, W, first, mid, lo, hi, not _yes(m), max_iter,
+                           ws)
         converged_free = ok
         if ok:
             ok = bounds_met(x, st, tmin, tmax)
@@ -376,36 +422,23 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                 out.iterations[p] = total
                 continue
             if not ok:
-                if interior:
-                    for i in range(m):
-                        scratch[4, i] = ux[i]
-                        scratch[5, i] = uy[i]
-                    verdict, its = _solve_interior(x, l, h, w, ea, A, B, W, first, mid, lo,
-                                                   hi, tmin, tmax, max_iter, ws, x_keep,
-                                                   scratch, reach == 1, converged_free)
-                else:
-                    verdict, its = _solve_active_set(x, l, h, w, ea, A, B, W, first, mid, lo,
-                                                     hi, max_iter, ws, x_keep, scratch,
-                                                     objective == MIN_MAX)
-                total += its
-        if verdict == OK and objective == MIN_MAX:
-            # from inside the box: the barrier on the epigraph; the bracket if it fails
-            for i in range(m):
-                x_keep[i] = x[i]
-                if math.isfinite(hi[i]):
-                    span_i = hi[i] - lo[i]
-                    x[i] = min(max(x[i], lo[i] + 1e-6 * span_i), hi[i] - 1e-6 * span_i)
-                else:
-                    x[i] = max(x[i], lo[i] * (1.0 + 1e-6) + 1e-300)
-            done, its = epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap,
-                                 BARRIER_FACTOR * max_iter, ws, K_t, r_t, d_t, x_best)
-            total += its
-            if not done:
                 for i in range(m):
-                    x[i] = x_keep[i]
-                its = min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter,
-                                      ws, x_best)
+                    scratch[4, i] = ux[i]
+                    scratch[5, i] = uy[i]
+                if interior is None:
+                    verdict, its = _solve_active_set(x, l, h, w, ea, A, B, W, first, mid, lo,
+                                                     hi, tmin, tmax, max_iter, ws, x_keep,
+                                                     scratch, reach == 1, converged_free,
+                                                     objective == MIN_MAX)
+                else:
+                    verdict, its = _solve_interior(x, l, h, w, ea, A, B, W, first, mid, lo, hi,
+                                                   tmin, tmax, max_iter, ws, x_keep, scratch,
+                                                   reach == 1, converged_free, False)
                 total += its
+        if min_max is not None:
+            if verdict == OK and objective == MIN_MAX:
+                total += _min_max_refine(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, tcap,
+                                         max_iter, ws, x_keep, x_best, K_t, r_t, d_t)
         if verdict == OK and (not ok or objective == MIN_MAX):
             evaluate(l, h, w, ea, x, st)
             if not bounds_met(x, st, tmin, tmax):
@@ -428,3 +461,41 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             out.length[p, i] = st[C_L0, i]
             out.lowest_z[p, i] = st[C_Z_LOW, i] + poses[p, 2] + arm[i, 2]
             out.stretched_length[p, i] = st[C_L, i]
+
+
+# -- the three compiled families: each compiles only the code its cases reach ---------------
+
+@numba.njit(cache=True, error_model="numpy", nogil=True)
+def solve_batch_interior(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
+                         objective, max_iter, out):
+    """:func:`_solve_batch` for a point mass with inextensible cables, min-variance or min-norm.
+
+    The interior strategy; no phase one, no min-max.
+    """
+    _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
+                 objective, max_iter, out, True, None)
+
+
+@numba.njit(cache=True, error_model="numpy", nogil=True)
+def solve_batch_active_set(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin,
+                           tmax, objective, max_iter, out):
+    """:func:`_solve_batch` for every other case but min-max: the active-set strategy."""
+    _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
+                 objective, max_iter, out, None, None)
+
+
+@numba.njit(cache=True, error_model="numpy", nogil=True)
+def solve_batch_min_max(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
+                        objective, max_iter, out):
+    """:func:`_solve_batch` for min-max: the active-set strategy, then the epigraph barrier."""
+    _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
+                 objective, max_iter, out, None, True)
+
+
+def kernel_for(rigid: bool, elastic: bool, objective: int):
+    """Return the compiled family that solves a batch of this kind (see the module notes)."""
+    if objective == MIN_MAX:
+        return solve_batch_min_max
+    if not rigid and not elastic and objective in (MIN_VARIANCE, MIN_NORM):
+        return solve_batch_interior
+    return solve_batch_active_set

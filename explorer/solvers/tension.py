@@ -60,11 +60,12 @@ def _solve_engine(robot, poses, model, objective, max_iterations):
         status=np.empty(N, dtype=np.int8), iterations=np.empty(N, dtype=np.int64),
         residual=np.empty(N), **{k: np.empty((N, m)) for k in _kernel.KernelOutput._fields[3:]})
     attach = robot.attachments if robot.rigid else np.zeros((m, 3))
-    _kernel.solve_batch(full, robot.exit_points, np.ascontiguousarray(attach),
-                        robot.centre_of_mass, robot.platform_mass * robot.gravity,
-                        robot.external_wrench, robot.rigid, _weights(robot, model),
-                        np.ascontiguousarray(robot.cable_stiffness), robot.min_tension,
-                        robot.max_tension, OBJECTIVES[objective], max_iterations, out)
+    solve_batch = _kernel.kernel_for(robot.rigid, robot.elastic, OBJECTIVES[objective])
+    solve_batch(full, robot.exit_points, np.ascontiguousarray(attach),
+                robot.centre_of_mass, robot.platform_mass * robot.gravity,
+                robot.external_wrench, robot.rigid, _weights(robot, model),
+                np.ascontiguousarray(robot.cable_stiffness), robot.min_tension,
+                robot.max_tension, OBJECTIVES[objective], max_iterations, out)
     return TensionResult(poses=poses, model=model, objective=objective, method="newton-kkt",
                          **out._asdict())
 
