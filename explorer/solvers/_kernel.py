@@ -291,14 +291,14 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     owned = (np.empty((16, m)), np.empty((7, m)), np.empty((2, n, m)), np.empty((2, n)),
              np.empty((m, 3)), np.empty((3, 3)), np.empty((size_t, size_t)),
              np.empty(size_t))
-    # The Schur-complement Newton step (_newton.schur_solve) serves the point mass; rigid
-    # platforms and min-max keep the full solve. Both answer the same systems, to round-off,
-    # but two algorithms downstream are sensitive to round-off in their start: min-max's
-    # epigraph barrier (a 1e-14 change of its start moved one pose in 1,000 of a random
-    # 5-cable robot by 8e-6) and, on the rigid robot, mid-range where its optimum is nearly
-    # flat (1 % of the poses reach another point within 2e-5 of the same objective). Until
-    # those are made robust, they keep the rounding of the full solve.
-    schur = (not rigid) and objective != MIN_MAX
+    # The Schur-complement Newton step (_newton.schur_solve, equal to the full solve to
+    # round-off: tests/test_schur.py) serves the point mass with min-variance or min-norm.
+    # The other cases keep the full solve's rounding, because their answers are sensitive to
+    # round-off: min-max's epigraph barrier (a 1e-14 change of its start moved one pose in
+    # 1,000 of a random 5-cable robot by 8e-6), and mid-range, whose optimum is nearly flat
+    # where many bounds are close (on 10^5 poses of random 4-6 cable robots, and on 1 % of the
+    # rigid robot's, it reached other points of nearly the same objective).
+    schur = (not rigid) and (objective == MIN_VARIANCE or objective == MIN_NORM)
     _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
                  objective, max_iter, out, allocate(m, n, schur), owned, interior, min_max)
 

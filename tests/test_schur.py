@@ -1,0 +1,50 @@
+"""The Schur-complement Newton-KKT step equals the full system's LU solution."""
+
+import numpy as np
+
+from explorer.solvers._newton import MID_RANGE, MIN_NORM, MIN_VARIANCE, lin_solve, schur_solve
+from explorer.solvers._work import C_ALPHA
+
+
+def _full(Hm, J, free, r):
+    """The KKT system on the free cables, solved densely by numpy (the reference)."""
+    nf, n = len(free), J.shape[0]
+    K = np.zeros((nf + n, nf + n))
+    K[:nf, :nf] = Hm[np.ix_(free, free)]
+    K[:nf, nf:] = J[:, free].T
+    K[nf:, :nf] = J[:, free]
+    return np.linalg.solve(K, r[:nf + n])
+
+
+def test_schur_step_equals_the_full_solve():
+    """Random KKT systems of the kernel's form (docs/physics.md §5): Hm = D - c a a^T with
+    c = 2/m^2 (min-variance) or 0, J any n x m, any free subset of size >= n; the Schur
+    complement's step and multipliers equal numpy's dense solve to 1e-10 relative."""
+    rng = np.random.default_rng(5)
+    for trial in range(300):
+        m = int(rng.integers(4, 9))
+        n = 3 if m < 6 else int(rng.choice([3, 6]))
+        objective = [MIN_VARIANCE, MIN_NORM, MID_RANGE][trial % 3]
+        st = np.zeros((12, m))
+        st[C_ALPHA] = rng.uniform(0.2, 1.0, m)
+        c = 2.0 / m**2 if objective == MIN_VARIANCE else 0.0
+        D = rng.uniform(0.01, 2.0, m)
+        Hm = np.diag(D) - c * np.outer(st[C_ALPHA], st[C_ALPHA])
+        J = rng.normal(size=(n, m))
+        nf = int(rng.integers(n, m + 1))
+        free = np.sort(rng.choice(m, nf, replace=False)).astype(np.int64)
+        r = rng.normal(size=m + n + 1)
+        expected = _full(Hm, J, free, r)
+        S = np.zeros((2 * n + 4, m + n + 1))
+        got = r.copy()
+        assert schur_solve(objective, st, Hm, J, np.r_[free, np.zeros(m - nf, np.int64)], nf,
+                           got, S)
+        np.testing.assert_allclose(got[:nf + n], expected, rtol=1e-10,
+                                   atol=1e-10 * np.max(np.abs(expected)))
+        K = np.zeros((m + n + 1, m + n + 1))
+        K[:nf + n, :nf + n] = np.block([[Hm[np.ix_(free, free)], J[:, free].T],
+                                        [J[:, free], np.zeros((n, n))]])
+        lu = r.copy()
+        assert lin_solve(K, lu, nf + n)
+        np.testing.assert_allclose(lu[:nf + n], expected, rtol=1e-9,
+                                   atol=1e-9 * np.max(np.abs(expected)))
