@@ -84,6 +84,7 @@ def _check(args) -> int:
     from .study.spec import load_study
 
     study = load_study(args.study)
+    _warn_unit_slips(study)
     grid = ", ".join(f"{k} ({len(v)})" for k, v in study.grid) or "none"
     print(f"study {study.name}: valid")
     r = study.robot
@@ -108,7 +109,22 @@ def _check(args) -> int:
     if study.reference is not None:
         print(f"  reference:  {len(study.reference.claims)} claims on "
               f"{study.reference.trajectory}")
+    from .runner.estimate import cost_lines, estimate_cost
+
+    lines, warnings = cost_lines(estimate_cost(study))
+    for line in lines:
+        print(f"  {line}")
+    for warning in warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     return 0
+
+
+def _warn_unit_slips(study) -> None:
+    """Print one ``warning:`` line per input that looks like a unit slip (nothing refused)."""
+    from .study.sanity import unit_slip_warnings
+
+    for warning in unit_slip_warnings(study):
+        print(f"warning: {warning}", file=sys.stderr)
 
 
 def _run(args) -> int:
@@ -120,6 +136,7 @@ def _run(args) -> int:
     study = load_study(args.study)
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers must be >= 1, got {args.workers}")
+    _warn_unit_slips(study)
     run = run_study(study, args.out, scheduler=args.scheduler, workers=args.workers,
                     fresh=args.fresh)
     rate = run.rows_solved / run.seconds if run.seconds > 0 else 0.0
