@@ -20,13 +20,26 @@ __all__ = ["cable_interval", "lower_end"]
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _truth(x):
+    """Return True for any float ``x``, typed as a run-time bool.
+
+    A literal ``True`` or ``False`` argument makes numba compile the callee once more for it.
+    """
+    return x == x or x != x
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _tension_of(l, h, w, ea, logx, upper):
     """Largest (``upper``) or smallest tension along a cable at chord tension exp(logx).
 
     Where the elastic solution does not exist in floating point (slack cables hanging a
     weight of 1e12 N and more, met only by the interval search) the inextensible values
     stand in: the smallest tension is H in both, the largest is far above any bound in both.
+    ``ea`` None: an inextensible cable (what ``ea = inf`` gives, without the elastic code).
     """
+    if ea is None:
+        s = cable_kernel(l, h, w, math.exp(logx))
+        return max(s.T_A, s.T_B) if upper else s.T_low
     r = elastic_kernel(l, h, w, ea, math.exp(logx))
     if math.isnan(r.T_A):
         s = cable_kernel(l, h, w, math.exp(logx))
@@ -71,28 +84,30 @@ def _crossing(l, h, w, ea, a, b, target, upper):
 def lower_end(l, h, w, ea, tmin, tmax):
     """Smallest chord tension with T_min <= the smallest tension along the cable [N].
 
-    Searched up to ``10 tmax``; returns ``inf`` when even that is too slack.
+    Searched up to ``10 tmax``; returns ``inf`` when even that is too slack. ``ea`` is
+    ``inf`` or None for an inextensible cable.
     """
     if w == 0.0:
         return max(tmin, 1e-300)
+    upper = not _truth(tmax)        # False, a run-time bool: the smallest tension
     c = math.sqrt(l * l + h * h)
     small = math.log(1e-14 * (w * c + tmax + 1.0))
     big = math.log(tmax * 10.0 + 1.0)
-    if _tension_of(l, h, w, ea, small, False) >= tmin:
+    if _tension_of(l, h, w, ea, small, upper) >= tmin:
         return math.exp(small)
-    if _tension_of(l, h, w, ea, big, False) < tmin:
+    if _tension_of(l, h, w, ea, big, upper) < tmin:
         return math.inf
-    return math.exp(_crossing(l, h, w, ea, small, big, tmin, False))
+    return math.exp(_crossing(l, h, w, ea, small, big, tmin, upper))
 
 
 @numba.njit(cache=True, error_model="numpy")
 def cable_interval(l, h, w, ea, tmin, tmax):
     """Chord-tension interval [lo, hi] where T_min <= smallest and largest tension <= T_max.
 
-    ``ea = inf`` for an inextensible cable. From a moderately taut reference (``x = 10 w c``)
-    each end is found by regula falsi on log x; golden section looks for the minimum of the
-    largest tension only when the reference itself breaks T_max. Returns (lo, hi); lo > hi
-    when empty.
+    ``ea = inf`` (or None) for an inextensible cable. From a moderately taut reference
+    (``x = 10 w c``) each end is found by regula falsi on log x; golden section looks for the
+    minimum of the largest tension only when the reference itself breaks T_max. Returns
+    (lo, hi); lo > hi when empty.
     """
     c = math.sqrt(l * l + h * h)
     if w == 0.0:
@@ -100,42 +115,43 @@ def cable_interval(l, h, w, ea, tmin, tmax):
     small = math.log(1e-14 * (w * c + tmax + 1.0))
     big = math.log(tmax * 10.0 + 1.0)
     lo_min = lower_end(l, h, w, ea, tmin, tmax)
+    upper = _truth(tmax)            # True, a run-time bool: the largest tension
     if lo_min > tmax * 10.0:
         return 1.0, 0.0
     ref = math.log(max(10.0 * w * c, 1e-300))
     ref = min(max(ref, small), big)
-    if _tension_of(l, h, w, ea, ref, True) > tmax:
+    if _tension_of(l, h, w, ea, ref, upper) > tmax:
         a = small
         b = big
         gr = 0.6180339887498949
         x1 = b - gr * (b - a)
         x2 = a + gr * (b - a)
-        f1 = _tension_of(l, h, w, ea, x1, True)
-        f2 = _tension_of(l, h, w, ea, x2, True)
+        f1 = _tension_of(l, h, w, ea, x1, upper)
+        f2 = _tension_of(l, h, w, ea, x2, upper)
         for _ in range(GOLDEN_ITERATIONS):
             if f1 < f2:
                 b = x2
                 x2 = x1
                 f2 = f1
                 x1 = b - gr * (b - a)
-                f1 = _tension_of(l, h, w, ea, x1, True)
+                f1 = _tension_of(l, h, w, ea, x1, upper)
             else:
                 a = x1
                 x1 = x2
                 f1 = f2
                 x2 = a + gr * (b - a)
-                f2 = _tension_of(l, h, w, ea, x2, True)
+                f2 = _tension_of(l, h, w, ea, x2, upper)
             if min(f1, f2) <= tmax or b - a < 1e-12:
                 break
         ref = x1 if f1 <= f2 else x2
-        if _tension_of(l, h, w, ea, ref, True) > tmax:
+        if _tension_of(l, h, w, ea, ref, upper) > tmax:
             return 1.0, 0.0
-    if _tension_of(l, h, w, ea, small, True) <= tmax:
+    if _tension_of(l, h, w, ea, small, upper) <= tmax:
         lo_up = math.exp(small)
     else:
-        lo_up = math.exp(_crossing(l, h, w, ea, small, ref, tmax, True))
-    if _tension_of(l, h, w, ea, big, True) <= tmax:
+        lo_up = math.exp(_crossing(l, h, w, ea, small, ref, tmax, upper))
+    if _tension_of(l, h, w, ea, big, upper) <= tmax:
         hi_up = math.exp(big)
     else:
-        hi_up = math.exp(_crossing(l, h, w, ea, ref, big, tmax, True))
+        hi_up = math.exp(_crossing(l, h, w, ea, ref, big, tmax, upper))
     return max(lo_min, lo_up), hi_up

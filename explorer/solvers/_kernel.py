@@ -55,9 +55,23 @@ from ._newton import (
     inextensible,
     newton,
     residual,
+    stiffness,
 )
 from ._phase_one import phase_one
-from ._work import C_ALPHA, C_H, C_L, C_L0, C_T_A, C_T_B, C_V, C_Z_LOW, allocate, borrowed, work
+from ._work import (
+    C_ALPHA,
+    C_H,
+    C_L,
+    C_L0,
+    C_T_A,
+    C_T_B,
+    C_V,
+    C_Z_LOW,
+    allocate,
+    borrowed,
+    borrowed_or_none,
+    work,
+)
 from .feasibility import certificate, pairwise_certificate, reach_verdict
 from .status import INFEASIBLE_BOUNDS, INFEASIBLE_REACH, NOT_CONVERGED, OK
 from .tolerances import (
@@ -92,15 +106,14 @@ def _one(m):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _polish(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws, x_keep):
-    """Active-set Newton from the barrier's answer; keeps that answer if the polish fails.
+def _polish_start(x, lo, hi, active, x_keep):
+    """Keep the barrier's answer in ``x_keep`` and mark the bounds the polish starts on.
 
-    Bounds within POLISH_GAP of the box width are taken as active. Returns (polished,
-    iterations); ``x`` leaves with the answer.
+    Bounds within POLISH_GAP of the box width are taken as active. The polish itself is the
+    caller's active-set Newton call (a compiled helper around it would compile newton's
+    whole call tree once more).
     """
-    active = ws.active
-    m = x.shape[0]
-    for i in range(m):
+    for i in range(x.shape[0]):
         x_keep[i] = x[i]
         gap = POLISH_GAP * (hi[i] - lo[i])
         active[i] = 0
@@ -108,9 +121,6 @@ def _polish(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws, x_kee
             active[i] = -1
         elif hi[i] - x[i] < gap:
             active[i] = 1
-    polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m), max_iter,
-                           ws)
-    return polished, its
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -155,8 +165,10 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
     ok, total = barrier(x, l, h, w, ea, A, B, W, objective, mid, lo, hi,
                         BARRIER_FACTOR * max_iter, ws)
     if ok:
-        polished, its = _polish(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws,
-                                x_keep)
+        # the polish: active-set Newton from the barrier's answer, which is kept if it fails
+        _polish_start(x, lo, hi, active, x_keep)
+        polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m),
+                               max_iter, ws)
         total += its
         evaluate(l, h, w, ea, x, st)
         if not (polished and bounds_met(x, st, tmin, tmax)):
@@ -235,8 +247,9 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
             x[i] = x_keep[i]
         evaluate(l, h, w, ea, x, st)
         return NOT_CONVERGED, total
-    polished, its = _polish(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws,
-                            x_keep)
+    _polish_start(x, lo, hi, active, x_keep)
+    polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m), max_iter,
+                           ws)
     total += its
     if not (polished and in_box(x, lo, hi)):
         for i in range(m):
@@ -270,7 +283,6 @@ def _min_max_refine(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, tcap, max_iter,
     return total
 
 
-@numba.njit(cache=True, error_model="numpy", nogil=True)
 def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
                  objective, max_iter, out, interior, min_max):
     """Solve every pose of ``poses`` [m, rad]; results go into ``out`` (KernelOutput).
@@ -282,12 +294,20 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     mass [m] of a rigid platform (``rigid``); ``weight`` = m g [N]; ``wrench`` (6,) the
     external wrench [N, N m]; ``w`` (m,) [N/m] is zero for the massless straight model;
     ``ea`` (m,) [N] is ``inf`` for inextensible cables; ``tmin``, ``tmax`` (m,) [N];
-    ``objective`` a code of :mod:`explorer.solvers._newton`.
+    ``objective`` a code of :mod:`explorer.solvers._newton`; ``interior`` and ``min_max``
+    True or None (see :func:`_solve_poses`).
+
+    A robot whose cables are all inextensible is solved with ``ea`` None, which leaves the
+    elastic cable's code out of the compiled family (:func:`~._newton.stiffness`).
+
+    Plain Python: it allocates the work arrays, which it holds until the compiled pose loop
+    (:func:`_solve_poses`) returns. Numba links and optimises the whole call tree again for
+    every compiled caller, so a compiled wrapper here would cost its family's compile time
+    once more.
     """
     m = exits.shape[0]
     n = 6 if rigid else 3
     size_t = m + 1 + n
-    # the storage of every work array, owned here (alive until _solve_poses returns)
     owned = (np.empty((16, m)), np.empty((7, m)), np.empty((2, n, m)), np.empty((2, n)),
              np.empty((m, 3)), np.empty((3, 3)), np.empty((size_t, size_t)),
              np.empty(size_t))
@@ -299,18 +319,22 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     # where many bounds are close (on 10^5 poses of random 4-6 cable robots, and on 1 % of the
     # rigid robot's, it reached other points of nearly the same objective).
     schur = (not rigid) and (objective == MIN_VARIANCE or objective == MIN_NORM)
-    _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                 objective, max_iter, out, allocate(m, n, schur), owned, interior, min_max)
+    stiff = None if not np.any(np.isfinite(ea)) else ea
+    _solve_poses(poses, exits, attach, com, weight, wrench, bool(rigid), w, stiff, tmin, tmax,
+                 int(objective), int(max_iter), out, allocate(m, n, schur), owned, interior,
+                 None if interior else True, min_max)
 
 
 @numba.njit(cache=True, error_model="numpy", nogil=True)
 def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                 objective, max_iter, out, store, owned, interior, min_max):
+                 objective, max_iter, out, store, owned, interior, active_set, min_max):
     """Run the pose loop of :func:`_solve_batch` on borrowed views of ``store`` and ``owned``.
 
-    ``interior`` and ``min_max`` are None or True, and decide at compile time which code this
-    specialisation holds (numba prunes ``is None`` branches on the argument's type): the
-    interior strategy instead of the active-set one, and the min-max refinement.
+    ``interior``, ``active_set`` and ``min_max`` are None or True, and decide at compile time
+    which code this specialisation holds: the interior strategy, the active-set one (exactly
+    one of the two is True), and the min-max refinement. Numba prunes an ``x is not None``
+    branch when ``x`` is None-typed; a run-time bool from Python keeps its branch (only a
+    literal argument would let numba prune on its value, and Python cannot pass one).
     """
     N = poses.shape[0]
     m = exits.shape[0]
@@ -324,11 +348,10 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     l, h, chord = vectors[0], vectors[1], vectors[2]
     x, lo, hi, mid = vectors[3], vectors[4], vectors[5], vectors[6]
     x_keep, x_best, ux, uy = vectors[7], vectors[8], vectors[9], vectors[10]
-    angles, zero_w, inf_ea, d_t = vectors[11], vectors[12], vectors[13], vectors[14]
+    angles, zero_w, d_t = vectors[11], vectors[12], vectors[14]
     scratch = borrowed(owned[1])
     for i in range(m):
         zero_w[i] = 0.0
-        inf_ea[i] = math.inf
     rows = borrowed(owned[2])
     A, B = rows[0], rows[1]
     W = borrowed(owned[3])[0]
@@ -341,7 +364,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     exits = borrowed(exits)
     attach = borrowed(attach)
     w = borrowed(w)
-    ea = borrowed(ea)
+    ea = borrowed_or_none(ea)
     tmin = borrowed(tmin)
     tmax = borrowed(tmax)
     same_tmax = True
@@ -388,8 +411,9 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         for k in range(n):
             nu[k] = 0.0
         first = objective if objective != MIN_MAX else MIN_VARIANCE
-        newton(x, l, h, zero_w, inf_ea, A, B, W_hefty, first, mid, lo, hi, not _yes(m),
-               _one(m), ws)
+        # (the cables' own stiffness: massless cables evaluate to the same pulls, slopes and
+        # curvatures whatever their stiffness, and one newton specialisation serves both calls)
+        newton(x, l, h, zero_w, ea, A, B, W_hefty, first, mid, lo, hi, not _yes(m), _one(m), ws)
         # a cable the straight problem leaves slack or pushing starts taut enough that its
         # sag stays a fraction of its chord (beta <= 1/2), and never below its lower bound;
         # the straight problem's multipliers are the first estimate of the catenary's
@@ -409,12 +433,13 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             # T_max (then t < T_max bounds every cable's largest tension)
             tcap = tmax[0]
             for i in range(m):
-                lo[i] = lower_end(l[i], h[i], w[i], ea[i], tmin[i], tmax[i])
+                lo[i] = lower_end(l[i], h[i], w[i], stiffness(ea, i), tmin[i], tmax[i])
                 hi[i] = math.inf
         if not ok or (objective == MIN_MAX and not math.isfinite(tcap)):
             empty = False
             for i in range(m):
-                lo[i], hi[i] = cable_interval(l[i], h[i], w[i], ea[i], tmin[i], tmax[i])
+                lo[i], hi[i] = cable_interval(l[i], h[i], w[i], stiffness(ea, i), tmin[i],
+                                              tmax[i])
                 if lo[i] > hi[i]:
                     empty = True
             if empty:
@@ -425,12 +450,13 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                 for i in range(m):
                     scratch[4, i] = ux[i]
                     scratch[5, i] = uy[i]
-                if interior is None:
+                verdict, its = NOT_CONVERGED, 0
+                if active_set is not None:
                     verdict, its = _solve_active_set(x, l, h, w, ea, A, B, W, first, mid, lo,
                                                      hi, tmin, tmax, max_iter, ws, x_keep,
                                                      scratch, reach == 1, converged_free,
                                                      objective == MIN_MAX)
-                else:
+                if interior is not None:
                     verdict, its = _solve_interior(x, l, h, w, ea, A, B, W, first, mid, lo, hi,
                                                    tmin, tmax, max_iter, ws, x_keep, scratch,
                                                    reach == 1, converged_free, False)
@@ -465,7 +491,6 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
 
 # -- the three compiled families: each compiles only the code its cases reach ---------------
 
-@numba.njit(cache=True, error_model="numpy", nogil=True)
 def solve_batch_interior(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
                          objective, max_iter, out):
     """:func:`_solve_batch` for a point mass with inextensible cables, min-variance or min-norm.
@@ -476,7 +501,6 @@ def solve_batch_interior(poses, exits, attach, com, weight, wrench, rigid, w, ea
                  objective, max_iter, out, True, None)
 
 
-@numba.njit(cache=True, error_model="numpy", nogil=True)
 def solve_batch_active_set(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin,
                            tmax, objective, max_iter, out):
     """:func:`_solve_batch` for every other case but min-max: the active-set strategy."""
@@ -484,7 +508,6 @@ def solve_batch_active_set(poses, exits, attach, com, weight, wrench, rigid, w, 
                  objective, max_iter, out, None, None)
 
 
-@numba.njit(cache=True, error_model="numpy", nogil=True)
 def solve_batch_min_max(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
                         objective, max_iter, out):
     """:func:`_solve_batch` for min-max: the active-set strategy, then the epigraph barrier."""

@@ -12,7 +12,7 @@ import numba
 import numpy as np
 
 from ._intervals import cable_interval
-from ._newton import bounds_met, evaluate, jacobian, lin_solve, residual, residual_l1
+from ._newton import bounds_met, evaluate, jacobian, lin_solve, residual, residual_l1, stiffness
 from ._phase_one import phase_one
 from ._work import C_ALPHA, C_D2V, C_DL0, C_DV, C_H, C_L0, C_T_A, C_T_B, C_V
 from .feasibility import certificate
@@ -253,7 +253,8 @@ def min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws, x
         t = min(max(t, t_lo + 0.3 * tol), t_hi - 0.3 * tol)
         empty = False
         for i in range(m):
-            lo[i], hi[i] = cable_interval(l[i], h[i], w[i], ea[i], tmin[i], min(t, tmax[i]))
+            lo[i], hi[i] = cable_interval(l[i], h[i], w[i], stiffness(ea, i), tmin[i],
+                                          min(t, tmax[i]))
             if lo[i] > hi[i]:
                 empty = True
         if empty:

@@ -14,6 +14,7 @@ import math
 import numba
 import numpy as np
 
+from ..physics.catenary import cable_kernel
 from ..physics.elastic import elastic_kernel
 from ._work import C_ALPHA, C_D2V, C_DL0, C_DV, C_H, C_L, C_L0, C_T_A, C_T_B, C_T_LOW, C_V, C_Z_LOW
 from .tolerances import (
@@ -29,7 +30,7 @@ from .tolerances import (
 
 __all__ = ["MID_RANGE", "MIN_MAX", "MIN_NORM", "MIN_VARIANCE", "barrier", "bounds_met",
            "evaluate", "hessian", "in_box", "inextensible", "jacobian", "lin_solve", "newton",
-           "objective_value", "residual", "residual_l1", "schur_solve"]
+           "objective_value", "residual", "residual_l1", "schur_solve", "stiffness"]
 
 # objective codes of the kernel (names in explorer.solvers.tension.OBJECTIVES)
 MIN_VARIANCE = 0
@@ -71,8 +72,41 @@ def lin_solve(K, rhs, n):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def stiffness(ea, i):
+    """Cable i's axial stiffness [N] from ``ea`` (m,); None when ``ea`` is None (inextensible).
+
+    An ``ea`` of None (:func:`explorer.solvers._kernel._solve_batch` passes it for inextensible
+    robots) lets numba leave the elastic cable's code out: every ``ea is None`` branch is
+    decided at compile time by the argument's type.
+    """
+    if ea is None:
+        return None
+    return ea[i]
+
+
+@numba.njit(cache=True, error_model="numpy")
 def evaluate(l, h, w, ea, x, st):
-    """Evaluate every cable at ``x`` [N] into ``st`` (12, m), rows :data:`~._work.CABLE_ROWS`."""
+    """Evaluate every cable at ``x`` [N] into ``st`` (12, m), rows :data:`~._work.CABLE_ROWS`.
+
+    ``ea`` None: inextensible cables, the values :func:`~explorer.physics.elastic.elastic_kernel`
+    gives for ``ea = inf`` (the catenary's, ``L = L0``, ``dL0`` NaN) without its code.
+    """
+    if ea is None:
+        for i in range(l.shape[0]):
+            s = cable_kernel(l[i], h[i], w[i], x[i])
+            st[C_H, i] = s.H
+            st[C_V, i] = s.V_A
+            st[C_T_A, i] = s.T_A
+            st[C_T_B, i] = s.T_B
+            st[C_T_LOW, i] = s.T_low
+            st[C_L0, i] = s.L0
+            st[C_Z_LOW, i] = s.z_low
+            st[C_DV, i] = s.dV
+            st[C_D2V, i] = s.d2V
+            st[C_ALPHA, i] = s.alpha
+            st[C_L, i] = s.L0
+            st[C_DL0, i] = math.nan
+        return
     for i in range(l.shape[0]):
         r = elastic_kernel(l[i], h[i], w[i], ea[i], x[i])
         st[C_H, i] = r.H
@@ -279,7 +313,7 @@ def newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, bounded, max_iter, w
         residual(x, st, A, B, W, c)
         jacobian(st, A, B, J)
         hessian(x, st, objective, mid, nu, B, grad, Hm)
-        nf = 0
+        nf = np.int64(0)    # not the literal 0: a call with it would compile schur_solve twice
         for i in range(m):
             if active[i] == 0:
                 free[nf] = i
@@ -509,6 +543,8 @@ def bounds_met(x, st, tmin, tmax):
 
 @numba.njit(cache=True, error_model="numpy")
 def inextensible(ea):
+    if ea is None:
+        return True
     for i in range(ea.shape[0]):
         if math.isfinite(ea[i]):
             return False

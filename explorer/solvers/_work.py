@@ -3,9 +3,10 @@
 Numba counts references to every array it passes to a compiled function: two atomic
 operations per array argument per call, which measured about 35 % of the kernel's time on the
 camera robot (perf: ``NRT_incref`` / ``NRT_decref``). The kernel's arrays all live in one
-batch call (:func:`explorer.solvers._kernel.solve_batch`), which owns them until it returns,
-so its helpers take *borrowed* views without a reference count (:func:`borrowed`): the same
-memory, read and written as usual.
+batch call (:func:`explorer.solvers._kernel.solve_batch_interior` and its siblings allocate
+them and hold them until the compiled pose loop returns), so its helpers take *borrowed*
+views without a reference count (:func:`borrowed`): the same memory, read and written as
+usual.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["CABLE_ROWS", "Work", "allocate", "borrowed", "work"]
+__all__ = ["CABLE_ROWS", "Work", "allocate", "borrowed", "borrowed_or_none", "work"]
 
 #: Rows of ``Work.cable`` (12, m): every cable evaluated at the current chord tensions, the
 #: fields of :data:`explorer.physics.elastic.ElasticEval` in its order (``V`` is ``V_A``). One
@@ -54,11 +55,20 @@ def borrowed(a):
 
 
 @numba.njit(cache=True)
+def borrowed_or_none(a):
+    """:func:`borrowed` for an array, None for None (chosen at compile time by the type)."""
+    if a is None:
+        return None
+    return borrowed(a)
+
+
 def allocate(m, n, schur=True):
     """Storage of the work arrays (owned by the caller, alive for the whole batch).
 
-    Without ``schur`` the Schur-complement work space is empty, and every Newton-KKT system
-    is solved in full (:func:`explorer.solvers._newton.schur_solve`).
+    Plain numpy, called from Python: the compiled pose loop receives the storage as an
+    argument (one compiled level less to link and optimise). Without ``schur`` the
+    Schur-complement work space is empty, and every Newton-KKT system is solved in full
+    (:func:`explorer.solvers._newton.schur_solve`).
     """
     size = m + n + 1
     return (np.zeros((12, m)), np.zeros(n), np.zeros((n, m)), np.zeros((m, m)), np.zeros(m),

@@ -22,6 +22,7 @@ import numba
 
 from ..physics.catenary import cable_kernel
 from ..physics.elastic import elastic_kernel
+from ._newton import stiffness
 from .tolerances import (
     CERTIFICATE_TOL,
     COMPASS_STEPS,
@@ -181,10 +182,10 @@ def _dual_bound(l, h, w, ax, ay, lo, hi, infl, lam0, lam1, W, upper):
         s = lam0 * ax[i] + lam1 * ay[i]
         cut = min(max(infl[i], lo[i]), hi[i])
         if upper:
-            v = _extreme_1d(l[i], h[i], w[i], s, lo[i], cut, True)
+            v = _extreme_1d(l[i], h[i], w[i], s, lo[i], cut, upper)
             v = max(v, cable_kernel(l[i], h[i], w[i], hi[i]).V_A - s * hi[i])
         else:
-            v = _extreme_1d(l[i], h[i], w[i], s, cut, hi[i], False)
+            v = _extreme_1d(l[i], h[i], w[i], s, cut, hi[i], upper)
             v = min(v, cable_kernel(l[i], h[i], w[i], lo[i]).V_A - s * lo[i])
         total += v
     return total
@@ -249,7 +250,18 @@ def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay
 
 @numba.njit(cache=True, error_model="numpy")
 def _dv(l, h, w, ea, x):
+    """``dV/dx`` of a cable; ``ea`` None: inextensible (what ``ea = inf`` gives)."""
+    if ea is None:
+        return cable_kernel(l, h, w, x).dV
     return elastic_kernel(l, h, w, ea, x).dV
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _v(l, h, w, ea, x):
+    """``V_A`` of a cable; ``ea`` None: inextensible (what ``ea = inf`` gives)."""
+    if ea is None:
+        return cable_kernel(l, h, w, x).V_A
+    return elastic_kernel(l, h, w, ea, x).V_A
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -263,10 +275,10 @@ def _max_1d(l, h, w, ea, p, q, a, b):
     bisection, and the concavity bound ``g(y) + |g'(y)| (bracket width)`` covers the rest; on
     the piece where g is convex the maximum is an endpoint.
     """
-    ga = p * a + q * elastic_kernel(l, h, w, ea, a).V_A
+    ga = p * a + q * _v(l, h, w, ea, a)
     if not (b > a):
         return ga
-    gb = p * b + q * elastic_kernel(l, h, w, ea, b).V_A
+    gb = p * b + q * _v(l, h, w, ea, b)
     best = max(ga, gb)
     if q == 0.0:
         return best
@@ -295,7 +307,7 @@ def _max_1d(l, h, w, ea, p, q, a, b):
             f2 = _dv(l, h, w, ea, math.exp(y2))
     xi = math.exp(0.5 * (u0 + u1))
     xi = min(max(xi, a), b)
-    best = max(best, p * xi + q * elastic_kernel(l, h, w, ea, xi).V_A)
+    best = max(best, p * xi + q * _v(l, h, w, ea, xi))
     # g concave where q V'' < 0: below the inflection for q > 0, above it for q < 0
     lo_, hi_ = (a, xi) if q > 0.0 else (xi, b)
     if hi_ > lo_:
@@ -312,7 +324,7 @@ def _max_1d(l, h, w, ea, p, q, a, b):
                 if hi_ - lo_ <= 1e-15 * hi_:
                     break
             for y in (lo_, hi_):
-                gy = p * y + q * elastic_kernel(l, h, w, ea, y).V_A
+                gy = p * y + q * _v(l, h, w, ea, y)
                 slope = abs(p + q * _dv(l, h, w, ea, y))
                 best = max(best, gy + slope * (hi_ - lo_))
     return best
@@ -340,7 +352,7 @@ def certificate(l, h, w, ea, A, B, W, lo, hi, lam):
         for k in range(n):
             p += lam[k] * A[k, i]
             q += lam[k] * B[k, i]
-        v = _max_1d(l[i], h[i], w[i], ea[i], p, q, lo[i], hi[i])
+        v = _max_1d(l[i], h[i], w[i], stiffness(ea, i), p, q, lo[i], hi[i])
         total += v
         size += abs(v)
     return total < lw - CERTIFICATE_TOL * (lnorm + size)
