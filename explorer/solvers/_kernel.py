@@ -106,6 +106,18 @@ def _one(m):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _like(ea, inf_ea):
+    """``inf_ea`` where ``ea`` is an array, None where it is None (decided by the type).
+
+    The straight start's stiffness: inextensible, of the same type as ``ea`` so that one
+    newton specialisation serves the straight start and the catenary.
+    """
+    if ea is None:
+        return None
+    return borrowed(inf_ea)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _polish_start(x, lo, hi, active, x_keep):
     """Keep the barrier's answer in ``x_keep`` and mark the bounds the polish starts on.
 
@@ -123,7 +135,7 @@ def _polish_start(x, lo, hi, active, x_keep):
             active[i] = 1
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax, max_iter, ws,
                     x_keep, scratch, reachable, converged_free, feasible_only):
     """Solve within the box by the interior strategy (point mass, inextensible cables).
@@ -181,7 +193,7 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
     return (OK if ok else NOT_CONVERGED), total
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax, max_iter,
                       ws, x_keep, scratch, reachable, converged_free, feasible_only):
     """Solve within the box by the active-set strategy (any point in it: ``feasible_only``).
@@ -258,7 +270,7 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
     return OK, total
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _min_max_refine(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, tcap, max_iter, ws, x_keep,
                     x_best, K_t, r_t, d_t):
     """min-max from a feasible start: the barrier on the epigraph, the bracket if it fails.
@@ -348,10 +360,11 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     l, h, chord = vectors[0], vectors[1], vectors[2]
     x, lo, hi, mid = vectors[3], vectors[4], vectors[5], vectors[6]
     x_keep, x_best, ux, uy = vectors[7], vectors[8], vectors[9], vectors[10]
-    angles, zero_w, d_t = vectors[11], vectors[12], vectors[14]
+    angles, zero_w, inf_ea, d_t = vectors[11], vectors[12], vectors[13], vectors[14]
     scratch = borrowed(owned[1])
     for i in range(m):
         zero_w[i] = 0.0
+        inf_ea[i] = math.inf
     rows = borrowed(owned[2])
     A, B = rows[0], rows[1]
     W = borrowed(owned[3])[0]
@@ -364,6 +377,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     exits = borrowed(exits)
     attach = borrowed(attach)
     w = borrowed(w)
+    straight_ea = _like(ea, inf_ea)
     ea = borrowed_or_none(ea)
     tmin = borrowed(tmin)
     tmax = borrowed(tmax)
@@ -411,9 +425,8 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         for k in range(n):
             nu[k] = 0.0
         first = objective if objective != MIN_MAX else MIN_VARIANCE
-        # (the cables' own stiffness: massless cables evaluate to the same pulls, slopes and
-        # curvatures whatever their stiffness, and one newton specialisation serves both calls)
-        newton(x, l, h, zero_w, ea, A, B, W_hefty, first, mid, lo, hi, not _yes(m), _one(m), ws)
+        newton(x, l, h, zero_w, straight_ea, A, B, W_hefty, first, mid, lo, hi, not _yes(m),
+               _one(m), ws)
         # a cable the straight problem leaves slack or pushing starts taut enough that its
         # sag stays a fraction of its chord (beta <= 1/2), and never below its lower bound;
         # the straight problem's multipliers are the first estimate of the catenary's

@@ -77,7 +77,7 @@ def allocate(m, n, schur=True):
             np.zeros((2 * n + 4 if schur else 0, size)))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def work(store):
     """Borrowed :data:`Work` over the storage of :func:`allocate`."""
     return Work(borrowed(store[0]), borrowed(store[1]), borrowed(store[2]), borrowed(store[3]),
