@@ -85,7 +85,7 @@ from .tolerances import (
 __all__ = ["KernelOutput", "kernel_for", "solve_batch_active_set", "solve_batch_interior",
            "solve_batch_min_max"]
 
-#: What :func:`solve_batch` writes, per pose (N,) or per pose and cable (N, m): the status
+#: What :func:`_solve_batch` writes, per pose (N,) or per pose and cable (N, m): the status
 #: code, iterations used, the equilibrium residual [N], and per cable H, V_A, T_A, T_B [N],
 #: the unstretched length, the lowest point's height and the stretched length [m]. NaN
 #: where the status is not ``ok``.
@@ -502,7 +502,8 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             out.stretched_length[p, i] = st[C_L, i]
 
 
-# -- the three compiled families: each compiles only the code its cases reach ---------------
+# -- the three families, each its own specialisation of _solve_poses (numba compiles only the
+# -- code its cases reach; in Python, so that no compiled wrapper links the whole tree again)
 
 def solve_batch_interior(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
                          objective, max_iter, out):
