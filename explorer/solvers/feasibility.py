@@ -28,6 +28,8 @@ from .tolerances import (
     COMPASS_STEPS,
     EXTREME_ITERATIONS,
     INFLECTION_BISECTIONS,
+    MAX_1D_BISECTIONS,
+    MAX_1D_GOLDEN,
 )
 
 __all__ = ["certificate", "pairwise_certificate", "reach_verdict"]
@@ -290,7 +292,7 @@ def _max_1d(l, h, w, ea, p, q, a, b):
     y2 = u0 + gr * (u1 - u0)
     f1 = _dv(l, h, w, ea, math.exp(y1))
     f2 = _dv(l, h, w, ea, math.exp(y2))
-    for _ in range(80):
+    for _ in range(MAX_1D_GOLDEN):
         if u1 - u0 <= 1e-12 * max(1.0, abs(u0)):
             break
         if f1 < f2:
@@ -314,7 +316,7 @@ def _max_1d(l, h, w, ea, p, q, a, b):
         gl = p + q * _dv(l, h, w, ea, lo_)
         gh = p + q * _dv(l, h, w, ea, hi_)
         if gl > 0.0 > gh:
-            for _ in range(200):
+            for _ in range(MAX_1D_BISECTIONS):
                 mid = 0.5 * (lo_ + hi_)
                 gm = p + q * _dv(l, h, w, ea, mid)
                 if gm > 0.0:
