@@ -30,7 +30,8 @@ from .tolerances import (
 
 __all__ = ["MID_RANGE", "MIN_MAX", "MIN_NORM", "MIN_VARIANCE", "barrier", "bounds_met",
            "evaluate", "hessian", "in_box", "inextensible", "jacobian", "lin_solve", "newton",
-           "objective_value", "residual", "residual_l1", "schur_solve", "stiffness"]
+           "objective_value", "residual", "residual_l1", "schur_solve", "stiffness",
+           "to_boundary", "trial_point"]
 
 # objective codes of the kernel (names in explorer.solvers.tension.OBJECTIVES)
 MIN_VARIANCE = 0
@@ -416,6 +417,33 @@ def newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, bounded, max_iter, w
     return False, max_iter
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def to_boundary(x, d, lo, hi):
+    """Largest step in (0, 1] along ``d`` that keeps ``x`` strictly inside [lo, hi].
+
+    Fraction to the boundary 0.99: the step stops 1 % short of the nearest bound.
+    """
+    t = 1.0
+    for i in range(x.shape[0]):
+        if d[i] < 0.0:
+            t = min(t, 0.99 * (x[i] - lo[i]) / (-d[i]))
+        elif d[i] > 0.0:
+            t = min(t, 0.99 * (hi[i] - x[i]) / d[i])
+    return t
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def trial_point(x, d, t, lo, hi, x_trial):
+    """Fill ``x_trial = x + t d`` inside the box.
+
+    A component that rounding puts on or past a bound goes halfway from ``x`` to that bound.
+    """
+    for i in range(x.shape[0]):
+        x_trial[i] = x[i] + t * d[i]
+        if not (lo[i] < x_trial[i] < hi[i]):
+            x_trial[i] = x[i] + 0.5 * ((lo[i] if d[i] < 0.0 else hi[i]) - x[i])
+
+
 @numba.njit(cache=True, error_model="numpy")
 def _barrier_merit(x, st, objective, mid, lo, hi, mu, rho, A, B, W, c):
     f = objective_value(x, st, objective, mid)
@@ -488,20 +516,12 @@ def barrier(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws):
             numax = max(numax, abs(r[m + k]))
         if rho < 1.1 * numax:
             rho = 2.0 * numax
-        t = 1.0
-        for i in range(m):
-            if d[i] < 0.0:
-                t = min(t, 0.99 * (x[i] - lo[i]) / (-d[i]))
-            elif d[i] > 0.0:
-                t = min(t, 0.99 * (hi[i] - x[i]) / d[i])
+        t = to_boundary(x, d, lo, hi)
         phi0 = _barrier_merit(x, st, objective, mid, lo, hi, mu, rho, A, B, W, c)
         dphi = slope - rho * cnorm
         accepted = False
         for _ in range(LINE_SEARCH_HALVINGS):
-            for i in range(m):
-                x_trial[i] = x[i] + t * d[i]
-                if not (lo[i] < x_trial[i] < hi[i]):
-                    x_trial[i] = x[i] + 0.5 * ((lo[i] if d[i] < 0.0 else hi[i]) - x[i])
+            trial_point(x, d, t, lo, hi, x_trial)
             evaluate(l, h, w, ea, x_trial, st)
             phi = _barrier_merit(x_trial, st, objective, mid, lo, hi, mu, rho, A, B, W, c)
             if phi <= phi0 + 1e-4 * t * min(dphi, 0.0) or t * dmax <= 1e-15 * xmax:

@@ -12,7 +12,7 @@ import math
 
 import numba
 
-from ._newton import evaluate, jacobian, lin_solve, residual
+from ._newton import evaluate, jacobian, lin_solve, residual, to_boundary, trial_point
 from ._work import C_D2V
 from .tolerances import (
     EQ_TOL,
@@ -78,21 +78,14 @@ def phase_one(x, l, h, w, ea, A, B, W, lo, hi, max_iter, ws):
             r[i] = -grad[i]
         if not lin_solve(K, r, m):
             break
-        t = 1.0
         slope = 0.0
         for i in range(m):
             d[i] = r[i]
             slope += grad[i] * d[i]
-            if d[i] < 0.0:
-                t = min(t, 0.99 * (x[i] - lo[i]) / (-d[i]))
-            elif d[i] > 0.0:
-                t = min(t, 0.99 * (hi[i] - x[i]) / d[i])
+        t = to_boundary(x, d, lo, hi)
         accepted = False
         for _ in range(LINE_SEARCH_HALVINGS):
-            for i in range(m):
-                x_trial[i] = x[i] + t * d[i]
-                if not (lo[i] < x_trial[i] < hi[i]):
-                    x_trial[i] = x[i] + 0.5 * ((lo[i] if d[i] < 0.0 else hi[i]) - x[i])
+            trial_point(x, d, t, lo, hi, x_trial)
             evaluate(l, h, w, ea, x_trial, st)
             ctrial = residual(x_trial, st, A, B, W, c)
             f = 0.0
