@@ -1,6 +1,8 @@
 """Inputs that look like unit slips (warnings, exit 0) and what a run will cost."""
 
 import json
+import subprocess
+import sys
 import time
 
 import pytest
@@ -90,7 +92,9 @@ def test_shipped_studies_raise_no_warning():
 def test_estimate_is_within_a_factor_of_two(tmp_path, capsys):
     """Estimated time (a short solve here, fixed costs measured on this machine) against the
     measured wall time of `explorer run` for two study sizes (about 4e4 and 1.2e6
-    pose-solves): within a factor of 2 (the issue's bound)."""
+    pose-solves): within a factor of 2 (the issue's bound). The run is a new process, as a
+    user starts it: the estimate includes the process's start and imports, which a call of
+    `main` inside this warm test process would not pay."""
     for nx, name in ((10, "small"), (60, "large")):
         data = dict(BASE, name=name, chunk_size=100_000,
                     grid={"platform.mass": [25, 50, 75, 100]},
@@ -103,7 +107,8 @@ def test_estimate_is_within_a_factor_of_two(tmp_path, capsys):
         lines, warnings = cost_lines(estimate)
         assert not warnings
         start = time.perf_counter()
-        assert main(["run", str(path), "--out", str(tmp_path / name)]) == 0
+        subprocess.run([sys.executable, "-m", "explorer", "run", str(path),
+                        "--out", str(tmp_path / name)], check=True, capture_output=True)
         measured = time.perf_counter() - start
         predicted = estimate.seconds + estimate.sizing_seconds + estimate.fixed_seconds
         assert measured / 2 <= predicted <= 2 * measured, (name, predicted, measured)
