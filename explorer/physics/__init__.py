@@ -2,7 +2,7 @@
 
 from .catenary import CableState, cable_state, catenary, catenary_from_length, straight
 from .elastic import ElasticState, elastic_catenary
-from .robot import STANDARD_GRAVITY, Robot
+from .robot import STANDARD_GRAVITY, Environment, Obstacle, Robot
 
-__all__ = ["CableState", "ElasticState", "Robot", "STANDARD_GRAVITY", "cable_state", "catenary",
-           "catenary_from_length", "elastic_catenary", "straight"]
+__all__ = ["CableState", "ElasticState", "Environment", "Obstacle", "Robot", "STANDARD_GRAVITY",
+           "cable_state", "catenary", "catenary_from_length", "elastic_catenary", "straight"]

@@ -1,4 +1,4 @@
-"""The robot: frame exits, platform and cables, as a validated frozen dataclass."""
+"""The robot (frame exits, platform, cables) and its environment, as validated dataclasses."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["ANGLES", "ROTATION", "Robot", "STANDARD_GRAVITY"]
+__all__ = ["ANGLES", "ROTATION", "Environment", "Obstacle", "Robot", "STANDARD_GRAVITY"]
 
 STANDARD_GRAVITY = 9.80665  # m/s^2
 # a rigid platform's orientation columns [rad], and their meaning
@@ -28,6 +28,163 @@ def _positive(name, value, unit):
     if not math.isfinite(v) or v <= 0:
         raise ValueError(f"{name} must be > 0 {unit}, got {_plain(value)}")
     return v
+
+
+def _finite(name, value, unit, *, non_negative=False):
+    """Return ``value`` as a float; refuse a non-number, a non-finite or (maybe) a negative one."""
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be a finite number [{unit}], got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite number [{unit}], got {value!r}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be a finite number [{unit}], got {value!r}")
+    if non_negative and v < 0:
+        raise ValueError(f"{name} must be >= 0 {unit}, got {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """An axis-aligned box the cables must keep clear of.
+
+    Attributes
+    ----------
+    name : str
+        Non-empty; unique within an :class:`Environment`.
+    minimum, maximum : ndarray, shape (3,)
+        Opposite corners ``[x, y, z]`` [m], ``minimum <= maximum`` in every axis (a flat box,
+        equal in one axis, is allowed).
+
+    Notes
+    -----
+    Equal obstacles (same name and corners) compare and hash equal, so that an
+    :class:`Environment` does too.
+    """
+
+    name: str
+    minimum: np.ndarray
+    maximum: np.ndarray
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"obstacle name must be a non-empty string, got {self.name!r}")
+        where = f"obstacle {self.name!r}"
+        corners = []
+        for key, value in (("min", self.minimum), ("max", self.maximum)):
+            try:
+                a = np.array(value, dtype=float)
+            except (TypeError, ValueError):
+                raise ValueError(f"{where}: {key} must be [x, y, z] in m, got "
+                                 f"{_plain(value)}") from None
+            if a.shape != (3,) or not np.all(np.isfinite(a)):
+                raise ValueError(f"{where}: {key} must be [x, y, z] in m (finite), got "
+                                 f"{_plain(value)}")
+            a.setflags(write=False)
+            corners.append(a)
+        if np.any(corners[0] > corners[1]):
+            raise ValueError(f"{where}: min must be <= max in every axis, got min "
+                             f"{_plain(corners[0])}, max {_plain(corners[1])}")
+        object.__setattr__(self, "minimum", corners[0])
+        object.__setattr__(self, "maximum", corners[1])
+
+    def _key(self):
+        return self.name, tuple(self.minimum.tolist()), tuple(self.maximum.tolist())
+
+    def __eq__(self, other):
+        if not isinstance(other, Obstacle):
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self):
+        return hash(self._key())
+
+
+@dataclass(frozen=True)
+class Environment:
+    """What a cable must keep clear of: the floor and obstacles (robot file ``environment``).
+
+    Attributes
+    ----------
+    floor : float
+        Height of the ground [m] (world z).
+    clearance : float
+        Smallest allowed distance from a cable to the floor and to every obstacle [m], >= 0.
+    attachment_radius : float or None
+        The part of a cable within this distance of either of its ends (its platform
+        attachment, its exit) is exempt from the clearance [m], >= 0; None: the clearance
+        (see :attr:`radius`), which then follows a gridded clearance.
+    obstacles : tuple of Obstacle
+        Axis-aligned boxes, uniquely named; empty by default.
+    """
+
+    floor: float
+    clearance: float
+    attachment_radius: float | None = None
+    obstacles: tuple = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "floor", _finite("environment.floor", self.floor, "m"))
+        object.__setattr__(self, "clearance", _finite("environment.clearance", self.clearance,
+                                                      "m", non_negative=True))
+        if self.attachment_radius is not None:
+            object.__setattr__(self, "attachment_radius",
+                               _finite("environment.attachment_radius",
+                                       self.attachment_radius, "m", non_negative=True))
+        if isinstance(self.obstacles, (str, bytes, dict, Obstacle)):
+            raise ValueError("environment.obstacles must be a sequence of Obstacle, got "
+                             f"{type(self.obstacles).__name__}")
+        try:
+            obstacles = tuple(self.obstacles)
+        except TypeError:
+            raise ValueError("environment.obstacles must be a sequence of Obstacle, got "
+                             f"{type(self.obstacles).__name__}") from None
+        seen = {}
+        for i, ob in enumerate(obstacles):
+            if not isinstance(ob, Obstacle):
+                raise ValueError(f"environment.obstacles[{i}] must be an Obstacle, got "
+                                 f"{type(ob).__name__}")
+            if ob.name in seen:
+                raise ValueError(f"environment.obstacles[{i}] ({ob.name!r}): name is used "
+                                 f"twice (also environment.obstacles[{seen[ob.name]}])")
+            seen[ob.name] = i
+        object.__setattr__(self, "obstacles", obstacles)
+
+    @property
+    def radius(self) -> float:
+        """The exempt distance from either end of a cable [m].
+
+        ``attachment_radius``, or the clearance when that was not given.
+        """
+        return self.clearance if self.attachment_radius is None else self.attachment_radius
+
+    @property
+    def boxes(self) -> np.ndarray:
+        """The obstacles as boxes, (K, 6) [m], read-only.
+
+        Each row ``[min_x, min_y, min_z, max_x, max_y, max_z]``; shape (0, 6) when there are
+        none.
+        """
+        out = np.zeros((len(self.obstacles), 6))
+        for k, ob in enumerate(self.obstacles):
+            out[k, :3] = ob.minimum
+            out[k, 3:] = ob.maximum
+        out.setflags(write=False)
+        return out
+
+    @property
+    def down_reaching(self) -> np.ndarray:
+        """(K,) bool: the obstacle reaches down to the floor (``min_z <= floor``).
+
+        A cable cannot pass beneath such an obstacle.
+        """
+        return self.boxes[:, 2] <= self.floor
+
+    @property
+    def names(self) -> tuple:
+        """The obstacles' names, in order."""
+        return tuple(ob.name for ob in self.obstacles)
 
 
 @dataclass(frozen=True)
@@ -59,6 +216,9 @@ class Robot:
     cable_stiffness : ndarray, shape (m,)
         Axial stiffness EA of each cable [N]; ``inf`` for inextensible cables.
     name : str
+    environment : Environment or None
+        The floor and obstacles the cables must keep clear of (robot file ``environment``);
+        None: none given.
     """
 
     exit_points: np.ndarray
@@ -73,8 +233,12 @@ class Robot:
     centre_of_mass: np.ndarray = field(default_factory=lambda: np.zeros(3))
     cable_stiffness: np.ndarray = field(default_factory=lambda: np.array(np.inf))
     name: str = "robot"
+    environment: Environment | None = None
 
     def __post_init__(self):
+        if self.environment is not None and not isinstance(self.environment, Environment):
+            raise ValueError("environment must be an Environment or None, got "
+                             f"{type(self.environment).__name__}")
         exits = np.array(self.exit_points, dtype=float)
         if exits.ndim != 2 or exits.shape[1] != 3:
             raise ValueError(f"exits must be a list of [x, y, z] points, got shape {exits.shape}")

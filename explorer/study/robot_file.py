@@ -21,6 +21,15 @@ The contract::
     exits:                  # one [x, y, z] per cable, m
       - [0, 0, 23]
       - ...
+    environment:            # optional: what the cables must keep clear of
+      floor: 0.0            # m, height of the ground (z)
+      clearance: 1.0        # m, smallest allowed distance from a cable to the floor and obstacles
+      attachment_radius: 1.0  # m, optional (default: clearance): the cable within this
+                              # distance of either end (attachment, exit) is exempt
+      obstacles:            # optional axis-aligned boxes, m
+        - name: north-stand
+          min: [0, -12, 0]
+          max: [125, 0, 18]
 
 ``cable`` may also be a list with one such mapping per exit, for frames with different ropes
 or winches. With ``platform.attachments`` the poses are ``x, y, z, roll, pitch, yaw`` (m, rad):
@@ -37,15 +46,18 @@ from pathlib import Path
 import yaml
 
 from ..errors import InputError
-from ..physics.robot import STANDARD_GRAVITY, Robot
+from ..physics.robot import STANDARD_GRAVITY, Environment, Obstacle, Robot
 
-__all__ = ["load_robot", "read_yaml", "robot_from_mapping"]
+__all__ = ["environment_to_mapping", "load_robot", "read_yaml", "robot_from_mapping"]
 
-_TOP = {"name", "gravity", "platform", "cable", "exits"}
+_TOP = {"name", "gravity", "platform", "cable", "exits", "environment"}
 _PLATFORM = {"mass"}
 _PLATFORM_OPTIONAL = {"attachments", "centre_of_mass", "wrench"}
 _CABLE = {"density", "min_tension", "max_tension"}
 _CABLE_OPTIONAL = {"stiffness"}
+_ENVIRONMENT = {"floor", "clearance"}
+_ENVIRONMENT_OPTIONAL = {"attachment_radius", "obstacles"}
+_OBSTACLE = {"name", "min", "max"}
 
 
 class _Loader(yaml.SafeLoader):
@@ -151,6 +163,59 @@ def _rope(where, name, section):
     return density, tmin, tmax, stiffness
 
 
+def _environment(where, section) -> Environment:
+    """Validate the ``environment`` section: floor [m], clearance [m], obstacles (boxes, m)."""
+    _checked_mapping(where, "environment", section, _ENVIRONMENT, _ENVIRONMENT_OPTIONAL)
+    floor = _number(where, "environment.floor", section["floor"], "m")
+    clearance = _number(where, "environment.clearance", section["clearance"], "m",
+                        non_negative=True)
+    radius = section.get("attachment_radius")
+    if radius is not None:
+        radius = _number(where, "environment.attachment_radius", radius, "m",
+                         non_negative=True)
+    raw = section.get("obstacles")
+    raw = [] if raw is None else raw
+    if not isinstance(raw, list):
+        raise InputError(f"{where}environment.obstacles must be a list of boxes "
+                         f"({{name, min, max}} in m), got {type(raw).__name__}")
+    obstacles, seen = [], {}
+    for i, item in enumerate(raw):
+        key = f"environment.obstacles[{i}]"
+        _checked_mapping(where, key, item, _OBSTACLE)
+        name = item["name"]
+        if not isinstance(name, str) or not name:
+            raise InputError(f"{where}{key}.name must be a non-empty string, got {name!r}")
+        if name in seen:
+            raise InputError(f"{where}{key} ({name!r}): name is used twice (also "
+                             f"environment.obstacles[{seen[name]}])")
+        seen[name] = i
+        lo = _vector(where, f"{key}.min", item["min"], 3, "m")
+        hi = _vector(where, f"{key}.max", item["max"], 3, "m")
+        if any(a > b for a, b in zip(lo, hi)):
+            raise InputError(f"{where}{key} ({name!r}): min must be <= max in every axis, got "
+                             f"min {lo}, max {hi}")
+        obstacles.append(Obstacle(name=name, minimum=lo, maximum=hi))
+    return Environment(floor=floor, clearance=clearance, attachment_radius=radius,
+                       obstacles=tuple(obstacles))
+
+
+def environment_to_mapping(environment: Environment | None) -> dict | None:
+    """Write an environment back as the robot file's ``environment`` section (None: none).
+
+    ``attachment_radius`` appears only when it was given, so that a re-read environment
+    still follows its clearance; ``robot_from_mapping`` of the result gives an equal one.
+    """
+    if environment is None:
+        return None
+    out = {"floor": environment.floor, "clearance": environment.clearance}
+    if environment.attachment_radius is not None:
+        out["attachment_radius"] = environment.attachment_radius
+    if environment.obstacles:
+        out["obstacles"] = [{"name": ob.name, "min": ob.minimum.tolist(),
+                             "max": ob.maximum.tolist()} for ob in environment.obstacles]
+    return out
+
+
 def robot_from_mapping(data, source: str = "robot") -> Robot:
     """Validate a robot mapping (as loaded from YAML) and build the Robot.
 
@@ -209,6 +274,9 @@ def robot_from_mapping(data, source: str = "robot") -> Robot:
         values = [_rope(where, f"cable[{i}]", r) for i, r in enumerate(ropes)]
     else:
         values = [_rope(where, "cable", data["cable"])]
+    environment = None
+    if data.get("environment") is not None:
+        environment = _environment(where, data["environment"])
     density, tmin, tmax, stiffness = ([v[k] for v in values] for k in range(4))
     if len(values) == 1:
         density, tmin, tmax, stiffness = density[0], tmin[0], tmax[0], stiffness[0]
@@ -216,7 +284,8 @@ def robot_from_mapping(data, source: str = "robot") -> Robot:
         return Robot(exit_points=points, platform_mass=mass, cable_density=density,
                      min_tension=tmin, max_tension=tmax, gravity=gravity, name=name,
                      external_force=wrench[:3], external_moment=wrench[3:],
-                     attachments=attachments, centre_of_mass=com, cable_stiffness=stiffness)
+                     attachments=attachments, centre_of_mass=com, cable_stiffness=stiffness,
+                     environment=environment)
     except ValueError as exc:
         raise InputError(f"{where}{exc}") from None
 

@@ -98,6 +98,13 @@ GRID_KEYS = {
                             "height, keeping their relative heights", None),
     "exits.spread": GridKey("-", 0.0, True,
                             "scales the exits' horizontal positions about their centroid", None),
+    "environment.floor": GridKey("m", None, False,
+                                 "height of the ground (the robot file's `environment` section "
+                                 "must be given)", None),
+    "environment.clearance": GridKey("m", 0.0, False,
+                                     "smallest distance from a cable to the floor and obstacles "
+                                     "(the robot file's `environment` section must be given; "
+                                     "an `attachment_radius` not given follows it)", None),
 }
 
 _EMPTY = MappingProxyType({})

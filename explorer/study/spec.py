@@ -210,8 +210,13 @@ class Study:
 
 
 def apply_design(robot: Robot, values: dict) -> Robot:
-    """Copy ``robot`` with the grid values of one design point applied."""
-    kw = {}
+    """Copy ``robot`` with the grid values of one design point applied.
+
+    ``environment.*`` keys replace the robot's :class:`~explorer.physics.robot.Environment`
+    (an ``attachment_radius`` that was not given follows the clearance); they raise
+    ValueError for a robot without one.
+    """
+    kw, environment = {}, {}
     exits = robot.exit_points.copy()
     for key_name, v in values.items():
         robot_field = GRID_KEYS[key_name].robot_field
@@ -222,8 +227,15 @@ def apply_design(robot: Robot, values: dict) -> Robot:
         elif key_name == "exits.spread":
             centre = exits[:, :2].mean(axis=0)
             exits[:, :2] = centre + v * (exits[:, :2] - centre)
+        elif key_name.startswith("environment."):
+            if robot.environment is None:
+                raise ValueError(f"grid.{key_name} needs an environment section in the robot "
+                                 f"file (robot {robot.name!r} has none)")
+            environment[key_name.split(".", 1)[1]] = v
         else:  # pragma: no cover - validated before
             raise ValueError(f"unknown grid key {key_name!r}")
+    if environment:
+        kw["environment"] = replace(robot.environment, **environment)
     return replace(robot, exit_points=exits, **kw)
 
 

@@ -1,0 +1,25 @@
+# The 4-cable camera robot over a football pitch (configs/pitch_camera_4_cable.yaml): both
+# cable models over the playing area, from 2 m to 20 m above the grass, for a small grid of
+# mast heights and camera-head masses; sizes the HMPE rope and the winch motors. The robot's
+# environment (floor, 2 m clearance) is read and validated; the solver does not honour it yet.
+name: pitch-camera
+robot: ../configs/pitch_camera_4_cable.yaml
+models: [catenary, straight]
+objective: min-variance
+grid:
+  exits.height: [25, 30, 35, 40]   # m; 35 is the robot file's
+  platform.mass: [25, 40]          # kg; 40 is the robot file's
+workspace:                         # the required workspace, m: the pitch less 10-11 m margins
+  x: {min: 10, max: 115, num: 10}
+  y: {min: 11, max: 79, num: 8}
+  z: {min: 2, max: 20, num: 5}
+sizing:
+  safety_factor: 5                 # Z_p, docs/physics.md §8: fibre tables quote 5:1
+  catalogue: ../configs/cables/hmpe_12_strand.yaml
+  select_cable: true               # choose the rope, with density feedback
+  drum_radius: 0.15                # m, to the rope axis (D/d >= 18 for every catalogue rope)
+  drum_ratio: 18                   # minimum D/d
+  gear_ratio: 10
+  efficiency: 0.9
+  motor_inertia: 2.0e-4            # kg m^2
+  drum_inertia: 2.0e-3             # kg m^2
