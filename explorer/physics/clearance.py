@@ -1,0 +1,723 @@
+"""Clearance of a sagging cable to the floor and to axis-aligned box obstacles.
+
+Compiled (numba) scalar geometry for the solver kernels, plus :func:`sample_curve`, a numpy
+convenience for reports and tests.
+
+Conventions (docs/physics.md §1-§3): a cable hangs in the vertical plane through its platform
+end ``A = (ax, ay, az)`` [m] and its exit ``B = A + l (ux, uy, 0) + h e_z``; in that plane
+``xi`` [m] is horizontal from ``A`` towards ``B`` and ``zeta`` [m] the height above ``A``.
+``l`` [m] is the span, ``h`` [m] the rise, ``w`` [N/m] the weight per (unstretched) length
+(0: the massless straight cable), ``ea`` [N] the axial stiffness (``inf``: inextensible), ``H``
+and ``V_A`` [N] the horizontal tension and the vertical pull on the platform, ``L0`` [m] the
+unstretched length, as returned by :func:`explorer.physics.catenary.cable_kernel` or
+:func:`explorer.physics.elastic.elastic_kernel`.
+
+Environment: ``floor`` [m] is the height of the ground (``-inf``: no floor); ``radius`` [m] is
+the attachment radius: the parts of the cable near its ends, within ``radius`` of ``A`` or of
+``B``, are exempt. ``boxes`` is a ``(K, 6)`` float64 array of rows
+``[min_x, min_y, min_z, max_x, max_y, max_z]`` [m]. A box with ``min_z <= floor`` is
+*down-reaching* (a stand, a mast): its distance is measured as if it extended to ``-inf``, so
+that a point's distance to it never decreases when the point rises. The others are
+*overhanging* (roofs).
+
+Notes
+-----
+The measured part of a cable is the arc between its first exit from the sphere of ``radius``
+around ``A`` (walking from ``A``) and its first exit from the sphere around ``B`` (walking from
+``B``). This is exactly "the points farther than ``radius`` from both ends" whenever the cable
+leaves each sphere once, which holds unless the cable dips and comes back within ``radius`` of
+an end (a U far slacker than its attachment radius; then the re-entering part is measured).
+
+Monotonicity (reference PHYSICS.md §7): with fixed ends, every interior point of a catenary
+rises as its chord tension ``x`` grows, the curve tending to the chord. So the clearance to the
+floor and to down-reaching boxes is non-decreasing in ``x`` and a clearance demand ``>= c`` is
+a lower bound on ``x`` (:func:`clearance_bound`); the chord (``x -> inf``) is its limit. One
+exception, from the attachment radius: the measured arc starts where the cable crosses an
+end's sphere, and that crossing slides along the sphere as ``x`` changes (upwards, so the floor
+clearance stays monotone; but sideways too). A box whose nearest measured point is that
+crossing can therefore see its distance fall slightly as ``x`` grows, by at most about
+``radius`` times the change of the cable's direction at that end; :func:`clearance_bound`'s
+proofs (codes 1 and 2) hold up to that amount for such boxes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .catenary import cable_kernel
+from .elastic import elastic_kernel
+
+__all__ = [
+    "BEYOND_X_HI",
+    "CHORD_BLOCKED",
+    "CLEAR",
+    "MODEL_FAILED",
+    "box_distance",
+    "cable_clearance",
+    "clearance_bound",
+    "curve_point",
+    "sample_curve",
+    "window_empty",
+]
+
+#: :func:`clearance_bound` codes. ``CLEAR``: the returned chord tension clears.
+CLEAR = 0
+#: The chord (the limit x -> inf) itself is closer than the clearance: no tension clears.
+CHORD_BLOCKED = 1
+#: The chord clears but ``x_hi`` does not: more than ``x_hi`` is needed.
+BEYOND_X_HI = 2
+#: The cable model returned NaN (an elastic cable whose Newton solve failed).
+MODEL_FAILED = 3
+
+# curve parametrisations used inside the module (not part of the API)
+_CHORD = 0          # arc length s along the chord, 0 <= s <= c
+_INEXTENSIBLE = 1   # horizontal distance xi, 0 <= xi <= l
+_ELASTIC = 2        # unstretched arc length p, 0 <= p <= L0
+
+# sphere crossings: Newton stops when its step is below this fraction of the radius
+_CROSSING_RTOL = 1e-6
+_MAX_CROSSING_ITERATIONS = 60
+# box distances: coarse samples along the measured arc, then golden section in every interval
+# whose Lipschitz lower bound could beat the best sample by more than _REFINE_MARGIN [m];
+# golden section stops at _GOLDEN_TOL [m] of arc
+_COARSE_INTERVALS = 32
+_REFINE_MARGIN = 1e-9
+_GOLDEN_TOL = 1e-8
+_MAX_GOLDEN_ITERATIONS = 100
+# a coarse interval's arc is at most this much longer than its chord (it turns by < 6 deg)
+_ARC_OVER_CHORD = 1.001
+# clearance_bound: bracket width in log x at which the root search stops
+_BOUND_LOG_TOL = 1e-10
+_MAX_BOUND_ITERATIONS = 200
+# window_empty: sampled plan points inside the box's footprint
+_WINDOW_SAMPLES = 32
+
+_INV_PHI = 0.6180339887498949   # (sqrt(5) - 1) / 2
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca):
+    """Point and tangent ``(xi, zeta, dxi/ds, dzeta/ds)`` at parameter ``s`` of a cable.
+
+    ``sa = V_A / H`` and ``ca = sqrt(1 + sa**2)`` are precomputed by the caller.
+    """
+    if mode == _CHORD:
+        return s * l / c, s * h / c, l / c, h / c
+    if mode == _INEXTENSIBLE:
+        # z = a [cosh(xi/a + q0) - cosh(q0)] = 2 a sinh(u) sinh(u + q0), u = xi / (2a),
+        # sinh(q0) = sa: no cancellation for a taut cable (a >> l)
+        a = H / w
+        u = s / (2.0 * a)
+        su = math.sinh(u)
+        cu = math.sqrt(1.0 + su * su)
+        z = 2.0 * a * su * (su * ca + cu * sa)
+        slope = 2.0 * su * cu * ca + (1.0 + 2.0 * su * su) * sa   # sinh(2u + q0)
+        return s, z, 1.0, slope
+    # Irvine's elastic catenary at unstretched arc length p = s from A (docs/physics.md §3):
+    # asinh(b) - asinh(a) = log1p(d (P_a + P_b) / ((r_a + r_b) P_a)), P = v + sqrt(1 + v^2)
+    # computed without cancellation, d = b - a = w p / H; sqrt(1+b^2) - sqrt(1+a^2) =
+    # d (a + b) / (r_a + r_b)
+    v = V_A + w * s
+    b = v / H
+    rb = math.sqrt(1.0 + b * b)
+    pa = sa + ca if sa >= 0.0 else 1.0 / (ca - sa)
+    pb = b + rb if b >= 0.0 else 1.0 / (rb - b)
+    d = w * s / H
+    xi = H * s / ea + (H / w) * math.log1p(d * (pa + pb) / ((ca + rb) * pa))
+    zeta = (V_A * s + 0.5 * w * s * s) / ea + s * (sa + b) / (ca + rb)
+    return xi, zeta, H / ea + 1.0 / rb, v / ea + b / rb
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _setup(l, h, w, ea, H, V_A, L0):
+    """Parametrisation of a cable: ``(mode, s_max, c, sa, ca, s_vertex)``.
+
+    ``s_vertex`` is the parameter of the lowest point (the vertex of a U, else the lower end).
+    """
+    c = math.sqrt(l * l + h * h)
+    if w == 0.0 or l == 0.0:
+        return _CHORD, c, c, 0.0, 1.0, (0.0 if h >= 0.0 else c)
+    sa = V_A / H
+    ca = math.sqrt(1.0 + sa * sa)
+    if not math.isfinite(ea):
+        sv = 0.0
+        if sa < 0.0:
+            sv = min(-(H / w) * math.asinh(sa), l)   # docs/physics.md §2, lowest point
+        return _INEXTENSIBLE, l, c, sa, ca, sv
+    sv = min(max(-V_A / w, 0.0), L0)                  # where V(p) = V_A + w p changes sign
+    return _ELASTIC, L0, c, sa, ca, sv
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _crossing(ex, ez, radius, s_in, s_out, s0, mode, l, h, w, ea, H, V_A, c, sa, ca):
+    """Where the cable crosses the sphere of ``radius`` [m] around ``(ex, ez)``.
+
+    ``s_in`` lies inside the sphere, ``s_out`` outside; safeguarded Newton from ``s0`` on
+    ``g(s) = |P(s) - E|**2 - radius**2``, keeping the bracket. Returns ``(s, xi, zeta)``; the
+    point is the last evaluated one moved along its tangent by the last Newton step, accepted
+    once that step is below ``_CROSSING_RTOL radius`` (its error is then of the order of the
+    step squared over the radius).
+    """
+    r2 = radius * radius
+    tol = _CROSSING_RTOL * radius
+    s = s0
+    lo = min(s_in, s_out)
+    hi = max(s_in, s_out)
+    if not (lo < s < hi):
+        s = 0.5 * (s_in + s_out)
+    xi = 0.0
+    ze = 0.0
+    for _ in range(_MAX_CROSSING_ITERATIONS):
+        xi, ze, dxi, dze = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        dx = xi - ex
+        dz = ze - ez
+        g = dx * dx + dz * dz - r2
+        gp = 2.0 * (dx * dxi + dz * dze)
+        if g < 0.0:
+            s_in = s
+        else:
+            s_out = s
+        lo = min(s_in, s_out)
+        hi = max(s_in, s_out)
+        step = -g / gp if gp != 0.0 else math.inf
+        if lo <= s + step <= hi:
+            if abs(step) <= tol:
+                return s + step, xi + step * dxi, ze + step * dze
+            s = s + step
+        else:
+            s = 0.5 * (lo + hi)
+            if hi - lo <= tol:
+                break
+    return s, xi, ze
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _end_guess(radius, at_b, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
+    """Parameter offset from an end to its tangent line's crossing of the end's sphere."""
+    if at_b:
+        t = _eval(smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        return -radius / math.sqrt(t[2] * t[2] + t[3] * t[3])
+    if mode == _INEXTENSIBLE:
+        return radius / ca                    # tangent (1, s_A) at A
+    if mode == _ELASTIC:
+        return radius / math.hypot(H / ea + 1.0 / ca, V_A / ea + sa / ca)
+    return radius
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
+    """First point (from A) outside the sphere around A: ``(s, xi, zeta)``.
+
+    ``s = smax`` when there is none (the cable from its vertex on is treated as exempt).
+    """
+    r2 = radius * radius
+    if r2 == 0.0:
+        return 0.0, 0.0, 0.0
+    if mode == _CHORD:
+        if c <= radius:
+            return smax, l, h
+        return radius, radius * l / c, radius * h / c
+    if sv > 0.0 and dva2 >= r2:
+        # the descending part [0, sv] moves away from A monotonically
+        s0 = _end_guess(radius, False, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        return _crossing(0.0, 0.0, radius, 0.0, sv, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    if c <= radius:
+        return smax, l, h
+    s0 = -1.0
+    if sv == 0.0:
+        s0 = _end_guess(radius, False, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    return _crossing(0.0, 0.0, radius, sv, smax, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
+    """First point (from B) outside the sphere around B: ``(s, xi, zeta)``; ``s = 0`` if none."""
+    r2 = radius * radius
+    if r2 == 0.0:
+        return smax, l, h
+    if mode == _CHORD:
+        if c <= radius:
+            return 0.0, 0.0, 0.0
+        return c - radius, (c - radius) * l / c, (c - radius) * h / c
+    if sv < smax and dvb2 >= r2:
+        # the ascending part [sv, smax] moves away from B monotonically (walking from B)
+        s0 = smax + _end_guess(radius, True, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        return _crossing(l, h, radius, smax, sv, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    if c <= radius:
+        return 0.0, 0.0, 0.0
+    s0 = -1.0
+    if sv == smax:
+        s0 = smax + _end_guess(radius, True, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    return _crossing(l, h, radius, sv, 0.0, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def curve_point(t, l, h, w, ea, H, V_A, L0):
+    """Point of a cable in its vertical plane at the parameter ``t``.
+
+    Parameters
+    ----------
+    t : float
+        Curve parameter [-], 0 at A, 1 at B: ``xi = t l`` for an inextensible catenary, the
+        unstretched arc length ``t L0`` for an elastic one, ``t`` of the chord for a straight
+        (``w == 0``) or vertical (``l == 0``) cable.
+    l, h : float
+        Span [m] (>= 0) and rise [m].
+    w : float
+        Weight per unstretched length [N/m] (0: massless straight cable).
+    ea : float
+        Axial stiffness [N] (``inf``: inextensible).
+    H, V_A : float
+        Horizontal tension and vertical pull on the platform [N] (unused for the chord).
+    L0 : float
+        Unstretched length [m] (used by the elastic cable only).
+
+    Returns
+    -------
+    xi : float
+        Horizontal distance from A towards B [m].
+    zeta : float
+        Height above A [m].
+
+    Notes
+    -----
+    Inextensible (docs/physics.md §2): ``z(xi) = a [cosh(xi/a + q0) - cosh(q0)]``,
+    ``a = H / w``, ``sinh(q0) = V_A / H``, evaluated as ``2 a sinh(u) sinh(u + q0)`` with
+    ``u = xi / (2a)``, which keeps a taut cable's small sag to full precision. Elastic
+    (Irvine, docs/physics.md §3): ``xi(p) = H p / EA + (H/w)[asinh((V_A + w p)/H) -
+    asinh(V_A/H)]``, ``zeta(p) = (V_A p + w p**2 / 2)/EA + (H/w)[sqrt(1 + ((V_A + w p)/H)**2)
+    - sqrt(1 + (V_A/H)**2)]``, with both differences rewritten without cancellation.
+    """
+    mode, smax, c, sa, ca, _ = _setup(l, h, w, ea, H, V_A, L0)
+    if mode == _CHORD:
+        return t * l, t * h
+    r = _eval(t * smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    return r[0], r[1]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def box_distance(px, py, pz, b0, b1, b2, b3, b4, b5, down):
+    """Signed Euclidean distance from a point to an axis-aligned box.
+
+    Parameters
+    ----------
+    px, py, pz : float
+        The point [m], world coordinates.
+    b0, b1, b2, b3, b4, b5 : float
+        The box ``min_x, min_y, min_z, max_x, max_y, max_z`` [m].
+    down : bool
+        True: the box extends to ``-inf`` in z (its bottom face ``b2`` is ignored).
+
+    Returns
+    -------
+    float
+        Distance [m] to the box, positive outside; inside, minus the distance to the nearest
+        face.
+    """
+    dx = max(b0 - px, px - b3)
+    dy = max(b1 - py, py - b4)
+    dz = pz - b5 if down else max(b2 - pz, pz - b5)
+    ox = max(dx, 0.0)
+    oy = max(dy, 0.0)
+    oz = max(dz, 0.0)
+    outside = math.sqrt(ox * ox + oy * oy + oz * oz)
+    return outside + min(max(dx, max(dy, dz)), 0.0)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _box_at(s, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca):
+    """Distance from the cable's point at ``s`` to box row ``bx``, and the world point."""
+    xi, ze, _, _ = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    px = ax + xi * ux
+    py = ay + xi * uy
+    pz = az + ze
+    return box_distance(px, py, pz, bx[0], bx[1], bx[2], bx[3], bx[4], bx[5], bx[6] != 0.0), \
+        px, py, pz
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _golden(s_lo, s_hi, tol, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca):
+    """Golden-section minimum of the box distance over ``[s_lo, s_hi]`` (to ``tol`` in s)."""
+    a = s_lo
+    b = s_hi
+    x1 = b - _INV_PHI * (b - a)
+    x2 = a + _INV_PHI * (b - a)
+    f1 = _box_at(x1, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+    f2 = _box_at(x2, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+    for _ in range(_MAX_GOLDEN_ITERATIONS):
+        if b - a <= tol:
+            break
+        if f1 <= f2:
+            b = x2
+            x2 = x1
+            f2 = f1
+            x1 = b - _INV_PHI * (b - a)
+            f1 = _box_at(x1, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+        else:
+            a = x1
+            x1 = x2
+            f1 = f2
+            x2 = a + _INV_PHI * (b - a)
+            f2 = _box_at(x2, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+    return min(f1, f2)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _curve_box_min(s1, s2, best, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa,
+                   ca):
+    """Smallest distance from the arc ``[s1, s2]`` to box ``bx``, or ``best`` if not smaller.
+
+    Coarse samples, then golden section in every interval whose 1-Lipschitz lower bound
+    ``(d_i + d_(i+1) - arc_i) / 2`` could beat the best value found.
+    """
+    n = _COARSE_INTERVALS
+    ds = (s2 - s1) / n
+    d0, x0, y0, z0 = _box_at(s1, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    dmin = d0
+    # first pass: the best sample (cheap, no storage)
+    for i in range(1, n + 1):
+        d = _box_at(s1 + i * ds if i < n else s2, ax, ay, az, ux, uy, bx, mode, l, h, w, ea,
+                    H, V_A, c, sa, ca)[0]
+        dmin = min(dmin, d)
+    best = min(best, dmin)
+    # second pass: refine the intervals that could hold a smaller value
+    dp, xp, yp, zp = d0, x0, y0, z0
+    for i in range(1, n + 1):
+        si = s1 + i * ds if i < n else s2
+        d, x, y, z = _box_at(si, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        arc = _ARC_OVER_CHORD * math.sqrt((x - xp) ** 2 + (y - yp) ** 2 + (z - zp) ** 2)
+        if 0.5 * (d + dp - arc) < best - _REFINE_MARGIN and arc > 0.0:
+            tol = _GOLDEN_TOL * ds / arc
+            best = min(best, _golden(si - ds, si, tol, ax, ay, az, ux, uy, bx, mode, l, h, w,
+                                     ea, H, V_A, c, sa, ca))
+        dp, xp, yp, zp = d, x, y, z
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy")
+def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, boxes,
+                    selection):
+    """Smallest signed distance from a cable to the floor and to boxes.
+
+    Parameters
+    ----------
+    ax, ay, az : float
+        Platform end A [m], world coordinates.
+    ux, uy : float
+        Horizontal unit vector from A towards the exit [-] (unused when ``l == 0``).
+    l, h : float
+        Span [m] (>= 0) and rise [m].
+    w : float
+        Weight per unstretched length [N/m] (0: straight massless cable).
+    ea : float
+        Axial stiffness [N] (``inf``: inextensible).
+    H, V_A, L0 : float
+        Horizontal tension [N], vertical pull on the platform [N], unstretched length [m]
+        (from ``cable_kernel`` or ``elastic_kernel``; unused for the chord).
+    floor : float
+        Height of the floor [m]; ``-inf``: no floor.
+    radius : float
+        Attachment radius [m]: the parts within ``radius`` of A or of B are not measured.
+    boxes : ndarray, shape (K, 6)
+        Obstacles ``[min_x, min_y, min_z, max_x, max_y, max_z]`` [m]; K may be 0.
+    selection : int
+        0: floor and every box; 1: floor and down-reaching boxes (``min_z <= floor``);
+        2: overhanging boxes only (no floor).
+
+    Returns
+    -------
+    float
+        The clearance [m]: height above the floor or distance to a box, negative below the
+        floor or inside a box; ``inf`` when nothing is selected or the whole cable lies within
+        the exempt spheres.
+
+    Notes
+    -----
+    Floor: the height is unimodal along the cable (it falls to the vertex ``xi* = -a
+    asinh(s_A)`` of a U, else to the lower end, and rises beyond), so the lowest measured point
+    is the vertex or, when that lies within ``radius`` of an end, the cable's crossing of that
+    end's sphere (Newton). Boxes: a quick reject by the cable's bounding box, then coarse
+    samples and golden-section refinement (to 1e-8 m of arc) of every interval whose Lipschitz
+    bound could beat the best value.
+    """
+    mode, smax, c, sa, ca, sv = _setup(l, h, w, ea, H, V_A, L0)
+    r2 = radius * radius
+    best = math.inf
+    if c == 0.0:
+        return best
+    if sv == 0.0:
+        xv, zv = 0.0, 0.0
+    elif sv == smax:
+        xv, zv = l, h
+    else:
+        xv, zv, _, _ = _eval(sv, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    dva2 = xv * xv + zv * zv
+    dvb2 = (l - xv) * (l - xv) + (h - zv) * (h - zv)
+    if selection != 2 and math.isfinite(floor):
+        if dva2 >= r2 and dvb2 >= r2:
+            best = az + zv - floor
+        elif dva2 < r2 and dvb2 < r2:
+            return math.inf              # [0, sv] lies in A's sphere, [sv, smax] in B's
+        elif dva2 < r2:
+            s1, x1, z1 = _exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+            if s1 >= smax or (l - x1) * (l - x1) + (h - z1) * (h - z1) < r2:
+                return math.inf
+            best = az + z1 - floor
+        else:
+            s2, x2, z2 = _exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+            if s2 <= 0.0 or x2 * x2 + z2 * z2 < r2:
+                return math.inf
+            best = az + z2 - floor
+    nbox = boxes.shape[0]
+    if nbox == 0:
+        return best
+    # the cable's bounding box: plan extents of the chord, z from the vertex to the higher end
+    bx_ = ax + l * ux
+    by_ = ay + l * uy
+    cx0 = min(ax, bx_)
+    cx1 = max(ax, bx_)
+    cy0 = min(ay, by_)
+    cy1 = max(ay, by_)
+    cz0 = az + min(zv, 0.0, h)
+    cz1 = az + max(0.0, h)
+    s1 = -1.0
+    s2 = -1.0
+    row = np.empty(7)
+    for k in range(nbox):
+        down = boxes[k, 2] <= floor
+        if (selection == 1 and not down) or (selection == 2 and down):
+            continue
+        gx = max(boxes[k, 0] - cx1, cx0 - boxes[k, 3], 0.0)
+        gy = max(boxes[k, 1] - cy1, cy0 - boxes[k, 4], 0.0)
+        if down:
+            gz = max(cz0 - boxes[k, 5], 0.0)
+        else:
+            gz = max(boxes[k, 2] - cz1, cz0 - boxes[k, 5], 0.0)
+        gap = math.sqrt(gx * gx + gy * gy + gz * gz)
+        if gap > 0.0 and gap >= best:
+            continue                     # every point of the cable is farther than best
+        if s1 < 0.0:
+            s1 = _exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+            s2 = _exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+            if s1 >= s2:
+                return math.inf
+        for j in range(6):
+            row[j] = boxes[k, j]
+        row[6] = 1.0 if down else 0.0
+        best = _curve_box_min(s1, s2, best, ax, ay, az, ux, uy, row, mode, l, h, w, ea, H, V_A,
+                              c, sa, ca)
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _state(l, h, w, ea, x):
+    """``(H, V_A, L0)`` of a cable at chord tension ``x`` [N]."""
+    if math.isfinite(ea):
+        r = elastic_kernel(l, h, w, ea, x)
+        return r.H, r.V_A, r.L0
+    r = cable_kernel(l, h, w, x)
+    return r.H, r.V_A, r.L0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def clearance_bound(ax, ay, az, ux, uy, l, h, w, ea, floor, c, radius, boxes, x_lo, x_hi):
+    """Smallest chord tension at which a cable clears the floor and down-reaching boxes.
+
+    Parameters
+    ----------
+    ax, ay, az, ux, uy, l, h, w, ea, floor, radius, boxes
+        As in :func:`cable_clearance` (units [m], [-], [N/m], [N]).
+    c : float
+        Required clearance [m].
+    x_lo, x_hi : float
+        Window of chord tensions [N], ``0 < x_lo <= x_hi``.
+
+    Returns
+    -------
+    x : float
+        ``CLEAR``: the smallest chord tension [N] in ``[x_lo, x_hi]`` whose clearance
+        (``cable_clearance`` with ``selection=1``) is ``>= c`` (``x_lo`` when it already
+        clears; otherwise within a relative 1e-10 above the root, on its clearing side).
+        ``CHORD_BLOCKED``: ``inf``. ``BEYOND_X_HI``: ``x_hi``. ``MODEL_FAILED``: NaN.
+    code : int
+        ``CLEAR`` (0), ``CHORD_BLOCKED`` (1: the chord, the limit ``x -> inf``, is closer than
+        ``c``: no tension clears), ``BEYOND_X_HI`` (2: the chord clears but ``x_hi`` does
+        not: more than ``x_hi`` is needed), ``MODEL_FAILED`` (3: the cable model gave NaN).
+
+    Notes
+    -----
+    Codes 1 and 2 are proofs by the monotonicity of the clearance in ``x`` (module notes).
+    The root is bracketed and found by the Illinois variant of regula falsi on ``log x``,
+    with a bisection step every fourth iteration.
+    """
+    chord = cable_clearance(ax, ay, az, ux, uy, l, h, 0.0, ea, 0.0, 0.0, 0.0, floor, radius,
+                            boxes, 1)
+    if not chord >= c:
+        return math.inf, CHORD_BLOCKED
+    if w == 0.0 or l == 0.0:
+        return x_lo, CLEAR           # the curve is the chord whatever x is
+    H, va, L0 = _state(l, h, w, ea, x_lo)
+    flo = cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, va, L0, floor, radius, boxes,
+                          1) - c
+    if math.isnan(flo):
+        return math.nan, MODEL_FAILED
+    if flo >= 0.0:
+        return x_lo, CLEAR
+    H, va, L0 = _state(l, h, w, ea, x_hi)
+    fhi = cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, va, L0, floor, radius, boxes,
+                          1) - c
+    if math.isnan(fhi):
+        return math.nan, MODEL_FAILED
+    if fhi < 0.0:
+        return x_hi, BEYOND_X_HI
+    ulo = math.log(x_lo)
+    uhi = math.log(x_hi)
+    x_clear = x_hi
+    side = 0
+    for it in range(_MAX_BOUND_ITERATIONS):
+        if uhi - ulo <= _BOUND_LOG_TOL:
+            break
+        if it % 4 == 3:
+            um = 0.5 * (ulo + uhi)
+        else:
+            um = (ulo * fhi - uhi * flo) / (fhi - flo)
+            if not (ulo < um < uhi):
+                um = 0.5 * (ulo + uhi)
+        xm = math.exp(um)
+        H, va, L0 = _state(l, h, w, ea, xm)
+        fm = cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, va, L0, floor, radius, boxes,
+                             1) - c
+        if math.isnan(fm):
+            return math.nan, MODEL_FAILED
+        if fm >= 0.0:
+            uhi = um
+            fhi = fm
+            x_clear = xm
+            if side == 1:
+                flo *= 0.5
+            side = 1
+        else:
+            ulo = um
+            flo = fm
+            if side == -1:
+                fhi *= 0.5
+            side = -1
+    return x_clear, CLEAR
+
+
+@numba.njit(cache=True, error_model="numpy")
+def window_empty(ax, ay, az, ux, uy, l, h, w, ea, c, radius, b0, b1, b2, b3, b4, b5, x_lo,
+                 x_hi):
+    """Whether an overhanging box is proved to block a cable for every chord tension.
+
+    Parameters
+    ----------
+    ax, ay, az, ux, uy, l, h, w, ea, radius
+        As in :func:`cable_clearance` (units [m], [-], [N/m], [N]).
+    c : float
+        Required clearance [m].
+    b0, b1, b2, b3, b4, b5 : float
+        The box ``min_x, min_y, min_z, max_x, max_y, max_z`` [m] (overhanging).
+    x_lo, x_hi : float
+        Window of chord tensions [N].
+
+    Returns
+    -------
+    bool
+        True only when it is proved that every ``x`` in ``[x_lo, x_hi]`` leaves the cable
+        closer than ``c`` to the box; False means "not proved".
+
+    Notes
+    -----
+    A straight or vertical cable does not move with ``x``: True when its chord is closer than
+    ``c``. For an inextensible catenary the point at a fixed ``xi`` rises monotonically with
+    ``x`` (module notes); if, at a ``xi`` farther than ``radius`` from both ends horizontally
+    (so outside both exempt spheres for every ``x``), the plan point lies in the box's
+    footprint and the heights at ``x_lo`` and ``x_hi`` both lie strictly within
+    ``(min_z - c, max_z + c)``, then every ``x`` in between keeps that point within ``c`` of
+    the box. Elastic cables return False: their point at a fixed unstretched arc length moves
+    in plan as ``x`` changes, and the fixed-``xi`` argument is not established for them.
+    """
+    if w == 0.0 or l == 0.0:
+        boxes = np.empty((1, 6))
+        boxes[0, 0] = b0
+        boxes[0, 1] = b1
+        boxes[0, 2] = b2
+        boxes[0, 3] = b3
+        boxes[0, 4] = b4
+        boxes[0, 5] = b5
+        d = cable_clearance(ax, ay, az, ux, uy, l, h, 0.0, ea, 0.0, 0.0, 0.0, -math.inf, radius,
+                            boxes, 2)
+        return d < c
+    if math.isfinite(ea):
+        return False
+    # the xi interval whose plan point lies in the footprint, away from both ends
+    lo = radius
+    hi = l - radius
+    if ux != 0.0:
+        t0 = (b0 - ax) / ux
+        t1 = (b3 - ax) / ux
+        lo = max(lo, min(t0, t1))
+        hi = min(hi, max(t0, t1))
+    elif not (b0 <= ax <= b3):
+        return False
+    if uy != 0.0:
+        t0 = (b1 - ay) / uy
+        t1 = (b4 - ay) / uy
+        lo = max(lo, min(t0, t1))
+        hi = min(hi, max(t0, t1))
+    elif not (b1 <= ay <= b4):
+        return False
+    if not lo < hi:
+        return False
+    r1 = cable_kernel(l, h, w, x_lo)
+    r2 = cable_kernel(l, h, w, x_hi)
+    s1 = r1.V_A / r1.H
+    s2 = r2.V_A / r2.H
+    c1 = math.sqrt(1.0 + s1 * s1)
+    c2 = math.sqrt(1.0 + s2 * s2)
+    for j in range(_WINDOW_SAMPLES):
+        xi = lo + (hi - lo) * (j + 0.5) / _WINDOW_SAMPLES
+        if not (radius < xi < l - radius):
+            continue
+        px = ax + xi * ux
+        py = ay + xi * uy
+        if not (b0 <= px <= b3 and b1 <= py <= b4):
+            continue
+        z1 = az + _eval(xi, _INEXTENSIBLE, l, h, w, ea, r1.H, r1.V_A, 0.0, s1, c1)[1]
+        z2 = az + _eval(xi, _INEXTENSIBLE, l, h, w, ea, r2.H, r2.V_A, 0.0, s2, c2)[1]
+        if b2 - c < min(z1, z2) and max(z1, z2) < b5 + c:
+            return True
+    return False
+
+
+def sample_curve(a, u, l, h, w, ea, H, V_A, L0, n=1000):
+    """World points along a cable, for reports and tests.
+
+    Parameters
+    ----------
+    a : array_like, shape (3,)
+        Platform end A [m].
+    u : array_like, shape (2,)
+        Horizontal unit vector from A towards the exit [-] (unused when ``l == 0``).
+    l, h, w, ea, H, V_A, L0 : float
+        As in :func:`curve_point` ([m], [m], [N/m], [N], [N], [N], [m]).
+    n : int
+        Number of points, evenly spaced in the parameter of :func:`curve_point`.
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+        The points [m], from A to B.
+    """
+    a = np.asarray(a, float)
+    u = np.asarray(u, float)
+    out = np.empty((n, 3))
+    for i, t in enumerate(np.linspace(0.0, 1.0, n)):
+        xi, zeta = curve_point(float(t), float(l), float(h), float(w), float(ea), float(H),
+                               float(V_A), float(L0))
+        out[i] = a[0] + xi * u[0], a[1] + xi * u[1], a[2] + zeta
+    return out
