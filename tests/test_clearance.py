@@ -272,7 +272,7 @@ def test_clearance_monotone_in_chord_tension(kind):
             H, va, L0 = state(l, h, w, ea, x)
             got = cable_clearance(a[0], a[1], a[2], u[0], u[1], l, h, w, ea, H, va, L0, floor,
                                   0.0, boxes, 1)
-            # box distances are refined to 1e-8 m of arc (golden section): a kink's value
+            # box distances are refined to 1e-8 m of arc (Brent): a kink's value
             # carries that much noise
             assert got >= prev_box - 1e-7, (x, got, prev_box)
             prev_box = got

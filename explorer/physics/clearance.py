@@ -80,13 +80,13 @@ _ELASTIC = 2        # unstretched arc length p, 0 <= p <= L0
 # sphere crossings: Newton stops when its step is below this fraction of the radius
 _CROSSING_RTOL = 1e-6
 _MAX_CROSSING_ITERATIONS = 60
-# box distances: coarse samples along the measured arc, then golden section in every interval
-# whose Lipschitz lower bound could beat the best sample by more than _REFINE_MARGIN [m];
-# golden section stops at _GOLDEN_TOL [m] of arc
+# box distances: coarse samples along the measured arc, Brent's minimiser around the best one,
+# then in every interval whose lower bound could beat the best value by more than
+# _REFINE_MARGIN [m]; the minimiser stops at _MINIMISER_TOL [m] of arc
 _COARSE_INTERVALS = 32
 _REFINE_MARGIN = 1e-9
-_GOLDEN_TOL = 1e-8
-_MAX_GOLDEN_ITERATIONS = 100
+_MINIMISER_TOL = 1e-8
+_MAX_MINIMISER_ITERATIONS = 100
 # a coarse interval's arc is at most this much longer than its chord (it turns by < 6 deg)
 _ARC_OVER_CHORD = 1.001
 # clearance_bound: bracket width in log x at which the root search stops
@@ -329,7 +329,11 @@ def box_distance(px, py, pz, b0, b1, b2, b3, b4, b5, down):
 
 @numba.njit(cache=True, error_model="numpy")
 def _box_at(s, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca):
-    """Distance from the cable's point at ``s`` to box row ``bx``, and the world point."""
+    """Distance from the cable's point at ``s`` to box ``bx``, and the world point.
+
+    ``bx`` is the tuple ``(min_x, min_y, min_z, max_x, max_y, max_z, down)`` [m], ``down``
+    1.0 for a down-reaching box (a tuple, not an array: no allocation).
+    """
     xi, ze, _, _ = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
     px = ax + xi * ux
     py = ay + xi * uy
@@ -339,60 +343,139 @@ def _box_at(s, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _golden(s_lo, s_hi, tol, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca):
-    """Golden-section minimum of the box distance over ``[s_lo, s_hi]`` (to ``tol`` in s)."""
-    a = s_lo
-    b = s_hi
-    x1 = b - _INV_PHI * (b - a)
-    x2 = a + _INV_PHI * (b - a)
-    f1 = _box_at(x1, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
-    f2 = _box_at(x2, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
-    for _ in range(_MAX_GOLDEN_ITERATIONS):
-        if b - a <= tol:
+def _brent(a, b, tol, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca):
+    """Brent's minimisation of the box distance over ``[a, b]`` (to ``tol`` in the parameter).
+
+    Golden section with parabolic steps (R. P. Brent, *Algorithms for Minimization without
+    Derivatives*, 1973, ch. 5); returns the smallest value evaluated.
+    """
+    cg = 1.0 - _INV_PHI                  # 0.381966...
+    x = wv = v = a + cg * (b - a)
+    fx = _box_at(x, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+    fw = fv = fx
+    d = 0.0
+    e = 0.0
+    for _ in range(_MAX_MINIMISER_ITERATIONS):
+        xm = 0.5 * (a + b)
+        tol2 = 2.0 * tol
+        if abs(x - xm) <= tol2 - 0.5 * (b - a):
             break
-        if f1 <= f2:
-            b = x2
-            x2 = x1
-            f2 = f1
-            x1 = b - _INV_PHI * (b - a)
-            f1 = _box_at(x1, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+        parabolic = False
+        if abs(e) > tol:
+            r = (x - wv) * (fx - fv)
+            q = (x - v) * (fx - fw)
+            p = (x - v) * q - (x - wv) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            etemp = e
+            e = d
+            if abs(p) < abs(0.5 * q * etemp) and q * (a - x) < p < q * (b - x):
+                d = p / q
+                u = x + d
+                if u - a < tol2 or b - u < tol2:
+                    d = tol if xm >= x else -tol
+                parabolic = True
+        if not parabolic:
+            e = (a - x) if x >= xm else (b - x)
+            d = cg * e
+        u = x + d if abs(d) >= tol else x + (tol if d >= 0.0 else -tol)
+        fu = _box_at(u, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+        if fu <= fx:
+            if u >= x:
+                a = x
+            else:
+                b = x
+            v, fv = wv, fw
+            wv, fw = x, fx
+            x, fx = u, fu
         else:
-            a = x1
-            x1 = x2
-            f1 = f2
-            x2 = a + _INV_PHI * (b - a)
-            f2 = _box_at(x2, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
-    return min(f1, f2)
+            if u < x:
+                a = u
+            else:
+                b = u
+            if fu <= fw or wv == x:
+                v, fv = wv, fw
+                wv, fw = u, fu
+            elif fu <= fv or v == x or v == wv:
+                v, fv = u, fu
+    return fx
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _curve_box_min(s1, s2, best, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa,
-                   ca):
+def _arc_lower_bound(d0, d1, x0, y0, z0, x1, y1, z1, kappa, bx):
+    """Lower bound [m] of the box distance along the sub-arc between two sampled points.
+
+    The larger of the 1-Lipschitz bound ``(d0 + d1 - arc) / 2`` and, outside the box, the
+    distance from the box to the points' bounding box grown by the most a curve of curvature
+    at most ``kappa`` [1/m] can bow out from its chord (the circular arc's sagitta).
+    """
+    chord = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
+    lip = 0.5 * (d0 + d1 - _ARC_OVER_CHORD * chord)
+    half = 0.5 * chord
+    if kappa * half >= 0.5:
+        return lip
+    rad = 1.0 / kappa if kappa > 0.0 else math.inf
+    bow = half * half / (rad + math.sqrt(rad * rad - half * half)) if kappa > 0.0 else 0.0
+    gx = max(bx[0] - max(x0, x1), min(x0, x1) - bx[3], 0.0)
+    gy = max(bx[1] - max(y0, y1), min(y0, y1) - bx[4], 0.0)
+    if bx[6] != 0.0:
+        gz = max(min(z0, z1) - bx[5], 0.0)
+    else:
+        gz = max(bx[2] - max(z0, z1), min(z0, z1) - bx[5], 0.0)
+    gx = max(gx - bow, 0.0)
+    gy = max(gy - bow, 0.0)
+    gz = max(gz - bow, 0.0)
+    return max(lip, math.sqrt(gx * gx + gy * gy + gz * gz))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _curve_box_min(s1, s2, best, kappa, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c,
+                   sa, ca):
     """Smallest distance from the arc ``[s1, s2]`` to box ``bx``, or ``best`` if not smaller.
 
-    Coarse samples, then golden section in every interval whose 1-Lipschitz lower bound
-    ``(d_i + d_(i+1) - arc_i) / 2`` could beat the best value found.
+    Coarse samples; Brent around the best sample; then Brent in every other interval whose
+    lower bound (:func:`_arc_lower_bound`, ``kappa`` [1/m] bounding the curvature) could beat
+    the best value found by more than ``_REFINE_MARGIN``.
     """
     n = _COARSE_INTERVALS
     ds = (s2 - s1) / n
-    d0, x0, y0, z0 = _box_at(s1, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    dmin = d0
     # first pass: the best sample (cheap, no storage)
-    for i in range(1, n + 1):
+    imin = 0
+    dmin = math.inf
+    for i in range(n + 1):
         d = _box_at(s1 + i * ds if i < n else s2, ax, ay, az, ux, uy, bx, mode, l, h, w, ea,
                     H, V_A, c, sa, ca)[0]
-        dmin = min(dmin, d)
+        if d < dmin:
+            dmin = d
+            imin = i
     best = min(best, dmin)
-    # second pass: refine the intervals that could hold a smaller value
-    dp, xp, yp, zp = d0, x0, y0, z0
+    # parameter per metre of arc, for the tolerance (the coarse interval's chord sets it)
+    lo = max(imin - 1, 0)
+    hi = min(imin + 1, n)
+    slo = s1 + lo * ds
+    shi = s1 + hi * ds if hi < n else s2
+    pa = _box_at(slo, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    pb = _box_at(shi, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    span = math.sqrt((pb[1] - pa[1]) ** 2 + (pb[2] - pa[2]) ** 2 + (pb[3] - pa[3]) ** 2)
+    tol = _MINIMISER_TOL * (shi - slo) / span if span > 0.0 else 0.0
+    if tol > 0.0:
+        best = min(best, _brent(slo, shi, tol, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H,
+                                V_A, c, sa, ca))
+    # second pass: the other intervals that could hold a smaller value
+    dp, xp, yp, zp = _box_at(s1, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
     for i in range(1, n + 1):
         si = s1 + i * ds if i < n else s2
         d, x, y, z = _box_at(si, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
-        arc = _ARC_OVER_CHORD * math.sqrt((x - xp) ** 2 + (y - yp) ** 2 + (z - zp) ** 2)
-        if 0.5 * (d + dp - arc) < best - _REFINE_MARGIN and arc > 0.0:
-            tol = _GOLDEN_TOL * ds / arc
-            best = min(best, _golden(si - ds, si, tol, ax, ay, az, ux, uy, bx, mode, l, h, w,
-                                     ea, H, V_A, c, sa, ca))
+        if not (lo <= i - 1 and i <= hi):
+            bound = _arc_lower_bound(dp, d, xp, yp, zp, x, y, z, kappa, bx)
+            if bound < best - _REFINE_MARGIN:
+                arc = math.sqrt((x - xp) ** 2 + (y - yp) ** 2 + (z - zp) ** 2)
+                if arc > 0.0:
+                    best = min(best, _brent(si - ds, si, _MINIMISER_TOL * ds / arc, ax, ay,
+                                            az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa,
+                                            ca))
         dp, xp, yp, zp = d, x, y, z
     return best
 
@@ -440,8 +523,8 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
     asinh(s_A)`` of a U, else to the lower end, and rises beyond), so the lowest measured point
     is the vertex or, when that lies within ``radius`` of an end, the cable's crossing of that
     end's sphere (Newton). Boxes: a quick reject by the cable's bounding box, then coarse
-    samples and golden-section refinement (to 1e-8 m of arc) of every interval whose Lipschitz
-    bound could beat the best value.
+    samples and Brent refinement (to 1e-8 m of arc) around the best sample and in every interval
+    whose lower bound could beat the best value.
     """
     mode, smax, c, sa, ca, sv = _setup(l, h, w, ea, H, V_A, L0)
     r2 = radius * radius
@@ -485,7 +568,8 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
     cz1 = az + max(0.0, h)
     s1 = -1.0
     s2 = -1.0
-    row = np.empty(7)
+    # the largest curvature of a catenary is 1 / a = w / H, at its vertex (elastic: less)
+    kappa = w / H if mode != _CHORD else 0.0
     for k in range(nbox):
         down = boxes[k, 2] <= floor
         if (selection == 1 and not down) or (selection == 2 and down):
@@ -504,11 +588,10 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
             s2 = _exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
             if s1 >= s2:
                 return math.inf
-        for j in range(6):
-            row[j] = boxes[k, j]
-        row[6] = 1.0 if down else 0.0
-        best = _curve_box_min(s1, s2, best, ax, ay, az, ux, uy, row, mode, l, h, w, ea, H, V_A,
-                              c, sa, ca)
+        bx = (boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3], boxes[k, 4], boxes[k, 5],
+              1.0 if down else 0.0)
+        best = _curve_box_min(s1, s2, best, kappa, ax, ay, az, ux, uy, bx, mode, l, h, w, ea,
+                              H, V_A, c, sa, ca)
     return best
 
 
