@@ -86,8 +86,11 @@ def brute_clearance(pts, a, b_end, floor, radius, boxes, selection):
     return best, spacing
 
 
-def random_cable(rng, kind):
-    """A random cable and its state: spans 1-150 m, rises +-30 m, w 0.1-50 N/m."""
+def random_cable(rng, kind, slack=0.5, taut=100.0):
+    """A random cable and its state: spans 1-150 m, rises +-30 m, w 0.1-50 N/m.
+
+    The chord tension is ``(w c + 1) k`` N with ``k`` log-uniform in ``[slack, taut]``.
+    """
     l = rng.uniform(1.0, 150.0)
     h = rng.uniform(-30.0, 30.0)
     w = rng.uniform(0.1, 50.0)
@@ -100,7 +103,7 @@ def random_cable(rng, kind):
         ea = 10.0 ** rng.uniform(5.0, 8.0)
     c = math.hypot(l, h)
     # chord tensions from moderately slack (U-shaped) to taut
-    x = (w * c + 1.0) * 10.0 ** rng.uniform(math.log10(0.5), 2.0)
+    x = (w * c + 1.0) * 10.0 ** rng.uniform(math.log10(slack), math.log10(taut))
     if kind == "elastic":
         x = min(x, 0.3 * ea)
     H, va, L0 = state(l, h, w, ea, x)
@@ -126,25 +129,32 @@ def random_boxes(rng, pts, floor, k):
 KINDS = ["inextensible"] * 5 + ["elastic"] * 3 + ["vertical", "straight"]
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_cable_clearance_matches_brute_force(seed):
+# (seed, slackest and tautest k of random_cable, largest radius [m], most boxes): ordinary
+# cables; then very slack and very taut ones with large radii, seed 220 holding a cable whose
+# distance inside a box has two minima in neighbouring coarse intervals (a past bug)
+BRUTE_CASES = [(s, 0.5, 100.0, 0.3, 5) for s in range(4)] + [(s, 0.05, 1e4, 1.0, 8)
+                                                              for s in (220, 221)]
+
+
+@pytest.mark.parametrize("seed, slack, taut, rmax, kmax", BRUTE_CASES)
+def test_cable_clearance_matches_brute_force(seed, slack, taut, rmax, kmax):
     """Expected: the minimum over 20,000 points of the closed-form curve sampled here.
 
     The exact value must not exceed the brute force by more than 1 mm (the module's promise)
     and not fall below it by more than the sample spacing (distances are 1-Lipschitz along the
     curve, so the brute force overshoots the true minimum by less than one spacing).
     """
-    rng = np.random.default_rng(1234 + seed)
+    rng = np.random.default_rng(seed if seed >= 100 else 1234 + seed)
     n_checked = 0
     for i in range(60):
         kind = KINDS[i % len(KINDS)]
-        a, u, l, h, w, ea, H, va, L0 = random_cable(rng, kind)
+        a, u, l, h, w, ea, H, va, L0 = random_cable(rng, kind, slack, taut)
         pts = brute_curve(a, u, l, h, w, ea, H, va, L0)
         b_end = pts[-1]
         floor = a[2] - rng.uniform(-5.0, 45.0) if rng.random() < 0.8 else -math.inf
-        radius = rng.choice([0.0, 0.05, rng.uniform(0.0, 0.3)])
+        radius = rng.choice([0.0, 0.05, rng.uniform(0.0, rmax)])
         boxes = random_boxes(rng, pts, floor if math.isfinite(floor) else 0.0,
-                             int(rng.integers(0, 5)))
+                             int(rng.integers(0, kmax)))
         for sel in (0, 1, 2):
             exact = cable_clearance(a[0], a[1], a[2], u[0], u[1], l, h, w, ea, H, va, L0,
                                     floor, radius, boxes, sel)
@@ -370,3 +380,35 @@ def test_window_empty_roof():
     # elastic cables: not proved (documented); a straight cable through the roof: proved
     assert not window_empty(*a, 1.0, 0.0, l, h, w, 1e7, c_req, 0.05, *roof, 300.0, 1e5)
     assert window_empty(*a, 1.0, 0.0, l, h, 0.0, math.inf, c_req, 0.05, *roof, 300.0, 1e5)
+
+
+def test_interval_lower_bound_is_a_lower_bound():
+    """Expected: the refinement's per-interval bound never exceeds the smallest box distance
+    over that sub-arc, here the minimum of 2,000 points of the closed-form curve sampled in it
+    (which the true minimum can only undercut, so a bound above it is wrong); boxes inside,
+    beside and below the cables."""
+    from explorer.physics.clearance import _arc_lower_bound, _box_at, _setup
+
+    rng = np.random.default_rng(31)
+    n_inside = 0
+    for i in range(80):
+        kind = KINDS[i % len(KINDS)]
+        a, u, l, h, w, ea, H, va, L0 = random_cable(rng, kind, 0.05, 1e4)
+        mode, smax, c, sa, ca, _ = _setup(l, h, w, ea, H, va, L0)
+        pts = brute_curve(a, u, l, h, w, ea, H, va, L0, n=16 * 2000 + 1)
+        kappa = w / H if mode != 0 else 0.0
+        for b in random_boxes(rng, pts, a[2] - 50.0, 3):
+            down = bool(rng.random() < 0.3)
+            bx = tuple(b) + (1.0 if down else 0.0,)
+            d = brute_box_distance(pts, b, down)
+            for k in range(16):
+                p0 = _box_at(k * smax / 16, a[0], a[1], a[2], u[0], u[1], bx, mode, l, h, w,
+                             ea, H, va, c, sa, ca)
+                p1 = _box_at((k + 1) * smax / 16, a[0], a[1], a[2], u[0], u[1], bx, mode, l,
+                             h, w, ea, H, va, c, sa, ca)
+                # the sampled minimum is at least the true one: the bound must stay below
+                # it (1e-9 m: rounding)
+                true_min = d[k * 2000:(k + 1) * 2000 + 1].min()
+                n_inside += true_min < 0
+                assert _arc_lower_bound(p0, p1, kappa, bx) <= true_min + 1e-9, (i, k)
+    assert n_inside > 50

@@ -83,12 +83,10 @@ _MAX_CROSSING_ITERATIONS = 60
 # box distances: coarse samples along the measured arc, Brent's minimiser around the best one,
 # then in every interval whose lower bound could beat the best value by more than
 # _REFINE_MARGIN [m]; the minimiser stops at _MINIMISER_TOL [m] of arc
-_COARSE_INTERVALS = 32
+_COARSE_INTERVALS = 16
 _REFINE_MARGIN = 1e-9
 _MINIMISER_TOL = 1e-8
 _MAX_MINIMISER_ITERATIONS = 100
-# a coarse interval's arc is at most this much longer than its chord (it turns by < 6 deg)
-_ARC_OVER_CHORD = 1.001
 # clearance_bound: bracket width in log x at which the root search stops
 _BOUND_LOG_TOL = 1e-10
 _MAX_BOUND_ITERATIONS = 200
@@ -329,17 +327,19 @@ def box_distance(px, py, pz, b0, b1, b2, b3, b4, b5, down):
 
 @numba.njit(cache=True, error_model="numpy")
 def _box_at(s, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca):
-    """Distance from the cable's point at ``s`` to box ``bx``, and the world point.
+    """Distance from the cable's point at ``s`` to box ``bx``, the world point, the tangent.
+
+    Returns ``(d, px, py, pz, dxi, dzeta)``: the tangent is the in-plane ``(dxi/ds, dzeta/ds)``.
 
     ``bx`` is the tuple ``(min_x, min_y, min_z, max_x, max_y, max_z, down)`` [m], ``down``
     1.0 for a down-reaching box (a tuple, not an array: no allocation).
     """
-    xi, ze, _, _ = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    xi, ze, dxi, dze = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
     px = ax + xi * ux
     py = ay + xi * uy
     pz = az + ze
     return box_distance(px, py, pz, bx[0], bx[1], bx[2], bx[3], bx[4], bx[5], bx[6] != 0.0), \
-        px, py, pz
+        px, py, pz, dxi, dze
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -404,30 +404,74 @@ def _brent(a, b, tol, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, 
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _arc_lower_bound(d0, d1, x0, y0, z0, x1, y1, z1, kappa, bx):
+def _arc_lower_bound(p0, p1, kappa, bx):
     """Lower bound [m] of the box distance along the sub-arc between two sampled points.
 
-    The larger of the 1-Lipschitz bound ``(d0 + d1 - arc) / 2`` and, outside the box, the
-    distance from the box to the points' bounding box grown by the most a curve of curvature
-    at most ``kappa`` [1/m] can bow out from its chord (the circular arc's sagitta).
+    ``p0``, ``p1`` are :func:`_box_at` results. The larger of the 1-Lipschitz bound
+    ``(d0 + d1 - arc) / 2``, with ``arc <= chord / cos(theta / 2)`` for a convex arc whose
+    tangent turns by ``theta`` (every tangent lies within ``theta / 2`` of the bisector of the
+    end tangents), and of bounds over G, the points' bounding box grown by the most a curve of
+    curvature at most ``kappa`` [1/m] can bow out from its chord (the circular arc's
+    sagitta): the gap between G and the box when positive, else the largest of the slab
+    distances' minima over G (the signed distance is at least each slab distance).
     """
+    d0, x0, y0, z0, t0x, t0z = p0
+    d1, x1, y1, z1, t1x, t1z = p1
     chord = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
-    lip = 0.5 * (d0 + d1 - _ARC_OVER_CHORD * chord)
+    cos_t = (t0x * t1x + t0z * t1z) / math.sqrt((t0x * t0x + t0z * t0z) * (t1x * t1x
+                                                                           + t1z * t1z))
+    cos_half = math.sqrt(max(0.5 * (1.0 + cos_t), 0.0))
+    lip = 0.5 * (d0 + d1 - chord / cos_half) if cos_half > 0.0 else -math.inf
     half = 0.5 * chord
     if kappa * half >= 0.5:
         return lip
-    rad = 1.0 / kappa if kappa > 0.0 else math.inf
-    bow = half * half / (rad + math.sqrt(rad * rad - half * half)) if kappa > 0.0 else 0.0
-    gx = max(bx[0] - max(x0, x1), min(x0, x1) - bx[3], 0.0)
-    gy = max(bx[1] - max(y0, y1), min(y0, y1) - bx[4], 0.0)
+    bow = 0.0
+    if kappa > 0.0:
+        rad = 1.0 / kappa
+        bow = half * half / (rad + math.sqrt(rad * rad - half * half))
+    # the sub-arc lies in the points' bounding box grown by the bow, G
+    x0, x1 = min(x0, x1) - bow, max(x0, x1) + bow
+    y0, y1 = min(y0, y1) - bow, max(y0, y1) + bow
+    z0, z1 = min(z0, z1) - bow, max(z0, z1) + bow
+    # outside the box: the gap between G and the box
+    gx = max(bx[0] - x1, x0 - bx[3], 0.0)
+    gy = max(bx[1] - y1, y0 - bx[4], 0.0)
     if bx[6] != 0.0:
-        gz = max(min(z0, z1) - bx[5], 0.0)
+        gz = max(z0 - bx[5], 0.0)
     else:
-        gz = max(bx[2] - max(z0, z1), min(z0, z1) - bx[5], 0.0)
-    gx = max(gx - bow, 0.0)
-    gy = max(gy - bow, 0.0)
-    gz = max(gz - bow, 0.0)
-    return max(lip, math.sqrt(gx * gx + gy * gy + gz * gz))
+        gz = max(bx[2] - z1, z0 - bx[5], 0.0)
+    gap = math.sqrt(gx * gx + gy * gy + gz * gz)
+    if gap > 0.0:
+        return max(lip, gap)
+    # the signed distance is at least max_i d_i (d_i the slab distances of box_distance),
+    # and each d_i at least its smallest value over G
+    face = max(_slab_min(x0, x1, bx[0], bx[3]), _slab_min(y0, y1, bx[1], bx[4]))
+    if bx[6] != 0.0:
+        face = max(face, z0 - bx[5])
+    else:
+        face = max(face, _slab_min(z0, z1, bx[2], bx[5]))
+    return max(lip, face)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _slab_min(t0, t1, lo, hi):
+    """Smallest ``max(lo - t, t - hi)`` over ``t0 <= t <= t1`` [m]."""
+    mid = 0.5 * (lo + hi)
+    t = min(max(mid, t0), t1)
+    return max(lo - t, t - hi)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _refine(sa_, sb_, p0, p1, best, bar, kappa, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H,
+            V_A, c, sa, ca):
+    """Brent over ``[sa_, sb_]`` (sampled as ``p0``, ``p1``) unless its bound is ``>= bar``."""
+    if bar > -math.inf and _arc_lower_bound(p0, p1, kappa, bx) >= bar:
+        return best
+    arc = math.sqrt((p1[1] - p0[1]) ** 2 + (p1[2] - p0[2]) ** 2 + (p1[3] - p0[3]) ** 2)
+    if arc == 0.0:
+        return best
+    return min(best, _brent(sa_, sb_, _MINIMISER_TOL * (sb_ - sa_) / arc, ax, ay, az, ux, uy,
+                            bx, mode, l, h, w, ea, H, V_A, c, sa, ca))
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -435,9 +479,9 @@ def _curve_box_min(s1, s2, best, kappa, ax, ay, az, ux, uy, bx, mode, l, h, w, e
                    sa, ca):
     """Smallest distance from the arc ``[s1, s2]`` to box ``bx``, or ``best`` if not smaller.
 
-    Coarse samples; Brent around the best sample; then Brent in every other interval whose
-    lower bound (:func:`_arc_lower_bound`, ``kappa`` [1/m] bounding the curvature) could beat
-    the best value found by more than ``_REFINE_MARGIN``.
+    Coarse samples; Brent in the intervals beside the best sample; then Brent in every other
+    interval whose lower bound (:func:`_arc_lower_bound`, ``kappa`` [1/m] bounding the
+    curvature) could beat the best value found by more than ``_REFINE_MARGIN``.
     """
     n = _COARSE_INTERVALS
     ds = (s2 - s1) / n
@@ -451,32 +495,24 @@ def _curve_box_min(s1, s2, best, kappa, ax, ay, az, ux, uy, bx, mode, l, h, w, e
             dmin = d
             imin = i
     best = min(best, dmin)
-    # parameter per metre of arc, for the tolerance (the coarse interval's chord sets it)
-    lo = max(imin - 1, 0)
-    hi = min(imin + 1, n)
-    slo = s1 + lo * ds
-    shi = s1 + hi * ds if hi < n else s2
-    pa = _box_at(slo, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    pb = _box_at(shi, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    span = math.sqrt((pb[1] - pa[1]) ** 2 + (pb[2] - pa[2]) ** 2 + (pb[3] - pa[3]) ** 2)
-    tol = _MINIMISER_TOL * (shi - slo) / span if span > 0.0 else 0.0
-    if tol > 0.0:
-        best = min(best, _brent(slo, shi, tol, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H,
-                                V_A, c, sa, ca))
-    # second pass: the other intervals that could hold a smaller value
-    dp, xp, yp, zp = _box_at(s1, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    for i in range(1, n + 1):
-        si = s1 + i * ds if i < n else s2
-        d, x, y, z = _box_at(si, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
-        if not (lo <= i - 1 and i <= hi):
-            bound = _arc_lower_bound(dp, d, xp, yp, zp, x, y, z, kappa, bx)
-            if bound < best - _REFINE_MARGIN:
-                arc = math.sqrt((x - xp) ** 2 + (y - yp) ** 2 + (z - zp) ** 2)
-                if arc > 0.0:
-                    best = min(best, _brent(si - ds, si, _MINIMISER_TOL * ds / arc, ax, ay,
-                                            az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa,
-                                            ca))
-        dp, xp, yp, zp = d, x, y, z
+    # Brent first in the (at most two) intervals beside the best sample, which lowers the
+    # bar for the others; then in every other interval whose lower bound could beat it
+    for k in (imin - 1, imin):
+        if 0 <= k < n:
+            sa_ = s1 + k * ds
+            sb_ = s1 + (k + 1) * ds if k + 1 < n else s2
+            p0 = _box_at(sa_, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
+            p1 = _box_at(sb_, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
+            best = _refine(sa_, sb_, p0, p1, best, -math.inf, kappa, ax, ay, az, ux, uy, bx,
+                           mode, l, h, w, ea, H, V_A, c, sa, ca)
+    p0 = _box_at(s1, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    for k in range(n):
+        sb_ = s1 + (k + 1) * ds if k + 1 < n else s2
+        p1 = _box_at(sb_, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        if k != imin - 1 and k != imin:
+            best = _refine(s1 + k * ds, sb_, p0, p1, best, best - _REFINE_MARGIN, kappa, ax,
+                           ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        p0 = p1
     return best
 
 
