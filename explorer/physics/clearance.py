@@ -87,7 +87,7 @@ _COARSE_INTERVALS = 16
 _REFINE_MARGIN = 1e-9
 _MINIMISER_TOL = 1e-8
 _MAX_MINIMISER_ITERATIONS = 100
-# clearance_bound: bracket width in log x at which the root search stops
+# clearance_bound: bracket width in log x at which the root search stops (Brent)
 _BOUND_LOG_TOL = 1e-10
 _MAX_BOUND_ITERATIONS = 200
 # window_empty: sampled plan points inside the box's footprint
@@ -669,8 +669,9 @@ def clearance_bound(ax, ay, az, ux, uy, l, h, w, ea, floor, c, radius, boxes, x_
     Notes
     -----
     Codes 1 and 2 are proofs by the monotonicity of the clearance in ``x`` (module notes).
-    The root is bracketed and found by the Illinois variant of regula falsi on ``log x``,
-    with a bisection step every fourth iteration.
+    The root is bracketed and found by Brent's method (inverse quadratic interpolation,
+    secant and bisection steps; R. P. Brent 1973, ch. 4, as in scipy's ``brentq``) on
+    ``log x``, to a bracket of 1e-10 in ``log x``; the clearing end is returned.
     """
     chord = cable_clearance(ax, ay, az, ux, uy, l, h, 0.0, ea, 0.0, 0.0, 0.0, floor, radius,
                             boxes, 1)
@@ -692,39 +693,53 @@ def clearance_bound(ax, ay, az, ux, uy, l, h, w, ea, floor, c, radius, boxes, x_
         return math.nan, MODEL_FAILED
     if fhi < 0.0:
         return x_hi, BEYOND_X_HI
-    ulo = math.log(x_lo)
-    uhi = math.log(x_hi)
-    x_clear = x_hi
-    side = 0
-    for it in range(_MAX_BOUND_ITERATIONS):
-        if uhi - ulo <= _BOUND_LOG_TOL:
+    # Brent's root search on u = log x (as scipy's brentq): the bracket [xcur, xblk] keeps
+    # a clearing and a failing end, both evaluated; f >= 0 clears
+    xpre = math.log(x_lo)
+    xcur = math.log(x_hi)
+    fpre = flo
+    fcur = fhi
+    xblk = xpre
+    fblk = fpre
+    spre = scur = xcur - xpre
+    for _ in range(_MAX_BOUND_ITERATIONS):
+        if (fpre < 0.0) != (fcur < 0.0):
+            xblk = xpre
+            fblk = fpre
+            spre = scur = xcur - xpre
+        if abs(fblk) < abs(fcur):
+            xpre, xcur, xblk = xcur, xblk, xcur
+            fpre, fcur, fblk = fcur, fblk, fcur
+        delta = 0.5 * _BOUND_LOG_TOL
+        sbis = 0.5 * (xblk - xcur)
+        if fcur == 0.0 or abs(sbis) < delta:
             break
-        if it % 4 == 3:
-            um = 0.5 * (ulo + uhi)
+        if abs(spre) > delta and abs(fcur) < abs(fpre):
+            if xpre == xblk:
+                stry = -fcur * (xcur - xpre) / (fcur - fpre)            # secant
+            else:
+                dpre = (fpre - fcur) / (xpre - xcur)                    # inverse quadratic
+                dblk = (fblk - fcur) / (xblk - xcur)
+                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
+            if 2.0 * abs(stry) < min(abs(spre), 3.0 * abs(sbis) - delta):
+                spre = scur
+                scur = stry
+            else:
+                spre = scur = sbis
         else:
-            um = (ulo * fhi - uhi * flo) / (fhi - flo)
-            if not (ulo < um < uhi):
-                um = 0.5 * (ulo + uhi)
-        xm = math.exp(um)
-        H, va, L0 = _state(l, h, w, ea, xm)
-        fm = cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, va, L0, floor, radius, boxes,
-                             1) - c
-        if math.isnan(fm):
+            spre = scur = sbis
+        xpre = xcur
+        fpre = fcur
+        if abs(scur) > delta:
+            xcur += scur
+        else:
+            xcur += delta if sbis > 0.0 else -delta
+        H, va, L0 = _state(l, h, w, ea, math.exp(xcur))
+        fcur = cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, va, L0, floor, radius, boxes,
+                               1) - c
+        if math.isnan(fcur):
             return math.nan, MODEL_FAILED
-        if fm >= 0.0:
-            uhi = um
-            fhi = fm
-            x_clear = xm
-            if side == 1:
-                flo *= 0.5
-            side = 1
-        else:
-            ulo = um
-            flo = fm
-            if side == -1:
-                fhi *= 0.5
-            side = -1
-    return x_clear, CLEAR
+    return math.exp(xcur if fcur >= 0.0 else xblk), CLEAR
 
 
 @numba.njit(cache=True, error_model="numpy")
