@@ -72,9 +72,11 @@ def test_select_cable_takes_the_lightest_acceptable_and_is_stable(tmp_path):
     assert row["worst_tension"] == pytest.approx(worst, rel=1e-12)
     assert row["required_breaking_load"] == pytest.approx(5 * worst)
     assert row["breaking_load"] == 30000.0
-    # the lowest point of any cable over the required poses and samples (floor at z = 0)
-    assert row["min_clearance"] == pytest.approx(min(np.nanmin(ws.lowest_z),
-                                                     np.nanmin(tr.lowest_z)))
+    # the lowest point of any cable over the required poses and samples (floor at z = 0);
+    # no environment in this robot: no clearance
+    assert row["min_lowest_z"] == pytest.approx(min(np.nanmin(ws.lowest_z),
+                                                    np.nanmin(tr.lowest_z)))
+    assert np.isnan(row["min_clearance"])
     # stable: the same choice when the robot already has the chosen rope's density
     again = sized_study(tmp_path, cables, robot=str(_robot_with_density(tmp_path, 0.15)))
     assert size_design(again, 0, "catenary")["cable"] == "mid"

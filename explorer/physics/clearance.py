@@ -517,6 +517,48 @@ def _curve_box_min(s1, s2, best, kappa, ax, ay, az, ux, uy, bx, mode, l, h, w, e
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _point_segment(px, py, ax, ay, bx, by):
+    """Distance [m] from the point p to the segment a-b in the plane."""
+    dx = bx - ax
+    dy = by - ay
+    d2 = dx * dx + dy * dy
+    t = 0.0 if d2 == 0.0 else min(max(((px - ax) * dx + (py - ay) * dy) / d2, 0.0), 1.0)
+    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _plan_gap(ax, ay, bx, by, x0, y0, x1, y1):
+    """Distance [m] in the plane from the segment a-b to the rectangle [x0, x1] x [y0, y1].
+
+    0 when they meet; else the smallest of the ends' distances to the rectangle and of the
+    corners' distances to the segment.
+    """
+    # Liang-Barsky clip: does the segment meet the rectangle?
+    t0, t1 = 0.0, 1.0
+    dx = bx - ax
+    dy = by - ay
+    meets = True
+    for p, q in ((-dx, ax - x0), (dx, x1 - ax), (-dy, ay - y0), (dy, y1 - ay)):
+        if p == 0.0:
+            if q < 0.0:
+                meets = False
+        else:
+            r = q / p
+            if p < 0.0:
+                t0 = max(t0, r)
+            else:
+                t1 = min(t1, r)
+    if meets and t0 <= t1:
+        return 0.0
+    gap = math.inf
+    for px, py in ((ax, ay), (bx, by)):
+        gap = min(gap, math.hypot(max(x0 - px, px - x1, 0.0), max(y0 - py, py - y1, 0.0)))
+    for cx, cy in ((x0, y0), (x0, y1), (x1, y0), (x1, y1)):
+        gap = min(gap, _point_segment(cx, cy, ax, ay, bx, by))
+    return gap
+
+
+@numba.njit(cache=True, error_model="numpy")
 def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, boxes,
                     selection):
     """Smallest signed distance from a cable to the floor and to boxes.
@@ -616,7 +658,11 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
             gz = max(cz0 - boxes[k, 5], 0.0)
         else:
             gz = max(boxes[k, 2] - cz1, cz0 - boxes[k, 5], 0.0)
-        gap = math.sqrt(gx * gx + gy * gy + gz * gz)
+        # the cable lies in the vertical plane over its plan segment A-B: every point is at
+        # least that segment's distance from the box's footprint away horizontally
+        plan = max(_plan_gap(ax, ay, bx_, by_, boxes[k, 0], boxes[k, 1], boxes[k, 3],
+                             boxes[k, 4]), math.sqrt(gx * gx + gy * gy))
+        gap = math.sqrt(plan * plan + gz * gz)
         if gap > 0.0 and gap >= best:
             continue                     # every point of the cable is farther than best
         if s1 < 0.0:

@@ -29,7 +29,7 @@ from . import claims, figures
 
 STATUS_COLOURS = {"ok": "#2ca02c", "infeasible-reach": "#7f7f7f",
                   "infeasible-bounds": "#d62728", "not-converged": "#ff7f0e",
-                  "diverged": "#9467bd"}
+                  "diverged": "#9467bd", "infeasible-clearance": "#8c564b"}
 
 _CSS = """
 body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; margin: 2em auto;

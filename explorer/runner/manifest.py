@@ -17,6 +17,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..provenance import versions
 from ..solvers import STATUS_NAMES
+from ..solvers.status import LIMIT_NAMES
 from ..storage.layout import (
     FORMAT_VERSION,
     MANIFEST,
@@ -85,12 +86,15 @@ def peak_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def counts_per_design(summaries) -> dict:
-    """Sum the chunk summaries' status counts per design id."""
+def counts_per_design(summaries, key="counts", names=STATUS_NAMES) -> dict:
+    """Sum the chunk summaries' status counts per design id.
+
+    With ``key="limits"`` and ``names=LIMIT_NAMES``, their limit counts instead.
+    """
     per_design = {}
     for s in summaries.values():
-        for design, c in s["counts"].items():
-            d = per_design.setdefault(design, {name: 0 for name in STATUS_NAMES})
+        for design, c in s.get(key, {}).items():
+            d = per_design.setdefault(design, {name: 0 for name in names})
             for name, n in c.items():
                 d[name] += n
     return per_design
@@ -102,6 +106,8 @@ def manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_
     trajectory_summaries = trajectory_summaries or {}
     traj_counts = counts_per_design(trajectory_summaries)
     per_design = counts_per_design(summaries)
+    limits = counts_per_design(summaries, "limits", LIMIT_NAMES)
+    traj_limits = counts_per_design(trajectory_summaries, "limits", LIMIT_NAMES)
     total_rows = sum(s["rows"] for s in summaries.values())
     return {
         "format_version": FORMAT_VERSION,
@@ -122,6 +128,7 @@ def manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_
         "chunks_done": sorted(summaries),
         "chunks_failed": {str(k): failed[k] for k in sorted(failed, key=chunk_order)},
         "status_counts_per_design": dict(sorted(per_design.items(), key=lambda kv: int(kv[0]))),
+        "limit_counts_per_design": dict(sorted(limits.items(), key=lambda kv: int(kv[0]))),
         "started": started,
         "wall_time_s": seconds,
         "pose_solves_this_run": rows_solved,
@@ -136,5 +143,7 @@ def manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_
         "trajectory_chunks_done": sorted(trajectory_summaries),
         "trajectory_status_counts_per_design": dict(sorted(traj_counts.items(),
                                                            key=lambda kv: int(kv[0]))),
+        "trajectory_limit_counts_per_design": dict(sorted(traj_limits.items(),
+                                                          key=lambda kv: int(kv[0]))),
         "driver_peak_rss_mib": peak_rss_mib(),
     }

@@ -16,6 +16,7 @@ from ..storage.layout import (
     temporary_path,
 )
 from ..storage.study_tables import chunk_path
+from ..study.robot_file import environment_to_mapping
 from ..study.spec import Study
 from .plan import trajectory_chunk_id, trajectory_parts
 
@@ -60,6 +61,7 @@ def study_description(study: Study) -> dict:
                      "attachments": None if r.attachments is None else r.attachments.tolist(),
                      "centre_of_mass": r.centre_of_mass.tolist(),
                      "wrench": r.external_wrench.tolist(),
+                     "environment": environment_to_mapping(r.environment),
                      "per_cable": {"density": r.cable_density.tolist(),
                                    "min_tension": r.min_tension.tolist(),
                                    "max_tension": r.max_tension.tolist()}},

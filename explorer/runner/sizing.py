@@ -20,6 +20,7 @@ import numpy as np
 import pyarrow as pa
 
 from ..solvers import solve_tensions
+from ..solvers.status import LIMIT_NAMES
 from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 from ..storage.trajectories import cable_rates
 from ..study.spec import Study
@@ -32,7 +33,8 @@ COLUMNS = {
     "density_ok": "",
     "worst_tension": "N", "worst_cable": "", "worst_x": "m", "worst_y": "m", "worst_z": "m",
     "required_breaking_load": "N", "breaking_load": "N", "shortfall": "N",
-    "min_clearance": "m",
+    "min_lowest_z": "m", "min_clearance": "m",
+    **{f"count_limit_{name}": "" for name in LIMIT_NAMES},
     "min_drum_radius": "m", "drum_radius_ok": "", "drum_capacity": "m", "drum_torque": "N m",
     "motor_torque": "N m", "motor_torque_rms": "N m", "motor_speed": "rad/s",
     "motor_speed_rpm": "rpm", "power": "W",
@@ -52,9 +54,22 @@ def _solve_all(study: Study, robot, model):
 
 
 def _clearance(results):
-    """Lowest point of any cable over the ok rows of TensionResults [m] (floor at z = 0)."""
-    low = [np.nanmin(r.lowest_z[r.status == 0]) for r in results if np.any(r.status == 0)]
-    return float(min(low)) if low else np.nan
+    """Figures of the cables' heights and clearances over the ok rows of TensionResults.
+
+    ``min_lowest_z``: the lowest point of any cable [m]; ``min_clearance``: the smallest
+    signed clearance from the floor and the obstacles [m] (NaN without environment); and
+    ``count_limit_<limit>``: the required poses and samples (every row) per limit.
+    """
+    def smallest(values):
+        v = [np.nanmin(a[r.status == 0]) for a, r in values
+             if np.any(r.status == 0) and np.any(np.isfinite(a[r.status == 0]))]
+        return float(min(v)) if v else np.nan
+
+    out = {"min_lowest_z": smallest([(r.lowest_z, r) for r in results]),
+           "min_clearance": smallest([(r.clearance, r) for r in results])}
+    for code, name in enumerate(LIMIT_NAMES):
+        out[f"count_limit_{name}"] = sum(int(np.sum(r.limit == code)) for r in results)
+    return out
 
 
 def _worst(results):
@@ -99,18 +114,19 @@ def _motor(sizing, trajectories, worst):
 
 
 def _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories, cable,
-         shortfall=np.nan, clearance=np.nan):
+         shortfall=np.nan, clearance=None):
     sizing = study.sizing
     row = dict(study.design_values(design))
     row.update(design_id=design, model=model, objective=sizing.objective or study.objective,
                meets_workspace=bad == 0, infeasible_count=bad)
+    row.update(clearance)
     nan = np.nan
     if bad:
         row.update(cable=None, cable_density=nan, density_ok=None, worst_tension=nan,
                    worst_cable=None,
                    worst_x=nan, worst_y=nan, worst_z=nan, required_breaking_load=nan,
-                   breaking_load=nan, shortfall=shortfall, min_clearance=nan,
-                   min_drum_radius=nan,
+                   breaking_load=nan, shortfall=shortfall, min_lowest_z=nan,
+                   min_clearance=nan, min_drum_radius=nan,
                    drum_radius_ok=None, drum_capacity=nan, drum_torque=nan, motor_torque=nan,
                    motor_torque_rms=nan, motor_speed=nan, motor_speed_rpm=nan, power=nan)
         return row
@@ -127,7 +143,7 @@ def _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories,
                worst_cable=cable_i, worst_x=float(pose[0]), worst_y=float(pose[1]),
                worst_z=float(pose[2]), required_breaking_load=required,
                breaking_load=cable.breaking_load if cable else nan, shortfall=shortfall,
-               min_clearance=clearance, min_drum_radius=min_r,
+               min_drum_radius=min_r,
                drum_radius_ok=bool(sizing.drum_radius >= min_r) if cable else None,
                drum_capacity=longest, drum_torque=drum_torque, motor_torque=motor_torque,
                motor_torque_rms=rms, motor_speed=speed,
@@ -191,6 +207,7 @@ def sizing_table(study: Study, rows) -> pa.Table:
     fields += [pa.field("model", pa.string(), metadata={"unit": ""}),
                pa.field("objective", pa.string(), metadata={"unit": ""})]
     types = {"meets_workspace": pa.bool_(), "infeasible_count": pa.int64(),
+             **{f"count_limit_{name}": pa.int64() for name in LIMIT_NAMES},
              "cable": pa.string(), "worst_cable": pa.int32(), "drum_radius_ok": pa.bool_(),
              "density_ok": pa.bool_()}
     fields += [pa.field(k, types.get(k, pa.float64()), metadata={"unit": u})

@@ -18,6 +18,12 @@ from .plan import chunk_segments, trajectory_chunk_id
 __all__ = ["solve_chunk", "solve_trajectory", "warm_up"]
 
 
+def _add_counts(total: dict, counts: dict) -> None:
+    for name, n in counts.items():
+        if n:
+            total[name] = total.get(name, 0) + n
+
+
 def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
     """Solve one chunk and write its file; returns the chunk's summary (runs on a worker)."""
     faults.inject(chunk)
@@ -25,6 +31,7 @@ def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
     units = study.grid_units
     tables = []
     counts: dict[str, dict[str, int]] = {}
+    limits: dict[str, dict[str, int]] = {}
     rows = 0
     for design, model, p0, p1 in chunk_segments(study, chunk):
         robot = study.design_robot(design)
@@ -32,12 +39,10 @@ def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
         result = solve_tensions(robot, poses, model=model, objective=study.objective,
                                 method=study.method)
         tables.append(study_chunk_table(result, design, study.design_values(design), units))
-        c = counts.setdefault(str(design), {})
-        for name, n in result.counts().items():
-            if n:
-                c[name] = c.get(name, 0) + n
+        _add_counts(counts.setdefault(str(design), {}), result.counts())
+        _add_counts(limits.setdefault(str(design), {}), result.limit_counts())
         rows += p1 - p0
-    summary = {"chunk": chunk, "rows": rows, "counts": counts,
+    summary = {"chunk": chunk, "rows": rows, "counts": counts, "limits": limits,
                "seconds": time.perf_counter() - start}
     write_chunk(tables, chunk_path(results_dir, chunk), summary)
     return summary
@@ -58,12 +63,13 @@ def solve_trajectory(study: Study, index: int, design: int, out_dir: str) -> dic
     table = trajectory_table(traj.name, design, study.design_values(design), study.grid_units,
                              t, results)
     counts = {}
+    limits = {}
     for res in results.values():
-        for name, n in res.counts().items():
-            if n:
-                counts[name] = counts.get(name, 0) + n
+        _add_counts(counts, res.counts())
+        _add_counts(limits, res.limit_counts())
     summary = {"chunk": cid, "rows": table.num_rows, "counts": {str(design): counts},
-               "trajectory": traj.name, "seconds": time.perf_counter() - start}
+               "limits": {str(design): limits}, "trajectory": traj.name,
+               "seconds": time.perf_counter() - start}
     write_chunk([table], chunk_path(out_dir, cid), summary)
     return summary
 

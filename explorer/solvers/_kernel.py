@@ -41,8 +41,16 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from ..physics.clearance import (
+    CLEAR,
+    MODEL_FAILED,
+    cable_clearance,
+    clearance_bound,
+    window_empty,
+)
 from ..physics.geometry import pose_rows
 from ._intervals import cable_interval, lower_end
+from ._limits import limit_at_optimum, limit_of_certificate, limit_of_violation
 from ._min_max import epigraph, min_max_bracket
 from ._newton import (
     MIN_MAX,
@@ -73,9 +81,20 @@ from ._work import (
     work,
 )
 from .feasibility import certificate, pairwise_certificate, reach_verdict
-from .status import INFEASIBLE_BOUNDS, INFEASIBLE_REACH, NOT_CONVERGED, OK
+from .status import (
+    INFEASIBLE_BOUNDS,
+    INFEASIBLE_CLEARANCE,
+    INFEASIBLE_REACH,
+    LIMIT_CLEARANCE,
+    LIMIT_MAX_TENSION,
+    LIMIT_NONE,
+    LIMIT_REACH,
+    NOT_CONVERGED,
+    OK,
+)
 from .tolerances import (
     BARRIER_FACTOR,
+    CLEARANCE_TOL,
     EQ_TOL,
     FINAL_RESIDUAL_FACTOR,
     PHASE_ONE_FACTOR,
@@ -86,11 +105,17 @@ __all__ = ["KernelOutput", "kernel_for", "solve_batch_active_set", "solve_batch_
            "solve_batch_min_max"]
 
 #: What :func:`_solve_batch` writes, per pose (N,) or per pose and cable (N, m): the status
-#: code, iterations used, the equilibrium residual [N], and per cable H, V_A, T_A, T_B [N],
-#: the unstretched length, the lowest point's height and the stretched length [m]. NaN
-#: where the status is not ``ok``.
-KernelOutput = namedtuple("KernelOutput", "status iterations residual horizontal vertical "
-                          "tension_platform tension_exit length lowest_z stretched_length")
+#: code, iterations used, the equilibrium residual [N], the limit code and its 1-based cable
+#: (:mod:`._limits`), and per cable H, V_A, T_A, T_B [N], the unstretched length, the lowest
+#: point's height, the stretched length and the clearance [m]. NaN where the status is not
+#: ``ok`` (the clearance also without an environment).
+KernelOutput = namedtuple("KernelOutput", "status iterations residual limit limit_cable "
+                          "horizontal vertical tension_platform tension_exit length lowest_z "
+                          "stretched_length clearance")
+
+#: Proofs a bounded strategy can end with: none, the determinate equilibrium breaks a bound,
+#: a dual certificate (its multipliers in ``lam``).
+_NO_PROOF, _DETERMINATE, _CERTIFICATE = 0, 1, 2
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -118,6 +143,92 @@ def _like(ea, inf_ea):
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def _ea_at(ea, i):
+    """Cable i's stiffness as a float: ``inf`` when ``ea`` is None (inextensible)."""
+    if ea is None:
+        return math.inf
+    return ea[i]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, selection):
+    """Cable i's signed clearance [m] at the state in ``st`` (physics.clearance)."""
+    return cable_clearance(pose[0] + arm[i, 0], pose[1] + arm[i, 1], pose[2] + arm[i, 2],
+                           ux[i], uy[i], l[i], h[i], w[i], _ea_at(ea, i), st[C_H, i],
+                           st[C_V, i], st[C_L0, i], env[0], env[2], boxes, selection)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _clear(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
+    """Fill ``clear`` (m,) with every cable's clearance [m]; True when all clear ``selection``.
+
+    ``selection`` 1: the floor and the obstacles standing on it (whose clearance is a lower
+    bound on the tensions); 2: the overhanging ones; to CLEARANCE_TOL. The clearance from
+    everything is the smallest of the two, so only a cable that does not clear everything is
+    measured again.
+    """
+    c = env[1] - CLEARANCE_TOL
+    ok = True
+    for i in range(l.shape[0]):
+        clear[i] = _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, 0)
+        if clear[i] < c and _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
+                                       selection) < c:
+            ok = False
+    return ok
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _raise_for_clearance(pose, arm, ux, uy, l, h, w, ea, env, boxes, lo, hi, raised):
+    """Raise each cable's lower end ``lo`` to its smallest clearing chord tension.
+
+    That is the smallest tension that clears the floor and the obstacles standing on it
+    (monotone in the tension: docs/physics.md §9).
+
+    Returns the 1-based cable that no tension within its interval clears (proved: its chord
+    is too close, or it needs more than its upper end), 0 when every cable can clear, and
+    minus the cable whose elastic state could not be computed (no verdict).
+    """
+    for i in range(l.shape[0]):
+        raised[i] = 0.0
+        x, code = clearance_bound(pose[0] + arm[i, 0], pose[1] + arm[i, 1],
+                                  pose[2] + arm[i, 2], ux[i], uy[i], l[i], h[i], w[i],
+                                  _ea_at(ea, i), env[0], env[1], env[2], boxes, lo[i], hi[i])
+        if code == MODEL_FAILED:
+            return -(i + 1)
+        if code != CLEAR:
+            return i + 1
+        if x > lo[i]:
+            lo[i] = x
+            raised[i] = 1.0
+    return 0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _roof_verdict(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, lo, hi):
+    """Check the overhanging obstacles on the answer in ``st``.
+
+    Returns (status, 1-based cable): OK when every cable clears them; INFEASIBLE_CLEARANCE
+    when a cable that does not is proved unable to clear one at any tension of its interval
+    [lo, hi] (:func:`~explorer.physics.clearance.window_empty`); NOT_CONVERGED otherwise
+    (a window may exist that the objective's optimum did not use).
+    """
+    c = env[1]
+    for i in range(l.shape[0]):
+        if _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, 2) >= c - CLEARANCE_TOL:
+            continue
+        for k in range(boxes.shape[0]):
+            if boxes[k, 2] <= env[0]:
+                continue
+            if window_empty(pose[0] + arm[i, 0], pose[1] + arm[i, 1], pose[2] + arm[i, 2],
+                            ux[i], uy[i], l[i], h[i], w[i], _ea_at(ea, i), c, env[2],
+                            boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3], boxes[k, 4],
+                            boxes[k, 5], lo[i], hi[i]):
+                return INFEASIBLE_CLEARANCE, i + 1
+        return NOT_CONVERGED, 0
+    return OK, 0
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _polish_start(x, lo, hi, active, x_keep):
     """Keep the barrier's answer in ``x_keep`` and mark the bounds the polish starts on.
 
@@ -137,12 +248,12 @@ def _polish_start(x, lo, hi, active, x_keep):
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax, max_iter, ws,
-                    x_keep, scratch, reachable, converged_free, feasible_only):
+                    x_keep, scratch, reachable, converged_free, feasible_only, lam):
     """Solve within the box by the interior strategy (point mass, inextensible cables).
 
     ``reachable``: the reach verdict proved the pose reachable for sure; ``converged_free``:
     the free Newton iteration converged; ``scratch[4]``, ``scratch[5]``: the cables'
-    horizontal directions. Returns (verdict, iterations). Same arguments as
+    horizontal directions. Returns (verdict, iterations, proof). Same arguments as
     :func:`_solve_active_set` (``feasible_only`` is not used: min-max takes that one).
     """
     st = ws.cable
@@ -154,12 +265,13 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
         # exits are above the platform and the pulls span the plane (each V_i rises with its
         # tension along a one-parameter family of the same sign)
         if converged_free and reachable:
-            return INFEASIBLE_BOUNDS, 0
-        return NOT_CONVERGED, 0
-    evaluate(l, h, w, ea, x, st)
-    if pairwise_certificate(l, h, w, st[C_ALPHA], scratch[4], scratch[5], lo, hi, W, x,
-                            scratch[0], scratch[1], scratch[2], scratch[3]):
-        return INFEASIBLE_BOUNDS, 0
+            return INFEASIBLE_BOUNDS, 0, _DETERMINATE
+        return NOT_CONVERGED, 0, _NO_PROOF
+    # the barrier first, the proof of infeasibility only where it fails: a certificate
+    # search that finds none (a feasible pose) costs about 0.5 ms, the barrier ~0.05 ms
+    hint = scratch[6]
+    for i in range(m):
+        hint[i] = x[i]
     # start strictly inside the box: near the free answer when it ended inside, else at the
     # box's geometric middle
     inside = in_box(x, lo, hi)
@@ -190,16 +302,23 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
         ok = bounds_met(x, st, tmin, tmax)
     for i in range(m):
         active[i] = 0
-    return (OK if ok else NOT_CONVERGED), total
+    if ok:
+        return OK, total, _NO_PROOF
+    evaluate(l, h, w, ea, hint, st)
+    if pairwise_certificate(l, h, w, st[C_ALPHA], scratch[4], scratch[5], lo, hi, W, hint,
+                            scratch[0], scratch[1], scratch[2], scratch[3], lam):
+        return INFEASIBLE_BOUNDS, total, _CERTIFICATE
+    return NOT_CONVERGED, total, _NO_PROOF
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax, max_iter,
-                      ws, x_keep, scratch, reachable, converged_free, feasible_only):
+                      ws, x_keep, scratch, reachable, converged_free, feasible_only, lam):
     """Solve within the box by the active-set strategy (any point in it: ``feasible_only``).
 
-    Returns (verdict, iterations), verdict OK, INFEASIBLE_BOUNDS (proved) or NOT_CONVERGED;
-    ``x`` holds the starting point and leaves with the answer.
+    Returns (verdict, iterations, proof), verdict OK, INFEASIBLE_BOUNDS (proved; the
+    certificate's multipliers in ``lam`` (n,)) or NOT_CONVERGED; ``x`` holds the starting
+    point and leaves with the answer.
     """
     st = ws.cable
     c = ws.c
@@ -219,7 +338,7 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
     ok, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m), max_iter, ws)
     total += its
     if ok and in_box(x, lo, hi):
-        return OK, total
+        return OK, total, _NO_PROOF
     # 2. phase one from inside the box
     for i in range(m):
         span_i = hi[i] - lo[i]
@@ -230,22 +349,21 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
     feasible, its = phase_one(x, l, h, w, ea, A, B, W, lo, hi, PHASE_ONE_FACTOR * max_iter, ws)
     total += its
     if not feasible:
-        lam = ws.nu
         for k in range(n):
             lam[k] = -c[k]
         if certificate(l, h, w, ea, A, B, W, lo, hi, lam):
-            return INFEASIBLE_BOUNDS, total
+            return INFEASIBLE_BOUNDS, total, _CERTIFICATE
         if n == 3 and inextensible(ea):
             # a point mass: the pairwise certificate (pairs of cables' slopes)
             ones = scratch[6]
             for i in range(m):
                 ones[i] = 1.0
             if pairwise_certificate(l, h, w, ones, A[0], A[1], lo, hi, W, x, scratch[0],
-                                    scratch[1], scratch[2], scratch[3]):
-                return INFEASIBLE_BOUNDS, total
-        return NOT_CONVERGED, total
+                                    scratch[1], scratch[2], scratch[3], lam):
+                return INFEASIBLE_BOUNDS, total, _CERTIFICATE
+        return NOT_CONVERGED, total, _NO_PROOF
     if feasible_only:
-        return OK, total
+        return OK, total, _NO_PROOF
     # 3. barrier from the phase-one point (strictly inside), then the active-set polish
     for i in range(m):
         span_i = hi[i] - lo[i]
@@ -258,7 +376,7 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
         for i in range(m):
             x[i] = x_keep[i]
         evaluate(l, h, w, ea, x, st)
-        return NOT_CONVERGED, total
+        return NOT_CONVERGED, total, _NO_PROOF
     _polish_start(x, lo, hi, active, x_keep)
     polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m), max_iter,
                            ws)
@@ -267,7 +385,7 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
         for i in range(m):
             x[i] = x_keep[i]
         evaluate(l, h, w, ea, x, st)
-    return OK, total
+    return OK, total, _NO_PROOF
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -296,7 +414,7 @@ def _min_max_refine(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, tcap, max_iter,
 
 
 def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                 objective, max_iter, out, interior, min_max):
+                 objective, max_iter, out, interior, min_max, env, boxes):
     """Solve every pose of ``poses`` [m, rad]; results go into ``out`` (KernelOutput).
 
     ``poses`` is (N, 6) ``x, y, z, roll, pitch, yaw`` for a rigid platform, (N, 3) or wider
@@ -307,7 +425,9 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     external wrench [N, N m]; ``w`` (m,) [N/m] is zero for the massless straight model;
     ``ea`` (m,) [N] is ``inf`` for inextensible cables; ``tmin``, ``tmax`` (m,) [N];
     ``objective`` a code of :mod:`explorer.solvers._newton`; ``interior`` and ``min_max``
-    True or None (see :func:`_solve_poses`).
+    True or None (see :func:`_solve_poses`). ``env`` is None (no environment: no clearance
+    code is compiled in) or ``[floor, clearance, attachment radius]`` [m], with ``boxes``
+    (K, 6) the obstacles' ``[min_x, min_y, min_z, max_x, max_y, max_z]`` [m].
 
     A robot whose cables are all inextensible is solved with ``ea`` None, which leaves the
     elastic cable's code out of the compiled family (:func:`~._newton.stiffness`).
@@ -320,9 +440,9 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     m = exits.shape[0]
     n = 6 if rigid else 3
     size_t = m + 1 + n
-    owned = (np.empty((16, m)), np.empty((7, m)), np.empty((2, n, m)), np.empty((2, n)),
+    owned = (np.empty((16, m)), np.empty((8, m)), np.empty((2, n, m)), np.empty((3, n)),
              np.empty((m, 3)), np.empty((3, 3)), np.empty((size_t, size_t)),
-             np.empty(size_t))
+             np.empty(size_t), np.empty(size_t))
     # The Schur-complement Newton step (_newton.schur_solve, equal to the full solve to
     # round-off: tests/test_schur.py) serves the point mass with min-variance or min-norm.
     # The other cases keep the full solve's rounding, because their answers are sensitive to
@@ -332,19 +452,23 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     # rigid robot's, it reached other points of nearly the same objective).
     schur = (not rigid) and (objective == MIN_VARIANCE or objective == MIN_NORM)
     stiff = None if not np.any(np.isfinite(ea)) else ea
+    if env is None:
+        boxes = np.zeros((0, 6))
     _solve_poses(poses, exits, attach, com, weight, wrench, bool(rigid), w, stiff, tmin, tmax,
                  int(objective), int(max_iter), out, allocate(m, n, schur), owned, interior,
-                 None if interior else True, min_max)
+                 None if interior else True, min_max, env, np.ascontiguousarray(boxes))
 
 
 @numba.njit(cache=True, error_model="numpy", nogil=True)
 def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                 objective, max_iter, out, store, owned, interior, active_set, min_max):
+                 objective, max_iter, out, store, owned, interior, active_set, min_max, env,
+                 boxes):
     """Run the pose loop of :func:`_solve_batch` on borrowed views of ``store`` and ``owned``.
 
     ``interior``, ``active_set`` and ``min_max`` are None or True, and decide at compile time
     which code this specialisation holds: the interior strategy, the active-set one (exactly
-    one of the two is True), and the min-max refinement. Numba prunes an ``x is not None``
+    one of the two is True), and the min-max refinement; ``env`` None leaves the clearance
+    code out. Numba prunes an ``x is not None``
     branch when ``x`` is None-typed; a run-time bool from Python keeps its branch (only a
     literal argument would let numba prune on its value, and Python cannot pass one).
     """
@@ -361,7 +485,9 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     x, lo, hi, mid = vectors[3], vectors[4], vectors[5], vectors[6]
     x_keep, x_best, ux, uy = vectors[7], vectors[8], vectors[9], vectors[10]
     angles, zero_w, inf_ea, d_t = vectors[11], vectors[12], vectors[13], vectors[14]
+    clear = vectors[15]
     scratch = borrowed(owned[1])
+    raised = scratch[7]
     for i in range(m):
         zero_w[i] = 0.0
         inf_ea[i] = math.inf
@@ -369,6 +495,8 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     A, B = rows[0], rows[1]
     W = borrowed(owned[3])[0]
     W_hefty = borrowed(owned[3])[1]
+    lam = borrowed(owned[3])[2]
+    e_t = borrowed(owned[8])
     arm = borrowed(owned[4])
     R = borrowed(owned[5])
     K_t = borrowed(owned[6])
@@ -385,8 +513,18 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     for i in range(m):
         if tmax[i] != tmax[0]:
             same_tmax = False
+    for i in range(m):
+        raised[i] = 0.0
+    roofs = False
+    if env is not None:
+        for k in range(boxes.shape[0]):
+            if boxes[k, 2] > env[0]:
+                roofs = True
     for p in range(N):
+        out.limit[p] = LIMIT_NONE
+        out.limit_cable[p] = 0
         for i in range(m):
+            out.clearance[p, i] = np.nan
             out.horizontal[p, i] = np.nan
             out.vertical[p, i] = np.nan
             out.tension_platform[p, i] = np.nan
@@ -399,15 +537,18 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         if not pose_rows(poses[p], exits, attach, com, weight, wrench, rigid, l, h, chord,
                          arm, A, B, W, R):
             out.status[p] = INFEASIBLE_REACH
+            out.limit[p] = LIMIT_REACH
             continue
         reach = 2
-        if not rigid:
+        if not rigid or env is not None:
             for i in range(m):
                 ux[i] = A[0, i] * chord[i] / l[i] if l[i] > 0.0 else 0.0
                 uy[i] = A[1, i] * chord[i] / l[i] if l[i] > 0.0 else 0.0
+        if not rigid:
             reach = reach_verdict(ux, uy, l, h, W[0], W[1], W[2], angles)
             if reach == 0:
                 out.status[p] = INFEASIBLE_REACH
+                out.limit[p] = LIMIT_REACH
                 continue
         scale = 1e-300
         for k in range(n):
@@ -439,50 +580,92 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         converged_free = ok
         if ok:
             ok = bounds_met(x, st, tmin, tmax)
+        if env is not None and ok:
+            ok = _clear(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes, clear, 1)
         verdict = OK
+        proof = _NO_PROOF
         tcap = math.inf
-        if ok and objective == MIN_MAX and same_tmax:
+        if ok and objective == MIN_MAX and same_tmax and env is None:
             # a feasible start: only the lower ends are needed when every cable has the same
             # T_max (then t < T_max bounds every cable's largest tension)
             tcap = tmax[0]
             for i in range(m):
                 lo[i] = lower_end(l[i], h[i], w[i], stiffness(ea, i), tmin[i], tmax[i])
                 hi[i] = math.inf
+        bounded = not ok or objective == MIN_MAX
         if not ok or (objective == MIN_MAX and not math.isfinite(tcap)):
-            empty = False
+            empty = 0
             for i in range(m):
                 lo[i], hi[i] = cable_interval(l[i], h[i], w[i], stiffness(ea, i), tmin[i],
                                               tmax[i])
-                if lo[i] > hi[i]:
-                    empty = True
+                if lo[i] > hi[i] and empty == 0:
+                    empty = i + 1
             if empty:
                 out.status[p] = INFEASIBLE_BOUNDS
+                out.limit[p] = LIMIT_MAX_TENSION
+                out.limit_cable[p] = empty
                 out.iterations[p] = total
                 continue
+            if env is not None:
+                blocked = _raise_for_clearance(poses[p], arm, ux, uy, l, h, w, ea, env, boxes,
+                                               lo, hi, raised)
+                if blocked > 0:
+                    out.status[p] = INFEASIBLE_CLEARANCE
+                    out.limit[p] = LIMIT_CLEARANCE
+                    out.limit_cable[p] = blocked
+                    out.iterations[p] = total
+                    continue
+                if blocked < 0:
+                    out.status[p] = NOT_CONVERGED
+                    out.iterations[p] = total
+                    continue
             if not ok:
                 for i in range(m):
                     scratch[4, i] = ux[i]
                     scratch[5, i] = uy[i]
                 verdict, its = NOT_CONVERGED, 0
                 if active_set is not None:
-                    verdict, its = _solve_active_set(x, l, h, w, ea, A, B, W, first, mid, lo,
-                                                     hi, tmin, tmax, max_iter, ws, x_keep,
-                                                     scratch, reach == 1, converged_free,
-                                                     objective == MIN_MAX)
+                    verdict, its, proof = _solve_active_set(
+                        x, l, h, w, ea, A, B, W, first, mid, lo, hi, tmin, tmax, max_iter, ws,
+                        x_keep, scratch, reach == 1, converged_free, objective == MIN_MAX, lam)
                 if interior is not None:
-                    verdict, its = _solve_interior(x, l, h, w, ea, A, B, W, first, mid, lo, hi,
-                                                   tmin, tmax, max_iter, ws, x_keep, scratch,
-                                                   reach == 1, converged_free, False)
+                    verdict, its, proof = _solve_interior(
+                        x, l, h, w, ea, A, B, W, first, mid, lo, hi, tmin, tmax, max_iter, ws,
+                        x_keep, scratch, reach == 1, converged_free, False, lam)
                 total += its
         if min_max is not None:
             if verdict == OK and objective == MIN_MAX:
                 total += _min_max_refine(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, tcap,
                                          max_iter, ws, x_keep, x_best, K_t, r_t, d_t)
-        if verdict == OK and (not ok or objective == MIN_MAX):
+        if verdict == OK and bounded:
             evaluate(l, h, w, ea, x, st)
             if not bounds_met(x, st, tmin, tmax):
                 verdict = NOT_CONVERGED
+            elif env is not None and not _clear(poses[p], arm, ux, uy, l, h, w, ea, st, env,
+                                                boxes, clear, 1):
+                verdict = NOT_CONVERGED
         out.iterations[p] = total
+        if verdict == INFEASIBLE_BOUNDS:
+            if proof == _CERTIFICATE:
+                out.limit[p], out.limit_cable[p] = limit_of_certificate(
+                    l, h, w, ea, A, B, lam, lo, hi, raised, tmax)
+            elif proof == _DETERMINATE:
+                out.limit[p], out.limit_cable[p] = limit_of_violation(x, st, lo, raised, tmin,
+                                                                      tmax)
+        if verdict == OK and roofs and not _clear(poses[p], arm, ux, uy, l, h, w, ea, st, env,
+                                                  boxes, clear, 2):
+            if not bounded:
+                # the roofs' windows are searched within each cable's own interval
+                for i in range(m):
+                    lo[i], hi[i] = cable_interval(l[i], h[i], w[i], stiffness(ea, i), tmin[i],
+                                                  tmax[i])
+                _raise_for_clearance(poses[p], arm, ux, uy, l, h, w, ea, env, boxes, lo, hi,
+                                     raised)
+            verdict, cable = _roof_verdict(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes,
+                                           lo, hi)
+            if verdict == INFEASIBLE_CLEARANCE:
+                out.limit[p] = LIMIT_CLEARANCE
+                out.limit_cable[p] = cable
         if verdict != OK:
             out.status[p] = verdict
             continue
@@ -492,6 +675,10 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             continue
         out.status[p] = OK
         out.residual[p] = res
+        if bounded:
+            out.limit[p], out.limit_cable[p] = limit_at_optimum(
+                x, st, l, h, w, ea, A, B, first, objective == MIN_MAX, mid, lo, hi, raised,
+                tmax, ws, K_t, r_t, e_t)
         for i in range(m):
             out.horizontal[p, i] = st[C_H, i]
             out.vertical[p, i] = st[C_V, i]
@@ -500,33 +687,35 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             out.length[p, i] = st[C_L0, i]
             out.lowest_z[p, i] = st[C_Z_LOW, i] + poses[p, 2] + arm[i, 2]
             out.stretched_length[p, i] = st[C_L, i]
+            if env is not None:
+                out.clearance[p, i] = clear[i]
 
 
 # -- the three families, each its own specialisation of _solve_poses (numba compiles only the
 # -- code its cases reach; in Python, so that no compiled wrapper links the whole tree again)
 
 def solve_batch_interior(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                         objective, max_iter, out):
+                         objective, max_iter, out, env=None, boxes=None):
     """:func:`_solve_batch` for a point mass with inextensible cables, min-variance or min-norm.
 
     The interior strategy; no phase one, no min-max.
     """
     _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                 objective, max_iter, out, True, None)
+                 objective, max_iter, out, True, None, env, boxes)
 
 
 def solve_batch_active_set(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin,
-                           tmax, objective, max_iter, out):
+                           tmax, objective, max_iter, out, env=None, boxes=None):
     """:func:`_solve_batch` for every other case but min-max: the active-set strategy."""
     _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                 objective, max_iter, out, None, None)
+                 objective, max_iter, out, None, None, env, boxes)
 
 
 def solve_batch_min_max(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                        objective, max_iter, out):
+                        objective, max_iter, out, env=None, boxes=None):
     """:func:`_solve_batch` for min-max: the active-set strategy, then the epigraph barrier."""
     _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, tmax,
-                 objective, max_iter, out, None, True)
+                 objective, max_iter, out, None, True, env, boxes)
 
 
 def kernel_for(rigid: bool, elastic: bool, objective: int):

@@ -193,14 +193,26 @@ def _dual_bound(l, h, w, ax, ay, lo, hi, infl, lam0, lam1, W, upper):
     return total
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _proof(lam_out, b0, b1, upper):
+    """Write the multipliers of all three rows, as :func:`certificate` takes them."""
+    sign = 1.0 if upper else -1.0
+    lam_out[0] = -sign * b0
+    lam_out[1] = -sign * b1
+    lam_out[2] = sign
+    return True
+
+
 @numba.njit(cache=True, error_model="numpy")
-def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, slope):
+def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, slope,
+                         lam_out):
     """Return True when weak duality proves that no x in [lo, hi] holds the platform.
 
     Candidate multipliers come from pairs of cables (``lam.a_j = dV_j``, ``lam.a_k = dV_k``:
     the dual of a vertex of Q, at the slopes of ``x_hint``) and lam = 0; a compass search then
     refines the best. Any lam that pushes the upper bound below W_z, or the lower bound above
-    it, is a proof (up to the 1e-9 |W| tolerance).
+    it, is a proof (up to the 1e-9 |W| tolerance); its multipliers of the three rows (those
+    :func:`certificate` would take) are left in ``lam_out`` (3,).
     """
     m = l.shape[0]
     tol = CERTIFICATE_TOL * max(abs(W[0]), abs(W[1]), abs(W[2]), 1.0)
@@ -227,7 +239,7 @@ def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay
                     b0 = lam0
                     b1 = lam1
         if (upper and best < W[2] - tol) or (not upper and best > W[2] + tol):
-            return True
+            return _proof(lam_out, b0, b1, upper)
         step = 0.1 * (abs(b0) + abs(b1)) + 0.01
         for _ in range(COMPASS_STEPS):
             improved = False
@@ -242,7 +254,7 @@ def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay
                     improved = True
                     break
             if (upper and best < W[2] - tol) or (not upper and best > W[2] + tol):
-                return True
+                return _proof(lam_out, b0, b1, upper)
             if not improved:
                 step *= 0.5
                 if step < 1e-9 * (abs(b0) + abs(b1) + 1e-3):

@@ -14,7 +14,15 @@ import numpy as np
 from ..physics.catenary import cable_state
 from ..physics.geometry import cable_geometry, equilibrium_residual
 from ..physics.robot import ANGLES
-from .status import NOT_CONVERGED, OK, STATUS_NAMES
+from .status import (
+    INFEASIBLE_REACH,
+    LIMIT_NAMES,
+    LIMIT_NONE,
+    LIMIT_REACH,
+    NOT_CONVERGED,
+    OK,
+    STATUS_NAMES,
+)
 from .tolerances import BOUND_TOL, RESIDUAL_LIMIT
 
 __all__ = ["PER_CABLE", "TensionResult", "result_from_chord"]
@@ -28,6 +36,8 @@ PER_CABLE = {
     "length": ("length", "m", "unstretched length"),
     "lowest_z": ("lowest_z", "m", "height of the cable's lowest point"),
     "stretched_length": ("stretched_length", "m", "length under load (elastic cables)"),
+    "clearance": ("clearance", "m", "smallest signed distance to the floor and the obstacles "
+                  "outside the attachment radius (negative: inside; NaN without environment)"),
 }
 
 
@@ -58,6 +68,15 @@ class TensionResult:
         Length under load [m] (equal to ``length`` for inextensible cables).
     iterations : ndarray (N,)
         Newton (or fixed-point) iterations used.
+    limit : ndarray (N,) int8
+        Why the pose fails, or the bound that binds most at its optimum: codes of
+        :data:`~.status.LIMIT_NAMES` (docs/physics.md §9).
+    limit_cable : ndarray (N,) int16
+        The limit's cable, 1-based; 0 when no single cable.
+    clearance : ndarray (N, m)
+        Smallest signed distance of each cable to the floor and the obstacles [m], outside
+        the attachment radius at both ends; NaN without an environment (or where the whole
+        cable lies within that radius) and where the status is not ``ok``.
     model, objective, method : str
     """
 
@@ -75,6 +94,18 @@ class TensionResult:
     model: str
     objective: str
     method: str
+    limit: np.ndarray = None
+    limit_cable: np.ndarray = None
+    clearance: np.ndarray = None
+
+    def __post_init__(self):
+        N, m = self.horizontal.shape
+        if self.limit is None:
+            object.__setattr__(self, "limit", np.zeros(N, dtype=np.int8))
+        if self.limit_cable is None:
+            object.__setattr__(self, "limit_cable", np.zeros(N, dtype=np.int16))
+        if self.clearance is None:
+            object.__setattr__(self, "clearance", np.full((N, m), np.nan))
 
     @property
     def feasible(self) -> np.ndarray:
@@ -86,16 +117,26 @@ class TensionResult:
         """Status names per pose (object array of str)."""
         return np.asarray(STATUS_NAMES, dtype=object)[self.status]
 
+    @property
+    def limit_names(self) -> np.ndarray:
+        """Limit names per pose (object array of str)."""
+        return np.asarray(LIMIT_NAMES, dtype=object)[self.limit]
+
     def counts(self) -> dict[str, int]:
         """Count the poses of each status name."""
         return {name: int(np.sum(self.status == code)) for code, name in enumerate(STATUS_NAMES)}
+
+    def limit_counts(self) -> dict[str, int]:
+        """Count the poses of each limit name."""
+        return {name: int(np.sum(self.limit == code)) for code, name in enumerate(LIMIT_NAMES)}
 
     def to_frame(self):
         """Return the result as a pandas DataFrame with the columns of ``explorer solve``.
 
         ``x, y, z`` [m] (then ``roll, pitch, yaw`` [rad] for a rigid platform), ``status``
-        (name), ``feasible``, ``residual`` [N], ``iterations``, then for each cable
-        ``i = 1..m`` the :data:`PER_CABLE` columns ``horizontal_i``, ... [N, m].
+        (name), ``feasible``, ``residual`` [N], ``iterations``, ``limit`` (name) and
+        ``limit_cable``, then for each cable ``i = 1..m`` the :data:`PER_CABLE` columns
+        ``horizontal_i``, ... [N, m].
         """
         import pandas as pd
 
@@ -107,6 +148,9 @@ class TensionResult:
         columns["feasible"] = self.feasible
         columns["residual"] = self.residual
         columns["iterations"] = self.iterations.astype(np.int32)
+        columns["limit"] = pd.Categorical.from_codes(self.limit.astype(np.int8),
+                                                     categories=list(LIMIT_NAMES))
+        columns["limit_cable"] = self.limit_cable.astype(np.int16)
         for stem, (attr, _, _) in PER_CABLE.items():
             values = getattr(self, attr)
             for i in range(values.shape[1]):
@@ -150,6 +194,8 @@ def result_from_chord(robot, poses, model, x, status, iterations, objective, met
     for k in fields:
         fields[k] = np.where(ok[:, None], fields[k], np.nan)
     residual = np.where(ok, residual, np.nan)
+    # these methods prove no bound infeasible; reach is the one limit they know
+    limit = np.where(status == INFEASIBLE_REACH, LIMIT_REACH, LIMIT_NONE).astype(np.int8)
     return TensionResult(poses=poses, status=status.astype(np.int8), residual=residual,
                          iterations=iterations, model=model, objective=objective, method=method,
-                         **fields)
+                         limit=limit, **fields)

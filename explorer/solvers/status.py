@@ -10,7 +10,12 @@ name                   code   meaning
 ``infeasible-bounds``  2      equilibria exist, but none keeps every cable within its bounds
 ``not-converged``      3      the solver stopped without an answer (no verdict is made)
 ``diverged``           4      the paper's fixed-point iteration diverged (``liu-qiu-2015`` only)
+``infeasible-clearance`` 5    the robot's environment (floor, obstacles) cannot be cleared: proved
 =====================  =====  =====================================================================
+
+Every pose also gets a *limit*, why it fails or what binds at its optimum (docs/physics.md §9):
+``none`` (0), ``reach`` (1), ``min_tension`` (2), ``max_tension`` (3), ``clearance`` (4), with
+the 1-based cable it belongs to (0 when no single cable).
 """
 
 OK = 0
@@ -18,9 +23,27 @@ INFEASIBLE_REACH = 1
 INFEASIBLE_BOUNDS = 2
 NOT_CONVERGED = 3
 DIVERGED = 4
+INFEASIBLE_CLEARANCE = 5
 
-STATUS_NAMES = ("ok", "infeasible-reach", "infeasible-bounds", "not-converged", "diverged")
+STATUS_NAMES = ("ok", "infeasible-reach", "infeasible-bounds", "not-converged", "diverged",
+                "infeasible-clearance")
 STATUS_CODES = {name: code for code, name in enumerate(STATUS_NAMES)}
+
+
+LIMIT_NONE = 0
+LIMIT_REACH = 1
+LIMIT_MIN_TENSION = 2
+LIMIT_MAX_TENSION = 3
+LIMIT_CLEARANCE = 4
+
+LIMIT_NAMES = ("none", "reach", "min_tension", "max_tension", "clearance")
+LIMIT_DESCRIPTIONS = {
+    "none": "no bound binds (ok), or no verdict (not-converged)",
+    "reach": "no positive cable pulls hold the platform here",
+    "min_tension": "a cable's lower tension bound",
+    "max_tension": "a cable's upper tension bound",
+    "clearance": "a cable's clearance from the floor or an obstacle",
+}
 
 
 def status_name(code: int) -> str:

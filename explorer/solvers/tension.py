@@ -25,7 +25,7 @@ from . import _kernel
 from ._liu_qiu import solve_liu_qiu
 from ._newton import MID_RANGE, MIN_MAX, MIN_NORM, MIN_VARIANCE
 from .result import TensionResult
-from .status import NOT_CONVERGED
+from .status import INFEASIBLE_BOUNDS, INFEASIBLE_CLEARANCE, LIMIT_CLEARANCE, NOT_CONVERGED, OK
 from .tolerances import FIXED_POINT_ITERATIONS, NEWTON_ITERATIONS
 
 __all__ = ["METHODS", "MODELS", "OBJECTIVES", "OBJECTIVE_DESCRIPTIONS", "method_refusal",
@@ -50,22 +50,50 @@ def _weights(robot, model):
     return np.zeros(robot.n_cables)
 
 
-def _solve_engine(robot, poses, model, objective, max_iterations):
-    N, m = poses.shape[0], robot.n_cables
-    full = poses
-    if robot.rigid and poses.shape[1] == 3:       # a level platform: zero roll, pitch, yaw
-        full = np.zeros((N, 6))
-        full[:, :3] = poses
-    out = _kernel.KernelOutput(
+def _kernel_output(N, m):
+    return _kernel.KernelOutput(
         status=np.empty(N, dtype=np.int8), iterations=np.empty(N, dtype=np.int64),
-        residual=np.empty(N), **{k: np.empty((N, m)) for k in _kernel.KernelOutput._fields[3:]})
+        residual=np.empty(N), limit=np.empty(N, dtype=np.int8),
+        limit_cable=np.empty(N, dtype=np.int16),
+        **{k: np.empty((N, m)) for k in _kernel.KernelOutput._fields[5:]})
+
+
+def _run_kernel(robot, full, model, objective, max_iterations, environment):
+    N, m = full.shape[0], robot.n_cables
+    out = _kernel_output(N, m)
     attach = robot.attachments if robot.rigid else np.zeros((m, 3))
+    env = boxes = None
+    if environment is not None:
+        env = np.array([environment.floor, environment.clearance, environment.radius])
+        boxes = environment.boxes
     solve_batch = _kernel.kernel_for(robot.rigid, robot.elastic, OBJECTIVES[objective])
     solve_batch(full, robot.exit_points, np.ascontiguousarray(attach),
                 robot.centre_of_mass, robot.platform_mass * robot.gravity,
                 robot.external_wrench, robot.rigid, _weights(robot, model),
                 np.ascontiguousarray(robot.cable_stiffness), robot.min_tension,
-                robot.max_tension, OBJECTIVES[objective], max_iterations, out)
+                robot.max_tension, OBJECTIVES[objective], max_iterations, out, env, boxes)
+    return out
+
+
+def _solve_engine(robot, poses, model, objective, max_iterations):
+    N = poses.shape[0]
+    full = poses
+    if robot.rigid and poses.shape[1] == 3:       # a level platform: zero roll, pitch, yaw
+        full = np.zeros((N, 6))
+        full[:, :3] = poses
+    out = _run_kernel(robot, full, model, objective, max_iterations, robot.environment)
+    if robot.environment is not None:
+        # proved infeasible within the environment's bounds: the clearance is the reason
+        # where the pose is feasible without them (docs/physics.md §9)
+        rows = np.flatnonzero(out.status == INFEASIBLE_BOUNDS)
+        if rows.size:
+            free = _run_kernel(robot, np.ascontiguousarray(full[rows]), model, objective,
+                               max_iterations, None)
+            cleared = rows[free.status == OK]
+            out.status[cleared] = INFEASIBLE_CLEARANCE
+            out.limit_cable[cleared] = np.where(out.limit[cleared] == LIMIT_CLEARANCE,
+                                                out.limit_cable[cleared], 0)
+            out.limit[cleared] = LIMIT_CLEARANCE
     return TensionResult(poses=poses, model=model, objective=objective, method="newton-kkt",
                          **out._asdict())
 
@@ -74,12 +102,16 @@ def method_refusal(robot: Robot, objective: str, method: str) -> str | None:
     """Why ``method`` cannot solve this robot with this objective (None when it can).
 
     The paper's algorithm (``liu-qiu-2015``) takes a point-mass platform, inextensible
-    cables and min-variance or min-norm only.
+    cables and min-variance or min-norm only, and no environment (it has no way to honour a
+    clearance).
     """
     if method != "newton-kkt" and (robot.rigid or robot.elastic
                                    or objective not in ("min-variance", "min-norm")):
         return (f"method {method} is the paper's algorithm: it takes a point-mass platform, "
                 "inextensible cables and min-variance or min-norm")
+    if method != "newton-kkt" and robot.environment is not None:
+        return (f"method {method} is the paper's algorithm: it cannot honour the robot's "
+                "environment (clearance from the floor and obstacles); use newton-kkt")
     return None
 
 
@@ -160,12 +192,16 @@ def _mask_rows(res: TensionResult, bad, poses):
     status[bad] = NOT_CONVERGED
     fields = {}
     for k in ("horizontal", "vertical", "tension_platform", "tension_exit", "length",
-              "lowest_z", "stretched_length"):
+              "lowest_z", "stretched_length", "clearance"):
         a = getattr(res, k).copy()
         a[bad] = np.nan
         fields[k] = a
     residual = res.residual.copy()
     residual[bad] = np.nan
+    limit = res.limit.copy()
+    limit[bad] = 0
+    limit_cable = res.limit_cable.copy()
+    limit_cable[bad] = 0
     return TensionResult(poses=poses, status=status, residual=residual,
                          iterations=res.iterations, model=res.model, objective=res.objective,
-                         method=res.method, **fields)
+                         method=res.method, limit=limit, limit_cable=limit_cable, **fields)

@@ -89,6 +89,19 @@ COMPASS_STEPS = 80
 #: A certificate proves infeasibility only by more than this fraction of its own size.
 CERTIFICATE_TOL = 1e-9
 
+# -- limits and clearance ----------------------------------------------------------------
+#: A chord tension within this fraction of its bound counts as at the bound when a pose's
+#: limit is named (the active-set polish ends exactly on its bounds; the barrier within
+#: POLISH_GAP of the box width when the polish is not taken).
+ACTIVE_TOL = 1e-7
+#: min-max: the cables whose largest tension is within this fraction of the largest carry
+#: the objective when the multipliers are estimated.
+MAX_SET_TOL = 1e-6
+#: An ``ok`` answer keeps every cable at least ``clearance - CLEARANCE_TOL`` [m] from the
+#: floor and the obstacles: the clearance's lower bounds are found on the clearing side, so
+#: this covers only the distance's own round-off (1e-9 m), far inside the 1 mm promised.
+CLEARANCE_TOL = 1e-6
+
 # -- the paper's method (liu-qiu-2015) ----------------------------------------------------
 #: Default iteration cap of the paper's fixed point.
 FIXED_POINT_ITERATIONS = 200

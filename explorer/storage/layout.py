@@ -28,7 +28,9 @@ __all__ = ["CHUNK_GLOB", "FIGURES", "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX"
 
 # The format of everything the explorer writes: parquet schema metadata (VERSION_KEY), the
 # manifest's "format_version". Readers refuse, and reruns will not mix, another version.
-FORMAT_VERSION = "1"
+# 1: the first; 2: the columns limit, limit_cable and clearance_i, the status
+# infeasible-clearance, and the sizing table's min_lowest_z (the old min_clearance).
+FORMAT_VERSION = "2"
 VERSION_KEY = b"explorer.format_version"
 
 MANIFEST = "manifest.json"

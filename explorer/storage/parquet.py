@@ -3,10 +3,12 @@
 A result table has, in input order, the columns ``x, y, z`` [m] (then ``roll, pitch, yaw``
 [rad] for a rigid platform), ``status`` (a name from
 :mod:`explorer.solvers.status`), ``feasible`` (status is ``ok``), ``residual`` [N],
-``iterations`` and, for each cable ``i = 1..m``, ``horizontal_i``, ``vertical_i``,
-``tension_platform_i``, ``tension_exit_i`` [N], ``length_i`` (unstretched) [m],
-``lowest_z_i`` [m] and ``stretched_length_i`` [m] (equal to ``length_i`` for inextensible
-cables).
+``iterations``, ``limit`` (a name from :data:`explorer.solvers.status.LIMIT_NAMES`: why the
+pose fails or what binds at its optimum) and ``limit_cable`` (1-based, 0: no single cable),
+and, for each cable ``i = 1..m``, ``horizontal_i``, ``vertical_i``, ``tension_platform_i``,
+``tension_exit_i`` [N], ``length_i`` (unstretched) [m], ``lowest_z_i`` [m],
+``stretched_length_i`` [m] (equal to ``length_i`` for inextensible cables) and
+``clearance_i`` [m] (signed distance to the floor and the obstacles; NaN without environment).
 Each field carries its unit in the field metadata (key ``unit``); the schema metadata carries
 ``explorer.format_version`` and the provenance given by the writer.
 """
@@ -24,7 +26,7 @@ import pyarrow.parquet as pq
 from ..errors import InputError
 from ..physics.robot import ANGLES, ROTATION
 from ..solvers.result import PER_CABLE
-from ..solvers.status import STATUS_NAMES
+from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
 from .layout import FORMAT_VERSION, VERSION_KEY, temporary_path
 
 __all__ = ["FORMAT_VERSION", "PER_CABLE", "atomic_write_table", "read_table", "result_table"]
@@ -56,6 +58,12 @@ def result_table(result, provenance: dict | None = None) -> pa.Table:
     add("feasible", pa.array(result.status == 0), "", "status is ok")
     add("residual", pa.array(result.residual), "N", "largest equilibrium residual")
     add("iterations", pa.array(result.iterations.astype(np.int32)), "", "solver iterations")
+    limit = pa.DictionaryArray.from_arrays(pa.array(result.limit.astype(np.int8)),
+                                           pa.array(LIMIT_NAMES))
+    add("limit", limit, "", "why the pose fails, or the bound that binds most at its "
+        "optimum: " + ", ".join(LIMIT_NAMES))
+    add("limit_cable", pa.array(result.limit_cable.astype(np.int16)), "",
+        "the limit's cable, 1-based (0: no single cable)")
     m = result.horizontal.shape[1]
     for stem, (attr, unit, description) in PER_CABLE.items():
         values = getattr(result, attr)

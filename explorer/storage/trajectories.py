@@ -17,7 +17,7 @@ import numpy as np
 import pyarrow as pa
 
 from ..physics.robot import ANGLES, ROTATION
-from ..solvers.status import STATUS_NAMES
+from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
 from .layout import temporary_path
 
 __all__ = ["PER_CABLE", "cable_rates", "trajectory_table", "write_mcap"]
@@ -32,6 +32,8 @@ PER_CABLE = {
     "acceleration": ("m/s^2", "cable acceleration d2L/dt2"),
     "epsilon": ("%", "Eq. (10): (T_platform catenary - straight) / straight, catenary rows"),
     "omega": ("%", "Eq. (11): (T_exit - T_platform) / T_platform, catenary rows"),
+    "clearance": ("m", "smallest signed distance to the floor and the obstacles outside the "
+                  "attachment radius (NaN without environment)"),
 }
 
 
@@ -83,12 +85,18 @@ def trajectory_table(name, design_id, values, units, t, results) -> pa.Table:
     columns["status"] = pa.DictionaryArray.from_arrays(pa.array(status), pa.array(STATUS_NAMES))
     meta["status"] = {"unit": "", "description": "solver status"}
     add("feasible", status == 0, "", "status is ok")
+    limit = np.concatenate([b[2].limit for b in blocks]).astype(np.int8)
+    columns["limit"] = pa.DictionaryArray.from_arrays(pa.array(limit), pa.array(LIMIT_NAMES))
+    meta["limit"] = {"unit": "", "description": "why the sample fails, or the bound that binds "
+                     "most at its optimum (docs/physics.md §9)"}
+    add("limit_cable", np.concatenate([b[2].limit_cable for b in blocks]).astype(np.int16), "",
+        "the limit's cable, 1-based (0: no single cable)")
     sources = {"tension_platform": lambda b: b[2].tension_platform,
                "tension_exit": lambda b: b[2].tension_exit,
                "length": lambda b: b[2].length,
                "stretched_length": lambda b: b[2].stretched_length, "speed": lambda b: b[3],
                "acceleration": lambda b: b[4], "epsilon": lambda b: b[5],
-               "omega": lambda b: b[6]}
+               "omega": lambda b: b[6], "clearance": lambda b: b[2].clearance}
     for stem, (unit, description) in PER_CABLE.items():
         stacked = np.concatenate([sources[stem](b) for b in blocks])
         for i in range(m):
@@ -116,7 +124,11 @@ def message_schema(m: int, rigid: bool = False) -> dict:
              **({a: {"type": "number", "description": f"platform {a} [rad], "
                      f"{ROTATION}"} for a in ANGLES} if rigid else {}),
              "feasible": {"type": "boolean"},
-             "status": {"type": "string", "enum": list(STATUS_NAMES)}}
+             "status": {"type": "string", "enum": list(STATUS_NAMES)},
+             "limit": {"type": "string", "enum": list(LIMIT_NAMES),
+                       "description": "why the sample fails, or the bound that binds most"},
+             "limit_cable": {"type": "integer", "description": "the limit's cable, 1-based "
+                             "(0: no single cable)"}}
     for stem, (unit, description) in PER_CABLE.items():
         if stem in ("epsilon", "omega"):
             continue
@@ -144,7 +156,7 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
     rigid = all(a in data for a in ANGLES)
     per_cable = {stem: [data[f"{stem}_{i + 1}"] for i in range(m)]
                  for stem in ("tension_platform", "tension_exit", "length", "stretched_length",
-                              "speed", "acceleration")}
+                              "speed", "acceleration", "clearance")}
     channels = {}
     try:
         with open(tmp, "wb") as fh:
@@ -171,6 +183,8 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
                         msg[a] = data[a][r]
                 msg["feasible"] = bool(data["feasible"][r])
                 msg["status"] = data["status"][r]
+                msg["limit"] = data["limit"][r]
+                msg["limit_cable"] = int(data["limit_cable"][r])
                 for stem, cols in per_cable.items():
                     msg[stem] = [_json_number(c[r]) for c in cols]
                 t_ns = int(round(data["t"][r] * 1e9))
