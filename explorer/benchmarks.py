@@ -16,6 +16,23 @@ import numpy as np
 BOX = {"x": (15.0, 85.0), "y": (15.0, 75.0), "z": (2.0, 19.0)}
 
 
+def _environments():
+    """Return the camera robot's bench environments (docs/physics.md §9).
+
+    A floor at z = 0 with 1 m clearance; then also a camera tower standing on the floor by
+    the east edge and a scoreboard hanging over the north side (an overhanging box).
+    """
+    from .physics.robot import Environment, Obstacle
+
+    floor = Environment(floor=0.0, clearance=1.0)
+    boxes = Environment(floor=0.0, clearance=1.0, obstacles=(
+        Obstacle("camera-tower", np.array([90.0, 40.0, 0.0]), np.array([95.0, 45.0, 12.0])),
+        Obstacle("scoreboard", np.array([45.0, 85.0, 10.0]), np.array([55.0, 88.0, 16.0]))))
+    return {"floor 0 m, clearance 1 m": floor,
+            "floor and 2 boxes (camera tower [90, 40, 0]-[95, 45, 12] m, scoreboard "
+            "[45, 85, 10]-[55, 88, 16] m)": boxes}
+
+
 def uniform_poses(n, seed=20150101):
     """``n`` poses drawn uniformly from :data:`BOX` [m] (a fixed seed: the same each run)."""
     rng = np.random.default_rng(seed)
@@ -73,11 +90,14 @@ def _rigid_rows(rows, rigid_robot_path, n_poses):
 def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1_000,
                    end_to_end=True) -> str:
     """Run the benchmark rows and return the table as text."""
+    from dataclasses import replace
+
     from .solvers import solve_tensions
     from .solvers._liu_qiu import frozen_qp_loop
     from .storage import atomic_write_table, result_table
     from .study import load_robot
 
+    environments = _environments()
     robot = load_robot(robot_path)
     poses = uniform_poses(n_poses)
     solve_tensions(robot, poses[:1000])                      # load the compiled kernels
@@ -93,6 +113,14 @@ def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1
     kernel_s, result = kernel_row("newton-kkt, catenary, min-variance")
     kernel_row("newton-kkt, straight, min-variance", model="straight")
     kernel_row("newton-kkt, catenary, min-norm", objective="min-norm")
+    plain = robot
+    for label, environment in environments.items():
+        robot = replace(plain, environment=environment)
+        solve_tensions(robot, poses[:1000])                  # load the compiled kernel
+        env_s, _ = kernel_row(f"newton-kkt, catenary, min-variance, {label}")
+        rows[-1] = rows[-1][:3] + (rows[-1][3] + f"; {env_s / kernel_s:.2f}x the row "
+                                   "without environment",)
+    robot = plain
 
     _rigid_rows(rows, rigid_robot_path, n_poses)
 

@@ -559,6 +559,51 @@ def _plan_gap(ax, ay, bx, by, x0, y0, x1, y1):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _far_where_near(ax, ay, az, bx_, by_, box, down, best, plan, sv, zv, smax, mode, l, h, w,
+                    ea, H, V_A, c, sa, ca):
+    """Return True when no point of the cable can be closer than ``best`` [m] to the box.
+
+    Only the part of the plan segment within ``best`` of the box's footprint (a superset:
+    the footprint grown by ``best`` in x and y) can be; over it the parameter is linear in the
+    plan position (chord and inextensible parametrisations), and the height, unimodal along
+    the cable, lies between its ends' and the vertex's. Its vertical gap to the box's z range
+    and ``plan`` (the plan gap of the whole segment) bound the distance from below.
+    """
+    if not best > 0.0:
+        return False                     # a point inside: its depth needs the full search
+    t0, t1 = 0.0, 1.0
+    dx = bx_ - ax
+    dy = by_ - ay
+    for p, q in ((-dx, ax - (box[0] - best)), (dx, box[3] + best - ax),
+                 (-dy, ay - (box[1] - best)), (dy, box[4] + best - ay)):
+        if p == 0.0:
+            if q < 0.0:
+                return True
+        else:
+            r = q / p
+            if p < 0.0:
+                t0 = max(t0, r)
+            else:
+                t1 = min(t1, r)
+    if t0 > t1:
+        return True
+    s0 = t0 * smax
+    s1 = t1 * smax
+    z0 = _eval(s0, mode, l, h, w, ea, H, V_A, c, sa, ca)[1]
+    z1 = _eval(s1, mode, l, h, w, ea, H, V_A, c, sa, ca)[1]
+    zlo = min(z0, z1)
+    if s0 <= sv <= s1:
+        zlo = min(zlo, zv)
+    zhi = max(z0, z1)
+    if down:
+        gz = max(az + zlo - box[5], 0.0)
+    else:
+        gz = max(az + zlo - box[5], box[2] - az - zhi, 0.0)
+    bound = math.sqrt(plan * plan + gz * gz)
+    return bound > 0.0 and bound >= best
+
+
+@numba.njit(cache=True, error_model="numpy")
 def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, boxes,
                     selection):
     """Smallest signed distance from a cable to the floor and to boxes.
@@ -665,6 +710,10 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
         gap = math.sqrt(plan * plan + gz * gz)
         if gap > 0.0 and gap >= best:
             continue                     # every point of the cable is farther than best
+        if mode != _ELASTIC and math.isfinite(best) and _far_where_near(
+                ax, ay, az, bx_, by_, boxes[k], down, best, plan, sv, zv, smax, mode, l, h, w,
+                ea, H, V_A, c, sa, ca):
+            continue
         if s1 < 0.0:
             s1 = _exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
             s2 = _exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
