@@ -148,3 +148,40 @@ def test_report_of_an_all_infeasible_study_raises_no_warning(tmp_path):
         page = build_report(out).read_text()
     assert "Workspace" in page and "Sizing" in page
     assert "could not be computed" in page
+
+
+@pytest.mark.slow
+def test_report_says_why_a_design_misses_its_workspace(tmp_path):
+    """A design whose cables are capped at 250 N cannot hold the 50 kg camera platform
+    (490 N over four cables, each inclined) anywhere in a small workspace: every pose is
+    infeasible-bounds with limit max_tension (docs/physics.md §9). The report says so in
+    words, with the share computed from the manifest's counts, the cable most of those rows
+    name, and the physical reason; the design with the robot's own 10 kN cables is not
+    listed. The limit map is drawn, and the sizing tables show both heights and the limits."""
+    ws = {"x": {"min": 30, "max": 70, "num": 3}, "y": {"min": 30, "max": 60, "num": 3},
+          "z": {"min": 5, "max": 15, "num": 2}}
+    data = dict(BASE, models=["catenary"], grid={"cable.max_tension": [250.0, 10000.0]},
+                workspace=ws, sizing={"catalogue": str(STEEL), "drum_radius": 0.1})
+    out = tmp_path / "out"
+    assert main(["run", str(write_study(tmp_path, data)), "--out", str(out),
+                 "--workers", "1"]) == 0
+    manifest = json.loads((out / "manifest.json").read_text())
+    counts = manifest["status_counts_per_design"]["0"]
+    share = 100 * (sum(counts.values()) - counts["ok"]) / sum(counts.values())
+    limits = manifest["limit_counts_per_design"]["0"]
+    assert max(limits, key=limits.get) == "max_tension" and share > 0
+    import pandas as pd
+
+    rows = pd.read_parquet(out / "results")
+    bad = rows[(rows.design_id == 0) & (rows.status.astype(str) != "ok")
+               & (rows.limit.astype(str) == "max_tension")]
+    cable = int(bad["limit_cable"].value_counts().idxmax())
+    page = (out / "index.html").read_text()
+    assert (f"design 0 (catenary): infeasible at {share:.0f} % of the workspace poses, mostly "
+            f"max_tension on cable {cable}: holding the platform there needs more than a "
+            "cable's T_max") in page
+    assert "design 1 (catenary)" not in page
+    assert "figures/workspace-limit.png" in page and (out / "figures/workspace-limit.png").is_file()
+    sizing = page.split("<h2>Sizing</h2>")[1]
+    assert "min_lowest_z [m]" in sizing and "min_clearance [m]" in sizing
+    assert "max_tension " in sizing.split("<h3>Rope</h3>")[1]        # the limits column

@@ -113,7 +113,7 @@ def workspace_maps(x, y, z, values, slices, label, title, cmap="viridis", catego
                 if lab not in labels:
                     handles.append(h)
                     labels.append(lab)
-        fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8)
+        fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 5), fontsize=8)
     fig.suptitle(title, fontsize=11)
     return fig
 

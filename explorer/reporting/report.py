@@ -23,13 +23,25 @@ import pandas as pd
 import pyarrow.dataset as ds
 
 from ..errors import InputError
-from ..solvers.status import STATUS_NAMES
+from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
 from ..storage import layout
 from . import claims, figures
 
 STATUS_COLOURS = {"ok": "#2ca02c", "infeasible-reach": "#7f7f7f",
                   "infeasible-bounds": "#d62728", "not-converged": "#ff7f0e",
                   "diverged": "#9467bd", "infeasible-clearance": "#8c564b"}
+LIMIT_COLOURS = {"none": "#2ca02c", "reach": "#7f7f7f", "min_tension": "#1f77b4",
+                 "max_tension": "#d62728", "clearance": "#8c564b"}
+# one short physical explanation per limit, for the designs that miss their workspace
+# (docs/physics.md §9)
+LIMIT_EXPLANATIONS = {
+    "reach": "no positive cable pulls hold the platform there: outside the exits' reach",
+    "min_tension": "the lower bounds' pull exceeds what the platform's weight can balance "
+                   "there",
+    "max_tension": "holding the platform there needs more than a cable's T_max",
+    "clearance": "a cable cannot be lifted clear of the floor or an obstacle within its "
+                 "bounds there",
+}
 
 _CSS = """
 body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; margin: 2em auto;
@@ -99,12 +111,28 @@ def _base_design(study):
     return 0
 
 
+_FAILURE_KEYS = ["design_id", "model", "status", "limit", "limit_cable"]
+
+
+def _failures(frame):
+    """Count the not-ok rows of ``frame`` per (design_id, model, status, limit, cable)."""
+    bad = frame[frame["status"].astype(str) != "ok"]
+    out = pd.DataFrame({k: bad[k].astype(str) if k in ("model", "status", "limit")
+                        else bad[k].to_numpy() for k in _FAILURE_KEYS})
+    return out.groupby(_FAILURE_KEYS).size().rename("count").reset_index()
+
+
 def _worst_by_design(results_dir, m):
-    """Per (design_id, model): worst upper-end tension over ok rows, and status counts."""
-    cols = ["design_id", "model", "status"] + [f"tension_exit_{i}" for i in range(1, m + 1)] \
+    """Per (design_id, model): worst upper-end tension over ok rows, and status counts.
+
+    Also returns the not-ok rows counted per (design_id, model, status, limit, limit_cable),
+    read in the same pass (small columns).
+    """
+    cols = ["design_id", "model", "status", "limit", "limit_cable"] \
+        + [f"tension_exit_{i}" for i in range(1, m + 1)] \
         + [f"tension_platform_{i}" for i in range(1, m + 1)]
     dataset = ds.dataset(results_dir, format="parquet")
-    parts = []
+    parts, fails = [], []
     for batch in dataset.to_batches(columns=cols, batch_size=1_000_000):
         f = batch.to_pandas()
         f["model"] = f["model"].astype(str)
@@ -113,9 +141,86 @@ def _worst_by_design(results_dir, m):
         parts.append(f.groupby(["design_id", "model"]).agg(
             worst=("upper", "max"), rows=("status", "size"),
             ok=("status", lambda s: int((s == "ok").sum()))))
+        fails.append(_failures(f))
     agg = pd.concat(parts).groupby(level=[0, 1]).agg({"worst": "max", "rows": "sum",
                                                       "ok": "sum"})
-    return agg.reset_index()
+    failures = pd.concat(fails).groupby(_FAILURE_KEYS)["count"].sum().reset_index()
+    return agg.reset_index(), failures
+
+
+def _why_sentence(design, model, rows, bad, poses_text):
+    """One sentence: the share of not-ok rows, the dominant limit and cable, and why.
+
+    ``bad``: the not-ok rows of this design and model counted by status, limit and cable.
+    """
+    share = 100.0 * int(bad["count"].sum()) / rows
+    text = f"design {design} ({html.escape(model)}): infeasible at {share:.0f} % of {poses_text}"
+    named = bad[bad["limit"] != "none"]
+    if len(named):
+        by_limit = named.groupby("limit")["count"].sum()
+        limit = max(LIMIT_NAMES[1:], key=lambda n: (by_limit.get(n, 0), -LIMIT_NAMES.index(n)))
+        of_limit = named[named["limit"] == limit]
+        by_cable = of_limit.groupby("limit_cable")["count"].sum()
+        by_cable = by_cable[by_cable.index > 0]
+        text += f", mostly {limit}"
+        if len(by_cable):
+            text += f" on cable {int(by_cable.idxmax())}"
+        text += f": {LIMIT_EXPLANATIONS[limit]}"
+    else:
+        statuses = bad.groupby("status")["count"].sum()
+        text += (", with no limit named (" + ", ".join(f"{s} {int(n)}"
+                                                     for s, n in statuses.items())
+                 + "): the solver gave no verdict there")
+    return text
+
+
+def _why_section(worst, failures, traj, sizing):
+    """Say in words why each design that misses its workspace fails (docs/physics.md §9).
+
+    Per design and model with not-ok workspace poses or trajectory samples: their share, the
+    limit most of them name (``none`` left out), the cable most of those name, and what that
+    limit means physically. A sizing row that misses its workspace with every stored row ok
+    (the sized cable was re-solved) is said from its own counts.
+    """
+    lines, said = [], set()
+    traj_rows = traj_fail = None
+    if traj is not None and "limit" in traj.columns:
+        traj_rows = traj.groupby(["design_id", "model"]).size()
+        traj_fail = _failures(traj)
+    for _, r in worst.sort_values(["design_id", "model"]).iterrows():
+        key = (int(r["design_id"]), str(r["model"]))
+        parts = []
+        bad = failures[(failures.design_id == key[0]) & (failures.model == key[1])]
+        if len(bad):
+            parts.append(_why_sentence(*key, int(r["rows"]), bad, "the workspace poses"))
+        if traj_fail is not None:
+            tb = traj_fail[(traj_fail.design_id == key[0]) & (traj_fail.model == key[1])]
+            if len(tb):
+                parts.append(_why_sentence(*key, int(traj_rows[key]), tb,
+                                           "the trajectory samples"))
+        if parts:
+            said.add(key)
+            lines.extend(parts)
+    if sizing is not None:
+        for _, r in sizing[~sizing["meets_workspace"]].iterrows():
+            key = (int(r["design_id"]), str(r["model"]))
+            if key not in said:
+                counts = {n: int(r.get(f"count_limit_{n}", 0)) for n in LIMIT_NAMES}
+                lines.append(f"design {key[0]} ({html.escape(key[1])}): every stored pose "
+                             f"is ok, but with the sized cable {int(r['infeasible_count'])} "
+                             f"of {sum(counts.values())} required poses and samples are "
+                             "infeasible (limits: " + _limits_text(counts) + ")")
+    if not lines:
+        return ""
+    return ("<p>Why the designs that miss their workspace fail (the limit most of their "
+            "not-ok rows name, docs/physics.md §9):</p><ul>"
+            + "".join(f"<li>{t}.</li>" for t in lines) + "</ul>")
+
+
+def _limits_text(counts):
+    """Compact summary of the non-zero counts per limit, e.g. 'none 40, max_tension 10'."""
+    text = ", ".join(f"{n} {c}" for n, c in counts.items() if c)
+    return text or "-"
 
 
 def _upper_tension(frame, m, ok):
@@ -139,6 +244,29 @@ def _lowest_point(frame, m, ok):
     if np.any(ok):
         out[ok] = np.min(lowest[ok], axis=1)
     return out
+
+
+def _lighter(colour, amount=0.55):
+    """``colour`` blended with white by ``amount`` (0: itself, 1: white), as a hex string."""
+    from matplotlib.colors import to_hex, to_rgb
+
+    return to_hex([c + (1 - c) * amount for c in to_rgb(colour)])
+
+
+def _limit_categories(limit, ok):
+    """Codes and (code, name, colour) categories of the limit map.
+
+    Code ``2 k + 1`` for a not-ok row whose limit is ``LIMIT_NAMES[k]`` (full colour), ``2 k``
+    for an ok row (ok with no bound binding: light green; ok at a bound: a lighter shade of
+    that limit's colour). A not-ok row with limit ``none`` (no verdict) is drawn black.
+    """
+    index = np.array([LIMIT_NAMES.index(n) for n in limit], dtype=int)
+    codes = 2 * index + (~ok).astype(int)
+    categories = [(0, "ok, no bound binds", "#b7e4b0"), (1, "not ok, no verdict", "#000000")]
+    for k, name in enumerate(LIMIT_NAMES[1:], start=1):
+        categories.append((2 * k, f"ok, at {name}", _lighter(LIMIT_COLOURS[name])))
+        categories.append((2 * k + 1, f"fails: {name}", LIMIT_COLOURS[name]))
+    return codes, categories
 
 
 def _claims_section(study, ref, traj, base, m) -> str:
@@ -265,13 +393,14 @@ def build_report(out_dir) -> Path:
                          _claims_section(study, ref, traj, base, m)))
 
     # -- workspace maps --------------------------------------------------------------------
-    worst = _worst_by_design(out_dir / layout.RESULTS, m)
+    worst, failures = _worst_by_design(out_dir / layout.RESULTS, m)
     cat_worst = worst[worst.model == "catenary"] if "catenary" in set(worst.model) else worst
     governing = int(cat_worst.sort_values("worst", ascending=False)["design_id"].iloc[0]) \
         if cat_worst["worst"].notna().any() else base
     model = "catenary" if "catenary" in study["models"] else study["models"][0]
     dataset = ds.dataset(out_dir / layout.RESULTS, format="parquet")
-    cols = ["x", "y", "z", "status"] + [f"tension_exit_{i}" for i in range(1, m + 1)] \
+    cols = ["x", "y", "z", "status", "limit", "limit_cable"] \
+        + [f"tension_exit_{i}" for i in range(1, m + 1)] \
         + [f"tension_platform_{i}" for i in range(1, m + 1)] \
         + [f"lowest_z_{i}" for i in range(1, m + 1)]
     f = dataset.to_table(columns=cols + ["model"],
@@ -291,6 +420,12 @@ def build_report(out_dir) -> Path:
         x, y, z, codes, slices, "status", f"Feasibility, design {governing} ({model})",
         categorical=[(k, n, STATUS_COLOURS[n]) for k, n in enumerate(STATUS_NAMES)]),
         "workspace-status.png"))
+    limit_codes, limit_categories = _limit_categories(f["limit"].astype(str).to_numpy(), ok)
+    parts.append(figure(figures.workspace_maps(
+        x, y, z, limit_codes, slices, "limit",
+        f"Limit per pose, design {governing} ({model}): full colour fails there, light "
+        "shade ok at that bound", categorical=limit_categories),
+        "workspace-limit.png"))
     parts.append(figure(figures.workspace_maps(
         x, y, z, upper, slices, "largest tension along any cable [N]",
         f"Worst tension per pose, design {governing} ({model})", cmap="magma"),
@@ -299,6 +434,11 @@ def build_report(out_dir) -> Path:
         x, y, z, lowest, slices, "lowest point of any cable [m]",
         f"Clearance: lowest cable point, design {governing} ({model})", cmap="cividis"),
         "workspace-clearance.png"))
+    sizing_path = out_dir / layout.SIZING_TABLE
+    sizing = pd.read_parquet(sizing_path) if sizing_path.exists() else None
+    why = _why_section(worst, failures, traj, sizing)
+    if why:
+        parts.insert(0, why)
     sections.append(("Workspace", "".join(parts)))
 
     # -- sensitivity -----------------------------------------------------------------------
@@ -322,8 +462,7 @@ def build_report(out_dir) -> Path:
                                                       "tension"), "sensitivity.png")))
 
     # -- sizing ----------------------------------------------------------------------------
-    sizing_path = out_dir / layout.SIZING_TABLE
-    if sizing_path.exists():
+    if sizing is not None:
         import pyarrow.parquet as pq
 
         table = pq.read_table(sizing_path)
@@ -331,12 +470,14 @@ def build_report(out_dir) -> Path:
         frame = table.to_pandas()
         sz = study["sizing"]
         lead = ["design_id"] + grid_keys + ["model"]
-        rope = lead + ["meets_workspace", "infeasible_count", "cable", "density_ok",
+        frame["limits"] = [_limits_text({n: int(r[f"count_limit_{n}"]) for n in LIMIT_NAMES})
+                           for _, r in frame.iterrows()]
+        rope = lead + ["meets_workspace", "infeasible_count", "limits", "cable", "density_ok",
                        "worst_tension",
                        "worst_cable", "worst_x", "worst_y", "worst_z", "required_breaking_load",
                        "breaking_load", "shortfall"]
-        winch = lead + ["min_clearance", "min_drum_radius", "drum_radius_ok", "drum_capacity",
-                        "drum_torque",
+        winch = lead + ["min_lowest_z", "min_clearance", "min_drum_radius", "drum_radius_ok",
+                        "drum_capacity", "drum_torque",
                         "motor_torque", "motor_torque_rms", "motor_speed_rpm", "power"]
         fmt = {c: _UNIT_FORMATS.get(u, "{:,.4g}") for c, u in units.items()}
         objective = sz.get("objective") or study["objective"]
@@ -347,12 +488,18 @@ def build_report(out_dir) -> Path:
                 f"drum radius {sz['drum_radius']:g} m, D/d ≥ {sz['drum_ratio']:g}, gear ratio "
                 f"{sz['gear_ratio']:g}, efficiency {sz['efficiency']:g}. A design that leaves "
                 "any required pose or sample infeasible does not meet its workspace and is "
-                "not sized.</p><h3>Rope</h3>" + _table(frame[rope], units, fmt)
+                "not sized. <code>limits</code>: the required poses and samples counted by "
+                "their limit (why a row fails, or the bound that binds at its optimum; "
+                "non-zero counts only). <code>min_lowest_z</code>: the lowest point of any "
+                "cable above z = 0; <code>min_clearance</code>: the smallest signed distance "
+                "of any cable to the floor and the obstacles of the robot's environment "
+                "(blank without one), docs/physics.md §9.</p><h3>Rope</h3>"
+                + _table(frame[rope], units, fmt)
                 + "<h3>Drum and motor</h3>" + _table(frame[winch], units, fmt))
         not_met = frame[~frame["meets_workspace"]]
         if len(not_met):
             text += (f"<p class='bad'>{len(not_met)} design/model rows do not meet their "
-                     "workspace.</p>")
+                     "workspace; why: see the Workspace section.</p>")
         sections.append(("Sizing", text))
 
     body = "".join(f"<h2>{html.escape(t)}</h2>{c}" for t, c in sections)
