@@ -561,7 +561,9 @@ def _plan_gap(ax, ay, bx, by, x0, y0, x1, y1):
 @numba.njit(cache=True, error_model="numpy")
 def _far_where_near(ax, ay, az, bx_, by_, box, down, best, plan, sv, zv, smax, mode, l, h, w,
                     ea, H, V_A, c, sa, ca):
-    """Return True when no point of the cable can be closer than ``best`` [m] to the box.
+    """Return (far, s0, s1): whether the cable is farther than ``best`` [m] from the box.
+
+    When it is not (far False), only its arc [s0, s1] can be closer.
 
     Only the part of the plan segment within ``best`` of the box's footprint (a superset:
     the footprint grown by ``best`` in x and y) can be; over it the parameter is linear in the
@@ -570,7 +572,7 @@ def _far_where_near(ax, ay, az, bx_, by_, box, down, best, plan, sv, zv, smax, m
     and ``plan`` (the plan gap of the whole segment) bound the distance from below.
     """
     if not best > 0.0:
-        return False                     # a point inside: its depth needs the full search
+        return False, 0.0, smax          # a point inside: its depth needs the full search
     t0, t1 = 0.0, 1.0
     dx = bx_ - ax
     dy = by_ - ay
@@ -578,7 +580,7 @@ def _far_where_near(ax, ay, az, bx_, by_, box, down, best, plan, sv, zv, smax, m
                  (-dy, ay - (box[1] - best)), (dy, box[4] + best - ay)):
         if p == 0.0:
             if q < 0.0:
-                return True
+                return True, 0.0, 0.0
         else:
             r = q / p
             if p < 0.0:
@@ -586,7 +588,7 @@ def _far_where_near(ax, ay, az, bx_, by_, box, down, best, plan, sv, zv, smax, m
             else:
                 t1 = min(t1, r)
     if t0 > t1:
-        return True
+        return True, 0.0, 0.0
     s0 = t0 * smax
     s1 = t1 * smax
     z0 = _eval(s0, mode, l, h, w, ea, H, V_A, c, sa, ca)[1]
@@ -600,7 +602,7 @@ def _far_where_near(ax, ay, az, bx_, by_, box, down, best, plan, sv, zv, smax, m
     else:
         gz = max(az + zlo - box[5], box[2] - az - zhi, 0.0)
     bound = math.sqrt(plan * plan + gz * gz)
-    return bound > 0.0 and bound >= best
+    return bound > 0.0 and bound >= best, s0, s1
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -703,6 +705,8 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
             gz = max(cz0 - boxes[k, 5], 0.0)
         else:
             gz = max(boxes[k, 2] - cz1, cz0 - boxes[k, 5], 0.0)
+        if math.sqrt(gx * gx + gy * gy + gz * gz) >= best > 0.0:
+            continue                     # the cable's bounding box is farther than best
         # the cable lies in the vertical plane over its plan segment A-B: every point is at
         # least that segment's distance from the box's footprint away horizontally
         plan = max(_plan_gap(ax, ay, bx_, by_, boxes[k, 0], boxes[k, 1], boxes[k, 3],
@@ -710,10 +714,13 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
         gap = math.sqrt(plan * plan + gz * gz)
         if gap > 0.0 and gap >= best:
             continue                     # every point of the cable is farther than best
-        if mode != _ELASTIC and math.isfinite(best) and _far_where_near(
-                ax, ay, az, bx_, by_, boxes[k], down, best, plan, sv, zv, smax, mode, l, h, w,
-                ea, H, V_A, c, sa, ca):
-            continue
+        near0, near1 = 0.0, smax
+        if mode != _ELASTIC and math.isfinite(best):
+            far, near0, near1 = _far_where_near(ax, ay, az, bx_, by_, boxes[k], down, best,
+                                                plan, sv, zv, smax, mode, l, h, w, ea, H, V_A,
+                                                c, sa, ca)
+            if far:
+                continue
         if s1 < 0.0:
             s1 = _exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
             s2 = _exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
@@ -721,8 +728,13 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
                 return math.inf
         bx = (boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3], boxes[k, 4], boxes[k, 5],
               1.0 if down else 0.0)
-        best = _curve_box_min(s1, s2, best, kappa, ax, ay, az, ux, uy, bx, mode, l, h, w, ea,
-                              H, V_A, c, sa, ca)
+        # only the measured arc's part within best of the footprint can be closer than best
+        arc0 = max(s1, near0)
+        arc1 = min(s2, near1)
+        if arc0 >= arc1:
+            continue
+        best = _curve_box_min(arc0, arc1, best, kappa, ax, ay, az, ux, uy, bx, mode, l, h, w,
+                              ea, H, V_A, c, sa, ca)
     return best
 
 

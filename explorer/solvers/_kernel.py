@@ -178,6 +178,17 @@ def _clear(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _clear_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
+    """:func:`_clear` on the clearances already in ``clear``, which it does not change."""
+    c = env[1] - CLEARANCE_TOL
+    for i in range(l.shape[0]):
+        if clear[i] < c and _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
+                                       selection) < c:
+            return False
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _raise_for_clearance(pose, arm, ux, uy, l, h, w, ea, env, boxes, lo, hi, raised):
     """Raise each cable's lower end ``lo`` to its smallest clearing chord tension.
 
@@ -652,8 +663,8 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             elif proof == _DETERMINATE:
                 out.limit[p], out.limit_cable[p] = limit_of_violation(x, st, lo, raised, tmin,
                                                                       tmax)
-        if verdict == OK and roofs and not _clear(poses[p], arm, ux, uy, l, h, w, ea, st, env,
-                                                  boxes, clear, 2):
+        if verdict == OK and roofs and not _clear_of(poses[p], arm, ux, uy, l, h, w, ea, st,
+                                                     env, boxes, clear, 2):
             if not bounded:
                 # the roofs' windows are searched within each cable's own interval
                 for i in range(m):
