@@ -72,19 +72,39 @@ def _rigid_rows(rows, rigid_robot_path, n_poses):
     from .solvers import solve_tensions
     from .study import load_robot
 
-    elastic = load_robot(rigid_robot_path)
+    shipped = load_robot(rigid_robot_path)
+    elastic = replace(shipped, environment=None)
     robot = replace(elastic, cable_stiffness=np.inf)
     n = max(1000, n_poses // 5)
     poses = rigid_poses(n)
     solve_tensions(elastic, poses[:100])                      # load the compiled kernel
-    for label, rb, kw, count in (
-            ("8-cable rigid platform, catenary, min-variance", robot, {}, n),
-            ("8-cable rigid platform, elastic catenary, min-variance", elastic, {}, n),
-            ("8-cable rigid platform, catenary, min-max", robot, {"objective": "min-max"},
-             max(100, n // 100))):
+    cases = [("8-cable rigid platform, catenary, min-variance", robot, {}, n),
+             ("8-cable rigid platform, elastic catenary, min-variance", elastic, {}, n),
+             ("8-cable rigid platform, catenary, min-max", robot, {"objective": "min-max"},
+              max(100, n // 100))]
+    env = shipped.environment
+    if env is not None:
+        no_gap = replace(env, cable_gap=None)
+        cases += [(f"8-cable rigid platform, catenary, min-variance, floor {env.floor:g} m, "
+                   f"clearance {env.clearance:g} m", replace(robot, environment=no_gap), {}, n)]
+        if env.cable_gap is not None:
+            cases += [(f"the same with cable_gap {env.cable_gap:g} m",
+                       replace(robot, environment=env), {}, n)]
+    base_s = None
+    for label, rb, kw, count in cases:
+        solve_tensions(rb, poses[:100], **kw)                  # load the compiled kernel
         seconds, res = _time(lambda: solve_tensions(rb, poses[:count], **kw))
-        rows.append((label, count, seconds, f"ok {res.counts()['ok']}/{count}, max residual "
-                     f"{np.nanmax(res.residual):.1e} N"))
+        notes = (f"ok {res.counts()['ok']}/{count}, max residual "
+                 f"{np.nanmax(res.residual):.1e} N")
+        if base_s is None:
+            base_s = seconds
+        elif rb.environment is not None:
+            gaps = res.cable_gap[np.isfinite(res.cable_gap)]
+            notes += f"; {seconds / base_s:.2f}x the first 8-cable row" + (
+                f"; smallest cable_gap {gaps.min():.3f} m, "
+                f"{int(np.sum(res.status_names == 'infeasible-interference'))} poses "
+                "infeasible-interference" if gaps.size else "")
+        rows.append((label, count, seconds, notes))
 
 
 def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1_000,

@@ -33,7 +33,7 @@ COLUMNS = {
     "density_ok": "",
     "worst_tension": "N", "worst_cable": "", "worst_x": "m", "worst_y": "m", "worst_z": "m",
     "required_breaking_load": "N", "breaking_load": "N", "shortfall": "N",
-    "min_lowest_z": "m", "min_clearance": "m",
+    "min_lowest_z": "m", "min_clearance": "m", "min_cable_gap": "m",
     **{f"count_limit_{name}": "" for name in LIMIT_NAMES},
     "min_drum_radius": "m", "drum_radius_ok": "", "drum_capacity": "m", "drum_torque": "N m",
     "motor_torque": "N m", "motor_torque_rms": "N m", "motor_speed": "rad/s",
@@ -57,7 +57,9 @@ def _clearance(results):
     """Figures of the cables' heights and clearances over the ok rows of TensionResults.
 
     ``min_lowest_z``: the lowest point of any cable [m]; ``min_clearance``: the smallest
-    signed clearance from the floor and the obstacles [m] (NaN without environment); and
+    signed clearance from the floor and the obstacles [m] (NaN without environment);
+    ``min_cable_gap``: the smallest distance between two cables [m] (NaN unless the
+    environment sets ``cable_gap``); and
     ``count_limit_<limit>``: the required poses and samples (every row) per limit.
     """
     def smallest(values):
@@ -66,7 +68,8 @@ def _clearance(results):
         return float(min(v)) if v else np.nan
 
     out = {"min_lowest_z": smallest([(r.lowest_z, r) for r in results]),
-           "min_clearance": smallest([(r.clearance, r) for r in results])}
+           "min_clearance": smallest([(r.clearance, r) for r in results]),
+           "min_cable_gap": smallest([(r.cable_gap, r) for r in results])}
     for code, name in enumerate(LIMIT_NAMES):
         out[f"count_limit_{name}"] = sum(int(np.sum(r.limit == code)) for r in results)
     return out
@@ -126,7 +129,7 @@ def _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories,
                    worst_cable=None,
                    worst_x=nan, worst_y=nan, worst_z=nan, required_breaking_load=nan,
                    breaking_load=nan, shortfall=shortfall, min_lowest_z=nan,
-                   min_clearance=nan, min_drum_radius=nan,
+                   min_clearance=nan, min_cable_gap=nan, min_drum_radius=nan,
                    drum_radius_ok=None, drum_capacity=nan, drum_torque=nan, motor_torque=nan,
                    motor_torque_rms=nan, motor_speed=nan, motor_speed_rpm=nan, power=nan)
         return row

@@ -49,6 +49,7 @@ from ..physics.clearance import (
     window_empty,
 )
 from ..physics.geometry import pose_rows
+from ..physics.interference import cables_gap
 from ._intervals import cable_interval, lower_end
 from ._limits import limit_at_optimum, limit_of_certificate, limit_of_violation
 from ._min_max import epigraph, min_max_bracket
@@ -84,7 +85,9 @@ from .feasibility import certificate, pairwise_certificate, reach_verdict
 from .status import (
     INFEASIBLE_BOUNDS,
     INFEASIBLE_CLEARANCE,
+    INFEASIBLE_INTERFERENCE,
     INFEASIBLE_REACH,
+    LIMIT_CABLE_GAP,
     LIMIT_CLEARANCE,
     LIMIT_MAX_TENSION,
     LIMIT_NONE,
@@ -106,12 +109,13 @@ __all__ = ["KernelOutput", "kernel_for", "solve_batch_active_set", "solve_batch_
 
 #: What :func:`_solve_batch` writes, per pose (N,) or per pose and cable (N, m): the status
 #: code, iterations used, the equilibrium residual [N], the limit code and its 1-based cable
-#: (:mod:`._limits`), and per cable H, V_A, T_A, T_B [N], the unstretched length, the lowest
+#: (:mod:`._limits`), the smallest distance between two cables [m] (NaN unless the
+#: environment sets ``cable_gap``), and per cable H, V_A, T_A, T_B [N], the unstretched length, the lowest
 #: point's height, the stretched length and the clearance [m]. NaN where the status is not
 #: ``ok`` (the clearance also without an environment).
 KernelOutput = namedtuple("KernelOutput", "status iterations residual limit limit_cable "
-                          "horizontal vertical tension_platform tension_exit length lowest_z "
-                          "stretched_length clearance")
+                          "cable_gap horizontal vertical tension_platform tension_exit length "
+                          "lowest_z stretched_length clearance")
 
 #: Proofs a bounded strategy can end with: none, the determinate equilibrium breaks a bound,
 #: a dual certificate (its multipliers in ``lam``).
@@ -156,6 +160,14 @@ def _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, selection):
     return cable_clearance(pose[0] + arm[i, 0], pose[1] + arm[i, 1], pose[2] + arm[i, 2],
                            ux[i], uy[i], l[i], h[i], w[i], _ea_at(ea, i), st[C_H, i],
                            st[C_V, i], st[C_L0, i], env[0], env[2], boxes, selection)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _ea_array(ea, inf_ea):
+    """``ea``, or the all-``inf`` array where it is None (inextensible)."""
+    if ea is None:
+        return inf_ea
+    return ea
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -437,7 +449,8 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     ``ea`` (m,) [N] is ``inf`` for inextensible cables; ``tmin``, ``tmax`` (m,) [N];
     ``objective`` a code of :mod:`explorer.solvers._newton`; ``interior`` and ``min_max``
     True or None (see :func:`_solve_poses`). ``env`` is None (no environment: no clearance
-    code is compiled in) or ``[floor, clearance, attachment radius]`` [m], with ``boxes``
+    code is compiled in) or ``[floor, clearance, attachment radius, cable gap]`` [m] (the
+    cable gap NaN when not checked), with ``boxes``
     (K, 6) the obstacles' ``[min_x, min_y, min_z, max_x, max_y, max_z]`` [m].
 
     A robot whose cables are all inextensible is solved with ``ea`` None, which leaves the
@@ -453,7 +466,8 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     size_t = m + 1 + n
     owned = (np.empty((16, m)), np.empty((8, m)), np.empty((2, n, m)), np.empty((3, n)),
              np.empty((m, 3)), np.empty((3, 3)), np.empty((size_t, size_t)),
-             np.empty(size_t), np.empty(size_t))
+             np.empty(size_t), np.empty(size_t), np.empty(max(m * (m - 1) // 2, 1)),
+             np.zeros(2, dtype=np.int64))
     # The Schur-complement Newton step (_newton.schur_solve, equal to the full solve to
     # round-off: tests/test_schur.py) serves the point mass with min-variance or min-norm.
     # The other cases keep the full solve's rounding, because their answers are sensitive to
@@ -497,6 +511,8 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     x_keep, x_best, ux, uy = vectors[7], vectors[8], vectors[9], vectors[10]
     angles, zero_w, inf_ea, d_t = vectors[11], vectors[12], vectors[13], vectors[14]
     clear = vectors[15]
+    gap_work = borrowed(owned[9])
+    pair = borrowed(owned[10])
     scratch = borrowed(owned[1])
     raised = scratch[7]
     for i in range(m):
@@ -531,9 +547,11 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         for k in range(boxes.shape[0]):
             if boxes[k, 2] > env[0]:
                 roofs = True
+    gap_check = env is not None and math.isfinite(env[3])
     for p in range(N):
         out.limit[p] = LIMIT_NONE
         out.limit_cable[p] = 0
+        out.cable_gap[p] = np.nan
         for i in range(m):
             out.clearance[p, i] = np.nan
             out.horizontal[p, i] = np.nan
@@ -677,6 +695,16 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             if verdict == INFEASIBLE_CLEARANCE:
                 out.limit[p] = LIMIT_CLEARANCE
                 out.limit_cable[p] = cable
+        if verdict == OK and gap_check:
+            # a verdict on the distribution found, not a proof about every distribution
+            g = cables_gap(poses[p, 0], poses[p, 1], poses[p, 2], arm, ux, uy, l, h, w,
+                           _ea_array(ea, inf_ea), st[C_H], st[C_V], st[C_L0], env[3], gap_work,
+                           pair)
+            out.cable_gap[p] = g
+            if g < env[3] - CLEARANCE_TOL:
+                verdict = INFEASIBLE_INTERFERENCE
+                out.limit[p] = LIMIT_CABLE_GAP
+                out.limit_cable[p] = pair[0] + 1
         if verdict != OK:
             out.status[p] = verdict
             continue

@@ -73,6 +73,9 @@ class TensionResult:
         :data:`~.status.LIMIT_NAMES` (docs/physics.md §9).
     limit_cable : ndarray (N,) int16
         The limit's cable, 1-based; 0 when no single cable.
+    cable_gap : ndarray (N,)
+        Smallest distance between two cables' curves [m] (docs/physics.md §9); NaN unless the
+        environment sets ``cable_gap``; kept on ``infeasible-interference`` rows (it is why).
     clearance : ndarray (N, m)
         Smallest signed distance of each cable to the floor and the obstacles [m], outside
         the attachment radius at both ends; NaN without an environment (or where the whole
@@ -97,6 +100,7 @@ class TensionResult:
     limit: np.ndarray = None
     limit_cable: np.ndarray = None
     clearance: np.ndarray = None
+    cable_gap: np.ndarray = None
 
     def __post_init__(self):
         N, m = self.horizontal.shape
@@ -106,6 +110,8 @@ class TensionResult:
             object.__setattr__(self, "limit_cable", np.zeros(N, dtype=np.int16))
         if self.clearance is None:
             object.__setattr__(self, "clearance", np.full((N, m), np.nan))
+        if self.cable_gap is None:
+            object.__setattr__(self, "cable_gap", np.full(N, np.nan))
 
     @property
     def feasible(self) -> np.ndarray:
@@ -135,7 +141,7 @@ class TensionResult:
 
         ``x, y, z`` [m] (then ``roll, pitch, yaw`` [rad] for a rigid platform), ``status``
         (name), ``feasible``, ``residual`` [N], ``iterations``, ``limit`` (name) and
-        ``limit_cable``, then for each cable ``i = 1..m`` the :data:`PER_CABLE` columns
+        ``limit_cable``, ``cable_gap`` [m], then for each cable ``i = 1..m`` the :data:`PER_CABLE` columns
         ``horizontal_i``, ... [N, m].
         """
         import pandas as pd
@@ -151,6 +157,7 @@ class TensionResult:
         columns["limit"] = pd.Categorical.from_codes(self.limit.astype(np.int8),
                                                      categories=list(LIMIT_NAMES))
         columns["limit_cable"] = self.limit_cable.astype(np.int16)
+        columns["cable_gap"] = self.cable_gap
         for stem, (attr, _, _) in PER_CABLE.items():
             values = getattr(self, attr)
             for i in range(values.shape[1]):

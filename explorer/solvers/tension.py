@@ -54,8 +54,8 @@ def _kernel_output(N, m):
     return _kernel.KernelOutput(
         status=np.empty(N, dtype=np.int8), iterations=np.empty(N, dtype=np.int64),
         residual=np.empty(N), limit=np.empty(N, dtype=np.int8),
-        limit_cable=np.empty(N, dtype=np.int16),
-        **{k: np.empty((N, m)) for k in _kernel.KernelOutput._fields[5:]})
+        limit_cable=np.empty(N, dtype=np.int16), cable_gap=np.empty(N),
+        **{k: np.empty((N, m)) for k in _kernel.KernelOutput._fields[6:]})
 
 
 def _run_kernel(robot, full, model, objective, max_iterations, environment):
@@ -64,7 +64,9 @@ def _run_kernel(robot, full, model, objective, max_iterations, environment):
     attach = robot.attachments if robot.rigid else np.zeros((m, 3))
     env = boxes = None
     if environment is not None:
-        env = np.array([environment.floor, environment.clearance, environment.radius])
+        gap = environment.cable_gap
+        env = np.array([environment.floor, environment.clearance, environment.radius,
+                        np.nan if gap is None else gap])
         boxes = environment.boxes
     solve_batch = _kernel.kernel_for(robot.rigid, robot.elastic, OBJECTIVES[objective])
     solve_batch(full, robot.exit_points, np.ascontiguousarray(attach),
@@ -202,6 +204,9 @@ def _mask_rows(res: TensionResult, bad, poses):
     limit[bad] = 0
     limit_cable = res.limit_cable.copy()
     limit_cable[bad] = 0
+    cable_gap = res.cable_gap.copy()
+    cable_gap[bad] = np.nan
     return TensionResult(poses=poses, status=status, residual=residual,
                          iterations=res.iterations, model=res.model, objective=res.objective,
-                         method=res.method, limit=limit, limit_cable=limit_cable, **fields)
+                         method=res.method, limit=limit, limit_cable=limit_cable,
+                         cable_gap=cable_gap, **fields)

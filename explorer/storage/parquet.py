@@ -4,7 +4,8 @@ A result table has, in input order, the columns ``x, y, z`` [m] (then ``roll, pi
 [rad] for a rigid platform), ``status`` (a name from
 :mod:`explorer.solvers.status`), ``feasible`` (status is ``ok``), ``residual`` [N],
 ``iterations``, ``limit`` (a name from :data:`explorer.solvers.status.LIMIT_NAMES`: why the
-pose fails or what binds at its optimum) and ``limit_cable`` (1-based, 0: no single cable),
+pose fails or what binds at its optimum), ``limit_cable`` (1-based, 0: no single cable) and
+``cable_gap`` [m] (smallest distance between two cables; NaN unless the environment sets it),
 and, for each cable ``i = 1..m``, ``horizontal_i``, ``vertical_i``, ``tension_platform_i``,
 ``tension_exit_i`` [N], ``length_i`` (unstretched) [m], ``lowest_z_i`` [m],
 ``stretched_length_i`` [m] (equal to ``length_i`` for inextensible cables) and
@@ -64,6 +65,8 @@ def result_table(result, provenance: dict | None = None) -> pa.Table:
         "optimum: " + ", ".join(LIMIT_NAMES))
     add("limit_cable", pa.array(result.limit_cable.astype(np.int16)), "",
         "the limit's cable, 1-based (0: no single cable)")
+    add("cable_gap", pa.array(result.cable_gap), "m", "smallest distance between two cables' "
+        "curves (NaN unless environment.cable_gap is set)")
     m = result.horizontal.shape[1]
     for stem, (attr, unit, description) in PER_CABLE.items():
         values = getattr(result, attr)

@@ -91,6 +91,8 @@ def trajectory_table(name, design_id, values, units, t, results) -> pa.Table:
                      "most at its optimum (docs/physics.md §9)"}
     add("limit_cable", np.concatenate([b[2].limit_cable for b in blocks]).astype(np.int16), "",
         "the limit's cable, 1-based (0: no single cable)")
+    add("cable_gap", np.concatenate([b[2].cable_gap for b in blocks]), "m",
+        "smallest distance between two cables' curves (NaN unless environment.cable_gap)")
     sources = {"tension_platform": lambda b: b[2].tension_platform,
                "tension_exit": lambda b: b[2].tension_exit,
                "length": lambda b: b[2].length,
