@@ -1,0 +1,390 @@
+"""Interference between sagging cables: the smallest distance between two cables' curves.
+
+Compiled (numba) scalar geometry for the solver kernels: :func:`pair_gap` for one pair of
+cables, :func:`cables_gap` for the closest pair of a pose. No allocation in either.
+
+Conventions (as in :mod:`explorer.physics.clearance`, docs/physics.md §1-§3): cable ``i``
+leaves the platform at ``A_i = (px, py, pz) + arm[i]`` [m] and hangs in the vertical plane
+through ``A_i`` and its exit ``B_i = A_i + l[i] (ux[i], uy[i], 0) + h[i] e_z``; ``w`` [N/m] is
+the weight per unstretched length (0: straight), ``ea`` [N] the axial stiffness (``inf``:
+inextensible), ``H``, ``V_A`` [N] and ``L0`` [m] the cable's state (horizontal tension,
+vertical pull on the platform, unstretched length), as returned by the cable kernels. The
+curves are parametrised by :mod:`explorer.physics.clearance`'s ``_setup`` and ``_eval``.
+
+Exclusion sphere: when two cables' platform attachments lie within ``gap`` [m] of each other
+(always for a point mass, whose cables all start at the same point, and for the cables of a
+rigid platform that share a corner), each cable's part within ``gap`` of its own attachment is
+not measured; otherwise the two curves would touch there by construction. The measured part
+of a cable is then the arc from its first exit from that sphere (walking from ``A``) to ``B``.
+
+Notes
+-----
+Reference PHYSICS.md §7: the distance between two cables is a 2-D minimisation over the two
+curve parameters, started near the closest points of the two chords. Here each step replaces
+both curves by their tangent lines at the current points and moves to the closest points of
+the two tangent *segments* over the measured parameter ranges (the segment-segment closest
+points of C. Ericson, *Real-Time Collision Detection*, 2005, §5.1.9, on a box of parameters),
+a Gauss-Newton step on the squared distance that keeps the bounds; a step that does not
+decrease the distance is halved. Where the curves cross, the step converges quadratically;
+elsewhere linearly at a rate of about the distance times the curvature (``w / H``, small for
+a taut cable). The ends of the measured arcs are checked as well (a point-to-curve descent
+from each end), unless a lower bound proves them farther than the best distance found.
+
+Lower bound of a pair (:func:`cables_gap`): a catenary (inextensible or elastic) is convex in
+its plane and lies below its chord, each point at most ``depth`` below the chord point above
+it, ``depth`` being the depth below the chord at the point whose slope equals the chord's
+(``dz/dxi = V / H = h / l``). So the distance of the two measured arcs is at least the 3-D
+distance of the two chord segments minus both depths; with an exclusion sphere the chord
+segment starts ``gap - depth`` from ``A``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+
+from .clearance import _CHORD, _INEXTENSIBLE, _eval, _exit_a, _setup
+
+__all__ = ["cables_gap", "cables_gap_work_size", "pair_gap"]
+
+# descent: stop once both points move less than this [m] in one step
+_STEP_TOL = 1e-7
+_MAX_DESCENT_ITERATIONS = 60
+# a step that does not decrease the distance is halved at most this many times
+_MAX_HALVINGS = 30
+# cables_gap stops once a pair is closer than this [m]: no pair can be closer by more
+_TOUCH = 1e-6
+# tangents this close to parallel (sin^2 of their angle) get the alternating step
+_PARALLEL = 1e-12
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _closest_on_box(rx, ry, rz, dx, dy, dz, ex, ey, ez, s_lo, s_hi, t_lo, t_hi):
+    """Minimise ``|r + d s - e t|**2`` over ``s_lo <= s <= s_hi``, ``t_lo <= t <= t_hi``.
+
+    Ericson (2005) §5.1.9 for two segments, written for parameter boxes (which may be a single
+    value). Returns ``(s, t)``.
+    """
+    a = dx * dx + dy * dy + dz * dz
+    e = ex * ex + ey * ey + ez * ez
+    b = dx * ex + dy * ey + dz * ez
+    c = dx * rx + dy * ry + dz * rz
+    f = ex * rx + ey * ry + ez * rz
+    if a <= 0.0 and e <= 0.0:
+        return min(max(0.0, s_lo), s_hi), min(max(0.0, t_lo), t_hi)
+    if a <= 0.0:
+        return min(max(0.0, s_lo), s_hi), min(max(f / e, t_lo), t_hi)
+    if e <= 0.0:
+        return min(max(-c / a, s_lo), s_hi), min(max(0.0, t_lo), t_hi)
+    denom = a * e - b * b
+    if denom > _PARALLEL * a * e:
+        s = min(max((b * f - c * e) / denom, s_lo), s_hi)
+    else:
+        s = min(max(0.0, s_lo), s_hi)
+    t = (b * s + f) / e
+    if t < t_lo or t > t_hi:
+        t = min(max(t, t_lo), t_hi)
+        s = min(max((b * t - c) / a, s_lo), s_hi)
+    return s, t
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _point(s, cab):
+    """World point and world tangent ``(x, y, z, tx, ty, tz)`` of cable ``cab`` at ``s``."""
+    ax, ay, az, ux, uy, mode, l, h, w, ea, H, V_A, c, sa, ca = cab
+    xi, ze, dxi, dze = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    return ax + xi * ux, ay + xi * uy, az + ze, dxi * ux, dxi * uy, dze
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _descend(s, t, s_lo, s_hi, t_lo, t_hi, ci, cj):
+    """Safeguarded Gauss-Newton descent of the distance between two curves (module notes).
+
+    Returns the smallest distance [m] evaluated.
+    """
+    p = _point(s, ci)
+    q = _point(t, cj)
+    rx, ry, rz = p[0] - q[0], p[1] - q[1], p[2] - q[2]
+    d2 = rx * rx + ry * ry + rz * rz
+    for _ in range(_MAX_DESCENT_ITERATIONS):
+        ds, dt = _closest_on_box(rx, ry, rz, p[3], p[4], p[5], q[3], q[4], q[5],
+                                 s_lo - s, s_hi - s, t_lo - t, t_hi - t)
+        move = max(abs(ds) * math.sqrt(p[3] * p[3] + p[4] * p[4] + p[5] * p[5]),
+                   abs(dt) * math.sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5]))
+        accepted = False
+        for _ in range(_MAX_HALVINGS):
+            p1 = _point(s + ds, ci)
+            q1 = _point(t + dt, cj)
+            r1x, r1y, r1z = p1[0] - q1[0], p1[1] - q1[1], p1[2] - q1[2]
+            e2 = r1x * r1x + r1y * r1y + r1z * r1z
+            if e2 <= d2:
+                s += ds
+                t += dt
+                p, q = p1, q1
+                rx, ry, rz = r1x, r1y, r1z
+                d2 = e2
+                accepted = True
+                break
+            ds *= 0.5
+            dt *= 0.5
+            move *= 0.5
+            if move <= _STEP_TOL:
+                break
+        if not accepted or move <= _STEP_TOL:
+            break
+    return math.sqrt(d2)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _cable(i, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0):
+    """Cable ``i``'s curve ``(cab, smax, sv)``: ``cab`` the tuple :func:`_point` reads."""
+    mode, smax, c, sa, ca, sv = _setup(l[i], h[i], w[i], ea[i], H[i], V_A[i], L0[i])
+    cab = (px + arm[i, 0], py + arm[i, 1], pz + arm[i, 2], ux[i], uy[i], mode, l[i], h[i], w[i],
+           ea[i], H[i], V_A[i], c, sa, ca)
+    return cab, smax, sv
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _arc_start(radius, cab, smax, sv):
+    """Parameter where the measured arc starts: the exit from the sphere of ``radius`` at A."""
+    ax, ay, az, ux, uy, mode, l, h, w, ea, H, V_A, c, sa, ca = cab
+    if radius <= 0.0:
+        return 0.0
+    if sv == 0.0:
+        xv, zv = 0.0, 0.0
+    elif sv == smax:
+        xv, zv = l, h
+    else:
+        xv, zv, _, _ = _eval(sv, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    return _exit_a(radius, sv, xv * xv + zv * zv, smax, mode, l, h, w, ea, H, V_A, c, sa,
+                   ca)[0]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _depth(cab, smax):
+    """Largest depth [m] of the curve below its chord, plus its end's miss of ``B``."""
+    ax, ay, az, ux, uy, mode, l, h, w, ea, H, V_A, c, sa, ca = cab
+    if mode == _CHORD:
+        return 0.0
+    k = h / l                              # the chord's slope
+    if mode == _INEXTENSIBLE:
+        # inextensible: slope sinh(xi / a + q0) = k at xi = a (asinh k - asinh sa)
+        s = (H / w) * (math.asinh(k) - math.asinh(sa))
+    else:
+        # elastic: slope V(p) / H = k at p = (k H - V_A) / w
+        s = (k * H - V_A) / w
+    s = min(max(s, 0.0), smax)
+    xi, ze, _, _ = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    xe, zee, _, _ = _eval(smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    return max(k * xi - ze, 0.0) + math.hypot(xe - l, zee - h)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _chord_gap(ci, cj, f_i, f_j):
+    """Distance [m] of the two chords' segments, from arc length ``f_i`` and ``f_j`` on.
+
+    Returns ``(distance, s_i, s_j)`` with ``s`` the chord fractions of the closest points.
+    """
+    ax, ay, az, ux, uy = ci[0], ci[1], ci[2], ci[3], ci[4]
+    li, hi_, c_i = ci[6], ci[7], ci[12]
+    bx, by, bz, vx, vy = cj[0], cj[1], cj[2], cj[3], cj[4]
+    lj, hj, c_j = cj[6], cj[7], cj[12]
+    dx, dy, dz = li * ux, li * uy, hi_
+    ex, ey, ez = lj * vx, lj * vy, hj
+    lo_i = min(f_i / c_i, 1.0) if c_i > 0.0 else 0.0
+    lo_j = min(f_j / c_j, 1.0) if c_j > 0.0 else 0.0
+    rx, ry, rz = ax - bx, ay - by, az - bz
+    s, t = _closest_on_box(rx, ry, rz, dx, dy, dz, ex, ey, ez, lo_i, 1.0, lo_j, 1.0)
+    gx = rx + s * dx - t * ex
+    gy = ry + s * dy - t * ey
+    gz = rz + s * dz - t * ez
+    return math.sqrt(gx * gx + gy * gy + gz * gz), s, t
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _point_chord_gap(x, y, z, cj, f_j):
+    """Distance [m] from a point to cable ``cj``'s chord segment from arc length ``f_j`` on."""
+    bx, by, bz, vx, vy = cj[0], cj[1], cj[2], cj[3], cj[4]
+    lj, hj, c_j = cj[6], cj[7], cj[12]
+    lo = min(f_j / c_j, 1.0) if c_j > 0.0 else 0.0
+    s, t = _closest_on_box(x - bx, y - by, z - bz, 0.0, 0.0, 0.0, lj * vx, lj * vy, hj,
+                           0.0, 0.0, lo, 1.0)
+    gx = x - bx - t * lj * vx
+    gy = y - by - t * lj * vy
+    gz = z - bz - t * hj
+    return math.sqrt(gx * gx + gy * gy + gz * gz)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _pair(ci, smax_i, sv_i, cj, smax_j, sv_j, dep_i, dep_j, gap, best):
+    """:func:`pair_gap` on prepared cables; ``best`` [m] prunes the checks of the arc ends."""
+    near = False
+    if gap > 0.0:
+        dx, dy, dz = ci[0] - cj[0], ci[1] - cj[1], ci[2] - cj[2]
+        near = dx * dx + dy * dy + dz * dz < gap * gap
+    s1 = _arc_start(gap, ci, smax_i, sv_i) if near else 0.0
+    t1 = _arc_start(gap, cj, smax_j, sv_j) if near else 0.0
+    if s1 >= smax_i or t1 >= smax_j:
+        return math.inf
+    f_i = max(gap - dep_i, 0.0) if near else 0.0
+    f_j = max(gap - dep_j, 0.0) if near else 0.0
+    _, fs, ft = _chord_gap(ci, cj, f_i, f_j)
+    d = _descend(min(max(fs * smax_i, s1), smax_i), min(max(ft * smax_j, t1), smax_j),
+                 s1, smax_i, t1, smax_j, ci, cj)
+    best = min(best, d)
+    # the ends of the measured arcs: each against the other curve (skipped when its distance
+    # to the other chord, less the other curve's depth, cannot beat best)
+    for k in range(4):
+        on_i = k < 2
+        if on_i:
+            s = s1 if k == 0 else smax_i
+            p = _point(s, ci)
+            if _point_chord_gap(p[0], p[1], p[2], cj, f_j) - dep_j >= best:
+                continue
+            d = _descend(s, min(max(ft * smax_j, t1), smax_j), s, s, t1, smax_j, ci, cj)
+        else:
+            t = t1 if k == 2 else smax_j
+            q = _point(t, cj)
+            if _point_chord_gap(q[0], q[1], q[2], ci, f_i) - dep_i >= best:
+                continue
+            d = _descend(min(max(fs * smax_i, s1), smax_i), t, s1, smax_i, t, t, ci, cj)
+        best = min(best, d)
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy")
+def pair_gap(i, j, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap):
+    """Smallest distance between the curves of cables ``i`` and ``j`` at a pose.
+
+    Parameters
+    ----------
+    i, j : int
+        The two cables (0-based).
+    px, py, pz : float
+        Platform reference point [m], world frame.
+    arm : ndarray (m, 3)
+        ``R b`` of each cable [m]: ``A = (px, py, pz) + arm[i]`` (zero for a point mass).
+    ux, uy : ndarray (m,)
+        Horizontal unit vector from A towards the exit [-].
+    l, h : ndarray (m,)
+        Span [m] (>= 0) and rise [m] of each cable.
+    w : ndarray (m,)
+        Weight per unstretched length [N/m] (0: straight cable).
+    ea : ndarray (m,)
+        Axial stiffness [N] (``inf``: inextensible).
+    H, V_A : ndarray (m,)
+        Horizontal tension and vertical pull on the platform [N].
+    L0 : ndarray (m,)
+        Unstretched length [m] (read for elastic cables only).
+    gap : float
+        Radius of the exclusion sphere [m] (module notes): when ``A_i`` and ``A_j`` lie within
+        ``gap`` of each other, each cable's part within ``gap`` of its own attachment is not
+        measured. For a point mass both curves start at the same point, so the parts within
+        ``gap`` of that point are never measured.
+
+    Returns
+    -------
+    float
+        The smallest Euclidean distance [m] between the two measured arcs (exact to well below
+        1 mm: the descent stops once its points move less than 1e-7 m); ``inf`` when one of
+        the cables lies wholly within its exclusion sphere.
+
+    Notes
+    -----
+    See the module notes: a safeguarded Gauss-Newton descent over the two curve parameters
+    from the closest points of the two chords, and point-to-curve descents from the arcs'
+    ends.
+    """
+    ci, smax_i, sv_i = _cable(i, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+    cj, smax_j, sv_j = _cable(j, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+    return _pair(ci, smax_i, sv_i, cj, smax_j, sv_j, _depth(ci, smax_i), _depth(cj, smax_j),
+                 gap, math.inf)
+
+
+@numba.njit(cache=True)
+def cables_gap_work_size(m):
+    """Length of the ``work`` array :func:`cables_gap` needs for ``m`` cables."""
+    return m * (m - 1) // 2 + m
+
+
+@numba.njit(cache=True, error_model="numpy")
+def cables_gap(px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap, work, out_pair):
+    """Smallest distance between any two cables' curves at a pose, and the closest pair.
+
+    Parameters
+    ----------
+    px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap
+        As in :func:`pair_gap` ([m], [-], [m], [N/m], [N], [N], [m], [m]).
+    work : ndarray (>= m (m - 1) / 2 + m,), float64
+        Scratch space (:func:`cables_gap_work_size`): the pairs' lower bounds [m], then each
+        cable's depth below its chord [m]. Overwritten.
+    out_pair : ndarray (2,), int64
+        Output: ``(i, j)``, ``i < j``, of the closest pair (0-based); ``(-1, -1)`` when no pair
+        is measured (fewer than two cables, or every distance ``inf``).
+
+    Returns
+    -------
+    float
+        ``min over i < j of pair_gap(i, j, ...)`` [m]; ``inf`` when there is no pair. Once a
+        pair closer than 1e-6 m is found the search stops (no other pair can be closer by
+        more than that): the pair reported is then one of the touching pairs.
+
+    Notes
+    -----
+    Each pair gets a lower bound (module notes: chord-segment distance minus both cables'
+    depths below their chords); pairs are measured in order of increasing bound, and the
+    search ends when the smallest remaining bound is not below the best distance found.
+    """
+    m = l.shape[0]
+    n_pairs = m * (m - 1) // 2
+    out_pair[0] = -1
+    out_pair[1] = -1
+    best = math.inf
+    for i in range(m):
+        ci, smax_i, _ = _cable(i, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+        work[n_pairs + i] = _depth(ci, smax_i)
+    k = 0
+    for i in range(m):
+        ci, _, _ = _cable(i, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+        dep_i = work[n_pairs + i]
+        for j in range(i + 1, m):
+            cj, _, _ = _cable(j, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+            dep_j = work[n_pairs + j]
+            near = False
+            if gap > 0.0:
+                dx, dy, dz = ci[0] - cj[0], ci[1] - cj[1], ci[2] - cj[2]
+                near = dx * dx + dy * dy + dz * dz < gap * gap
+            f_i = max(gap - dep_i, 0.0) if near else 0.0
+            f_j = max(gap - dep_j, 0.0) if near else 0.0
+            work[k] = _chord_gap(ci, cj, f_i, f_j)[0] - dep_i - dep_j
+            k += 1
+    for _ in range(n_pairs):
+        # the unmeasured pair with the smallest bound (measured ones are set to inf)
+        kbest = -1
+        lb = math.inf
+        for k in range(n_pairs):
+            if work[k] < lb:
+                lb = work[k]
+                kbest = k
+        if kbest < 0 or not lb < best:
+            break
+        work[kbest] = math.inf
+        # pair index k -> (i, j): row i holds m - 1 - i pairs
+        i = 0
+        k = kbest
+        while k >= m - 1 - i:
+            k -= m - 1 - i
+            i += 1
+        j = i + 1 + k
+        ci, smax_i, sv_i = _cable(i, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+        cj, smax_j, sv_j = _cable(j, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+        d = _pair(ci, smax_i, sv_i, cj, smax_j, sv_j, work[n_pairs + i], work[n_pairs + j],
+                  gap, best)
+        if d < best:
+            best = d
+            out_pair[0] = i
+            out_pair[1] = j
+            if best < _TOUCH:
+                break
+    return best
