@@ -49,7 +49,7 @@ from ..physics.clearance import (
     window_empty,
 )
 from ..physics.geometry import pose_rows
-from ..physics.interference import cables_gap
+from ..physics.interference import cables_gap, cables_gap_work_size
 from ._intervals import cable_interval, lower_end
 from ._limits import limit_at_optimum, limit_of_certificate, limit_of_violation
 from ._min_max import epigraph, min_max_bracket
@@ -466,7 +466,7 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     size_t = m + 1 + n
     owned = (np.empty((16, m)), np.empty((8, m)), np.empty((2, n, m)), np.empty((3, n)),
              np.empty((m, 3)), np.empty((3, 3)), np.empty((size_t, size_t)),
-             np.empty(size_t), np.empty(size_t), np.empty(max(m * (m - 1) // 2, 1)),
+             np.empty(size_t), np.empty(size_t), np.empty(cables_gap_work_size(m)),
              np.zeros(2, dtype=np.int64))
     # The Schur-complement Newton step (_newton.schur_solve, equal to the full solve to
     # round-off: tests/test_schur.py) serves the point mass with min-variance or min-norm.
