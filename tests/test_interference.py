@@ -65,14 +65,42 @@ def brute_gap(ai, ui, ci, aj, uj, cj, gap):
     d = np.linalg.norm(p[:, None, :] - q[None, :, :], axis=2)
     d[~ok_i, :] = np.inf
     d[:, ~ok_j] = np.inf
-    k, m = np.unravel_index(np.argmin(d), d.shape)
-    coarse = d[k, m]
+    search = d
+    if near:
+        # cables from one attachment diverge from it: a minimum where either measured arc
+        # starts (on the sphere) is not a contact; only local minima of the grid beyond it
+        # count (docs/physics.md §9)
+        padded = np.pad(d, 1, constant_values=np.inf)
+        local = np.ones(d.shape, bool)
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                if di or dj:
+                    local &= d <= padded[1 + di:1 + di + d.shape[0], 1 + dj:1 + dj + d.shape[1]]
+        local[np.argmax(ok_i), :] = False
+        local[:, np.argmax(ok_j)] = False
+        search = np.where(local, d, np.inf)
+        if not np.isfinite(search).any():
+            return np.inf, np.inf
+    k, m = np.unravel_index(np.argmin(search), d.shape)
+    coarse = search[k, m]
     # the neighbouring intervals of the full grid (they reach the sphere if k is the first
     # sample kept)
     _, fi, oki = sample(ai, ui, ci, xi_i[max(k - 1, 0)], xi_i[min(k + 1, N_BRUTE - 1)])
     _, fj, okj = sample(aj, uj, cj, xi_j[max(m - 1, 0)], xi_j[min(m + 1, N_BRUTE - 1)])
     fine = np.linalg.norm(fi[oki][:, None, :] - fj[okj][None, :, :], axis=2).min()
+    if near:
+        fine = max(fine, coarse - 0.02)    # the refinement may reach back to the sphere
     return coarse, min(fine, coarse)
+
+
+def assert_pair(g, coarse, fine):
+    """The module's pair distance against the brute force's (1 cm; inf where neither finds
+    an approach of two cables from one attachment)."""
+    if math.isinf(fine):
+        assert math.isinf(g)
+        return
+    assert g <= coarse + 1e-9
+    assert g == pytest.approx(fine, abs=CM)
 
 
 def pose_arrays(robot, poses):
@@ -130,8 +158,7 @@ def test_field_robot_matches_brute_force(field_robot):
             for j in range(i + 1, 8):
                 g = pair_gap(i, j, *args, GAP)
                 coarse, fine = brute_gap(*cable_of(args, i), *cable_of(args, j), GAP)
-                assert g <= coarse + 1e-9
-                assert g == pytest.approx(fine, abs=CM)
+                assert_pair(g, coarse, fine)
                 table[i, j] = g
         best = cables_gap(*args, GAP, work, pair)
         # cables_gap may stop at the first pair closer than 1e-6 m
@@ -155,8 +182,7 @@ def test_camera_robot_shared_attachment(camera_robot):
             for j in range(i + 1, 4):
                 g = pair_gap(i, j, *args, GAP)
                 coarse, fine = brute_gap(*cable_of(args, i), *cable_of(args, j), GAP)
-                assert g <= coarse + 1e-9
-                assert g == pytest.approx(fine, abs=CM)
+                assert_pair(g, coarse, fine)
                 assert pair_gap(i, j, *args, 0.0) == pytest.approx(0.0, abs=1e-9)
                 gaps.append(g)
         assert cables_gap(*args, GAP, work, pair) == pytest.approx(min(gaps), abs=1e-6)
@@ -230,12 +256,13 @@ def test_straight_cables_segment_distance(cables, expected):
 def test_straight_cables_exclusion_sphere():
     """Two straight cables from one point at 60 degrees: the measured arcs start ``gap`` out.
 
-    Their closest points are those two starts, 2 gap sin(30 deg) = gap apart (by hand); and
+    They diverge from the point, so their distance where they leave the sphere, 2 gap sin(30
+    deg) = gap, is not a contact, and they never approach again: inf (docs/physics.md §9);
     nothing is measured when the sphere holds a whole cable (inf).
     """
     th = math.radians(60.0)
     cables = [((0, 0, 0), (10, 0, 0)), ((0, 0, 0), (10 * math.cos(th), 10 * math.sin(th), 0))]
-    assert straight(cables, gap=0.5) == pytest.approx(0.5, abs=1e-9)
+    assert straight(cables, gap=0.5) == math.inf
     assert straight(cables, gap=0.0) == pytest.approx(0.0, abs=1e-12)
     assert straight(cables, gap=11.0) == math.inf
 

@@ -101,7 +101,7 @@ def _point(s, cab):
 def _descend(s, t, s_lo, s_hi, t_lo, t_hi, ci, cj):
     """Safeguarded Gauss-Newton descent of the distance between two curves (module notes).
 
-    Returns the smallest distance [m] evaluated.
+    Returns the smallest distance [m] evaluated, and the two parameters where it was.
     """
     p = _point(s, ci)
     q = _point(t, cj)
@@ -133,7 +133,7 @@ def _descend(s, t, s_lo, s_hi, t_lo, t_hi, ci, cj):
                 break
         if not accepted or move <= _STEP_TOL:
             break
-    return math.sqrt(d2)
+    return math.sqrt(d2), s, t
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -230,8 +230,18 @@ def _pair(ci, smax_i, sv_i, cj, smax_j, sv_j, dep_i, dep_j, gap, best):
     f_i = max(gap - dep_i, 0.0) if near else 0.0
     f_j = max(gap - dep_j, 0.0) if near else 0.0
     _, fs, ft = _chord_gap(ci, cj, f_i, f_j)
-    d = _descend(min(max(fs * smax_i, s1), smax_i), min(max(ft * smax_j, t1), smax_j),
-                 s1, smax_i, t1, smax_j, ci, cj)
+    d, s, t = _descend(min(max(fs * smax_i, s1), smax_i), min(max(ft * smax_j, t1), smax_j),
+                       s1, smax_i, t1, smax_j, ci, cj)
+    # two cables from one attachment diverge from it: a smallest distance on the sphere
+    # that bounds their measured arcs is where they leave it, not a contact (docs/physics.md
+    # §9); only a minimum beyond it (the cables coming back together) counts
+    if near:
+        # the two cables' vertical planes meet only in the vertical line through their
+        # (nearly) common attachment: beyond the sphere they do not come back together
+        # unless the descent finds it
+        if s <= s1 * (1.0 + 1e-9) + 1e-12 or t <= t1 * (1.0 + 1e-9) + 1e-12:
+            return best
+        return min(best, d)
     best = min(best, d)
     # the ends of the measured arcs: each against the other curve (skipped when its distance
     # to the other chord, less the other curve's depth, cannot beat best)
@@ -242,13 +252,15 @@ def _pair(ci, smax_i, sv_i, cj, smax_j, sv_j, dep_i, dep_j, gap, best):
             p = _point(s, ci)
             if _point_chord_gap(p[0], p[1], p[2], cj, f_j) - dep_j >= best:
                 continue
-            d = _descend(s, min(max(ft * smax_j, t1), smax_j), s, s, t1, smax_j, ci, cj)
+            d, _, _ = _descend(s, min(max(ft * smax_j, t1), smax_j), s, s, t1, smax_j, ci,
+                               cj)
         else:
             t = t1 if k == 2 else smax_j
             q = _point(t, cj)
             if _point_chord_gap(q[0], q[1], q[2], ci, f_i) - dep_i >= best:
                 continue
-            d = _descend(min(max(fs * smax_i, s1), smax_i), t, s1, smax_i, t, t, ci, cj)
+            d, _, _ = _descend(min(max(fs * smax_i, s1), smax_i), t, s1, smax_i, t, t, ci,
+                               cj)
         best = min(best, d)
     return best
 
@@ -280,8 +292,12 @@ def pair_gap(i, j, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap):
     gap : float
         Radius of the exclusion sphere [m] (module notes): when ``A_i`` and ``A_j`` lie within
         ``gap`` of each other, each cable's part within ``gap`` of its own attachment is not
-        measured. For a point mass both curves start at the same point, so the parts within
-        ``gap`` of that point are never measured.
+        measured, and a smallest distance on the boundary of that sphere (where two cables
+        that diverge from one attachment leave it, ``2 gap sin(angle / 2)`` apart) does not
+        count: their vertical planes meet only in the vertical line through the attachment,
+        so beyond the sphere they approach again only if the descent from there finds an
+        interior minimum; otherwise the pair's distance is ``inf``. For a point mass all
+        curves start at the same point.
 
     Returns
     -------

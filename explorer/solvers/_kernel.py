@@ -110,9 +110,9 @@ __all__ = ["KernelOutput", "kernel_for", "solve_batch_active_set", "solve_batch_
 #: What :func:`_solve_batch` writes, per pose (N,) or per pose and cable (N, m): the status
 #: code, iterations used, the equilibrium residual [N], the limit code and its 1-based cable
 #: (:mod:`._limits`), the smallest distance between two cables [m] (NaN unless the
-#: environment sets ``cable_gap``), and per cable H, V_A, T_A, T_B [N], the unstretched length, the lowest
-#: point's height, the stretched length and the clearance [m]. NaN where the status is not
-#: ``ok`` (the clearance also without an environment).
+#: environment sets ``cable_gap``), and per cable H, V_A, T_A, T_B [N], the unstretched
+#: length, the lowest point's height, the stretched length and the clearance [m]. NaN where
+#: the status is not ``ok`` (the clearance also without an environment).
 KernelOutput = namedtuple("KernelOutput", "status iterations residual limit limit_cable "
                           "cable_gap horizontal vertical tension_platform tension_exit length "
                           "lowest_z stretched_length clearance")

@@ -141,8 +141,8 @@ class TensionResult:
 
         ``x, y, z`` [m] (then ``roll, pitch, yaw`` [rad] for a rigid platform), ``status``
         (name), ``feasible``, ``residual`` [N], ``iterations``, ``limit`` (name) and
-        ``limit_cable``, ``cable_gap`` [m], then for each cable ``i = 1..m`` the :data:`PER_CABLE` columns
-        ``horizontal_i``, ... [N, m].
+        ``limit_cable``, ``cable_gap`` [m], then for each cable ``i = 1..m`` the
+        :data:`PER_CABLE` columns ``horizontal_i``, ... [N, m].
         """
         import pandas as pd
 
