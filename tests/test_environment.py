@@ -1,4 +1,5 @@
-"""The robot file's `environment` section: the floor, the clearance and obstacle boxes.
+"""The robot file's `environment` section: the floor, the clearance, the cable gap and obstacle
+boxes.
 
 Expected values here are the inputs themselves (a parsed section must give back what was
 written) and the section's documented defaults (explorer/study/robot_file.py): no published
@@ -89,8 +90,23 @@ def test_defaults_radius_follows_the_clearance_and_no_obstacles():
     assert env.obstacles == () and env.names == ()
     assert env.boxes.shape == (0, 6) and env.down_reaching.shape == (0,)
     assert "attachment_radius" not in environment_to_mapping(env)
+    assert env.cable_gap is None and "cable_gap" not in environment_to_mapping(env)
     assert robot_from_mapping(_robot_data()).environment is None
     assert robot_from_mapping(_robot_data() | {"environment": None}).environment is None
+
+
+def test_round_trip_of_cable_gap():
+    """A given cable_gap parses to the value written (0 included: touching is allowed),
+    is written back, and re-reads to an equal environment."""
+    for gap in (0.1, 0):
+        section = dict(SECTION, cable_gap=gap)
+        env = robot_from_mapping(_robot_data(section)).environment
+        assert env.cable_gap == gap and isinstance(env.cable_gap, float)
+        back = environment_to_mapping(env)
+        assert back == section and yaml.safe_load(yaml.safe_dump(back)) == back
+        assert robot_from_mapping(_robot_data(back)).environment == env
+    assert Environment(floor=0.0, clearance=1.0, cable_gap=0.2) != Environment(floor=0.0,
+                                                                               clearance=1.0)
 
 
 def test_down_reaching():
@@ -125,6 +141,9 @@ def test_environment_rides_with_the_robot():
     (dict(floor=0.0, clearance=-1.0), "environment.clearance must be >= 0 m"),
     (dict(floor=0.0, clearance=1.0, attachment_radius=-0.5),
      "environment.attachment_radius must be >= 0 m"),
+    (dict(floor=0.0, clearance=1.0, cable_gap=-0.1), "environment.cable_gap must be >= 0 m"),
+    (dict(floor=0.0, clearance=1.0, cable_gap=float("inf")),
+     "environment.cable_gap must be a finite number"),
     (dict(floor=0.0, clearance=1.0, obstacles=({"name": "a"},)),
      "environment.obstacles[0] must be an Obstacle"),
     (dict(floor=0.0, clearance=1.0, obstacles=(Obstacle("a", [0, 0, 0], [1, 1, 1]),
@@ -158,6 +177,8 @@ def _box(**changes):
     ({"floor": 0.0, "clearance": -1.0}, "environment.clearance"),
     ({"floor": "ground", "clearance": 1.0}, "environment.floor"),
     ({"floor": 0.0, "clearance": 1.0, "attachment_radius": -2}, "environment.attachment_radius"),
+    ({"floor": 0.0, "clearance": 1.0, "cable_gap": -0.1}, "environment.cable_gap"),
+    ({"floor": 0.0, "clearance": 1.0, "cable_gap": "wide"}, "environment.cable_gap"),
     ({"floor": 0.0, "clearance": 1.0, "colour": "green"}, "environment.colour"),
     ({"clearance": 1.0}, "environment.floor"),
     ({"floor": 0.0}, "environment.clearance"),
@@ -199,6 +220,34 @@ def test_grid_over_clearance_is_applied_to_the_designs(tmp_path):
     both = apply_design(given, {"environment.clearance": 4.0, "environment.floor": -1.0})
     assert both.environment.clearance == 4.0 and both.environment.radius == 1.5
     assert both.environment.floor == -1.0 and given.environment.clearance == 1.0
+
+
+def test_grid_over_cable_gap_is_applied_to_the_designs(tmp_path):
+    """A grid over environment.cable_gap gives each design its gap, on a robot file with or
+    without one; the floor, clearance, radius and obstacles are kept."""
+    for section in (SECTION, dict(SECTION, cable_gap=0.05)):
+        study = load_study(_write(tmp_path, _robot_data(section),
+                                  grid={"environment.cable_gap": [0.0, 0.1, 0.3]}))
+        assert study.n_designs == 3 and study.grid_units == {"environment.cable_gap": "m"}
+        robots = [study.design_robot(d) for d in range(3)]
+        assert [r.environment.cable_gap for r in robots] == [0.0, 0.1, 0.3]
+        kept = {"floor", "clearance", "attachment_radius", "obstacles"}
+        for r in robots:
+            assert all(getattr(r.environment, k) == getattr(study.robot.environment, k)
+                       for k in kept)
+
+
+def test_grid_over_negative_cable_gap_is_refused(tmp_path, capsys):
+    """The grid key's limit (>= 0 m) comes from the schema."""
+    path = _write(tmp_path, _robot_data(SECTION), grid={"environment.cable_gap": [0.1, -0.1]})
+    assert "grid.environment.cable_gap[1] must be >= 0 m" in _refused(tmp_path, capsys, path)
+
+
+def test_grid_over_cable_gap_needs_an_environment_section(tmp_path, capsys):
+    """Like the other environment keys, a cable gap cannot be gridded without the section."""
+    path = _write(tmp_path, _robot_data(), grid={"environment.cable_gap": [0.1]})
+    err = _refused(tmp_path, capsys, path)
+    assert "grid.environment.cable_gap" in err and "environment section" in err
 
 
 def test_grid_over_negative_clearance_is_refused(tmp_path, capsys):

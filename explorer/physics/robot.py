@@ -117,12 +117,16 @@ class Environment:
         (see :attr:`radius`), which then follows a gridded clearance.
     obstacles : tuple of Obstacle
         Axis-aligned boxes, uniquely named; empty by default.
+    cable_gap : float or None
+        Smallest allowed distance between any two cables' curves at a pose [m], >= 0; None
+        (the default): not checked.
     """
 
     floor: float
     clearance: float
     attachment_radius: float | None = None
     obstacles: tuple = ()
+    cable_gap: float | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "floor", _finite("environment.floor", self.floor, "m"))
@@ -132,6 +136,10 @@ class Environment:
             object.__setattr__(self, "attachment_radius",
                                _finite("environment.attachment_radius",
                                        self.attachment_radius, "m", non_negative=True))
+        if self.cable_gap is not None:
+            object.__setattr__(self, "cable_gap", _finite("environment.cable_gap",
+                                                          self.cable_gap, "m",
+                                                          non_negative=True))
         if isinstance(self.obstacles, (str, bytes, dict, Obstacle)):
             raise ValueError("environment.obstacles must be a sequence of Obstacle, got "
                              f"{type(self.obstacles).__name__}")

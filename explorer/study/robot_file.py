@@ -26,6 +26,8 @@ The contract::
       clearance: 1.0        # m, smallest allowed distance from a cable to the floor and obstacles
       attachment_radius: 1.0  # m, optional (default: clearance): the cable within this
                               # distance of either end (attachment, exit) is exempt
+      cable_gap: 0.1        # m, optional (default: not checked): the smallest allowed
+                            # distance between any two cables' curves
       obstacles:            # optional axis-aligned boxes, m
         - name: north-stand
           min: [0, -12, 0]
@@ -56,7 +58,7 @@ _PLATFORM_OPTIONAL = {"attachments", "centre_of_mass", "wrench"}
 _CABLE = {"density", "min_tension", "max_tension"}
 _CABLE_OPTIONAL = {"stiffness"}
 _ENVIRONMENT = {"floor", "clearance"}
-_ENVIRONMENT_OPTIONAL = {"attachment_radius", "obstacles"}
+_ENVIRONMENT_OPTIONAL = {"attachment_radius", "cable_gap", "obstacles"}
 _OBSTACLE = {"name", "min", "max"}
 
 
@@ -164,7 +166,7 @@ def _rope(where, name, section):
 
 
 def _environment(where, section) -> Environment:
-    """Validate the ``environment`` section: floor [m], clearance [m], obstacles (boxes, m)."""
+    """Validate the ``environment`` section: floor, clearance, cable gap [m], obstacles (m)."""
     _checked_mapping(where, "environment", section, _ENVIRONMENT, _ENVIRONMENT_OPTIONAL)
     floor = _number(where, "environment.floor", section["floor"], "m")
     clearance = _number(where, "environment.clearance", section["clearance"], "m",
@@ -173,6 +175,9 @@ def _environment(where, section) -> Environment:
     if radius is not None:
         radius = _number(where, "environment.attachment_radius", radius, "m",
                          non_negative=True)
+    gap = section.get("cable_gap")
+    if gap is not None:
+        gap = _number(where, "environment.cable_gap", gap, "m", non_negative=True)
     raw = section.get("obstacles")
     raw = [] if raw is None else raw
     if not isinstance(raw, list):
@@ -196,20 +201,23 @@ def _environment(where, section) -> Environment:
                              f"min {lo}, max {hi}")
         obstacles.append(Obstacle(name=name, minimum=lo, maximum=hi))
     return Environment(floor=floor, clearance=clearance, attachment_radius=radius,
-                       obstacles=tuple(obstacles))
+                       obstacles=tuple(obstacles), cable_gap=gap)
 
 
 def environment_to_mapping(environment: Environment | None) -> dict | None:
     """Write an environment back as the robot file's ``environment`` section (None: none).
 
     ``attachment_radius`` appears only when it was given, so that a re-read environment
-    still follows its clearance; ``robot_from_mapping`` of the result gives an equal one.
+    still follows its clearance, and ``cable_gap`` only when it is checked;
+    ``robot_from_mapping`` of the result gives an equal one.
     """
     if environment is None:
         return None
     out = {"floor": environment.floor, "clearance": environment.clearance}
     if environment.attachment_radius is not None:
         out["attachment_radius"] = environment.attachment_radius
+    if environment.cable_gap is not None:
+        out["cable_gap"] = environment.cable_gap
     if environment.obstacles:
         out["obstacles"] = [{"name": ob.name, "min": ob.minimum.tolist(),
                              "max": ob.maximum.tolist()} for ob in environment.obstacles]

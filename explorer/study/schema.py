@@ -105,6 +105,9 @@ GRID_KEYS = {
                                      "smallest distance from a cable to the floor and obstacles "
                                      "(the robot file's `environment` section must be given; "
                                      "an `attachment_radius` not given follows it)", None),
+    "environment.cable_gap": GridKey("m", 0.0, False,
+                                     "smallest distance between any two cables' curves (the "
+                                     "robot file's `environment` section must be given)", None),
 }
 
 _EMPTY = MappingProxyType({})
