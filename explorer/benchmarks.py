@@ -66,7 +66,7 @@ def rigid_poses(n, seed=6):
 
 
 def _rigid_rows(rows, rigid_robot_path, n_poses):
-    """Rows for the 8-cable rigid platform (configs/field_robot_8_cable_rigid.yaml)."""
+    """Rows for the 8-cable rigid platform (default configs/field_robot_8_cable_crossed.yaml)."""
     from dataclasses import replace
 
     from .solvers import solve_tensions

@@ -226,7 +226,7 @@ def _parser() -> argparse.ArgumentParser:
                                    "(--study) a sweep on the embedded cluster.")
     p.add_argument("--robot", type=Path, default=Path("configs/liu_qiu_2015_camera_robot.yaml"))
     p.add_argument("--rigid-robot", type=Path,
-                   default=Path("configs/field_robot_8_cable_rigid.yaml"),
+                   default=Path("configs/field_robot_8_cable_crossed.yaml"),
                    help="robot of the 8-cable rigid-platform rows")
     p.add_argument("--poses", type=int, default=1_000_000, help="poses for the kernel rows")
     p.add_argument("--loop-poses", type=int, default=1_000, help="poses for the piqp loop row")

@@ -17,7 +17,8 @@ from explorer.solvers.status import INFEASIBLE_BOUNDS, OK
 
 from .conftest import ROOT, random_robot
 
-FIELD_ROBOT = ROOT / "configs" / "field_robot_8_cable_rigid.yaml"
+FIELD_ROBOT = ROOT / "tests" / "data" / "field_robot_8_cable_rigid.yaml"  # the retired layout
+CROSSED_ROBOT = ROOT / "configs" / "field_robot_8_cable_crossed.yaml"
 W_TEST = 1.8424   # N/m, docs/physics.md §6 test vectors
 MINMAX_ACCURACY = 1e-9    # relative: the epigraph barrier's gap is ~3e-10 (see _epigraph)
 
@@ -355,6 +356,58 @@ def test_field_robot_file(field_robot):
     assert field_robot.rigid and field_robot.n_cables == 8 and field_robot.dof == 6
     np.testing.assert_array_equal(field_robot.cable_stiffness, np.full(8, 2.6e6))
     np.testing.assert_array_equal(field_robot.centre_of_mass, [0, 0, -0.2])
+
+
+def _segment_distance(p0, p1, q0, q1):
+    """Smallest distance between segments p0-p1 and q0-q1, (N, 3) each -> (N,) [m].
+
+    Test-only oracle: the clamped closest-point parameters of C. Ericson, Real-Time Collision
+    Detection (2005), §5.1.9, for segments of non-zero length.
+    """
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a, e = np.sum(d1 * d1, -1), np.sum(d2 * d2, -1)
+    b, c, f = np.sum(d1 * d2, -1), np.sum(d1 * r, -1), np.sum(d2 * r, -1)
+    den = a * e - b * b
+    parallel = den <= 1e-12 * a * e
+    s = np.where(parallel, 0.0, np.clip((b * f - c * e) / np.where(parallel, 1.0, den), 0, 1))
+    t = (b * s + f) / e
+    s = np.where(t < 0, np.clip(-c / a, 0, 1), np.where(t > 1, np.clip((b - c) / a, 0, 1), s))
+    t = np.clip(t, 0, 1)
+    return np.linalg.norm(p0 + s[:, None] * d1 - q0 - t[:, None] * d2, axis=-1)
+
+
+def _chord_gap(robot, positions):
+    """(N,) smallest distance [m] between the straight chords (attachment to exit) of any two
+    cables not sharing an attachment point, at level poses ``positions`` (N, 3) [m]."""
+    b, exits = robot.attachments, robot.exit_points
+    gap = np.full(len(positions), np.inf)
+    for i in range(robot.n_cables):
+        for j in range(i + 1, robot.n_cables):
+            if np.array_equal(b[i], b[j]):
+                continue
+            gap = np.minimum(gap, _segment_distance(
+                positions + b[i], np.broadcast_to(exits[i], positions.shape),
+                positions + b[j], np.broadcast_to(exits[j], positions.shape)))
+    return gap
+
+
+def test_crossed_layout_is_feasible_and_its_crossing_chords_pass_apart():
+    """The shipped crossed layout (CoGiRo's top/bottom pattern): level over x in [-20, 20],
+    y in [-12, 12], z in [3, 18] m every pose is ok, and the chords of cables that do not share
+    an attachment stay >= 0.29 m apart (0.298 m measured on a 21 x 13 x 8 grid, the file's
+    header; the corners of the grid near the floor are the closest). The retired layout's
+    crossing pairs 1-3, 2-8, 4-6, 5-7 (1-based) intersect: its smallest gap at the level
+    centre pose (0, 0, 10) m is 0, to rounding (by symmetry the pairs cross there)."""
+    crossed, retired = load_robot(CROSSED_ROBOT), load_robot(FIELD_ROBOT)
+    x, y, z = np.meshgrid(np.linspace(-20, 20, 5), np.linspace(-12, 12, 4),
+                          np.linspace(3, 18, 4), indexing="ij")
+    positions = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    res = solve_tensions(crossed, positions)
+    assert np.all(res.status == OK)
+    assert _chord_gap(crossed, positions).min() >= 0.29
+    centre = np.array([[0.0, 0.0, 10.0]])
+    assert _chord_gap(retired, centre)[0] < 1e-9
+    assert crossed.environment.cable_gap == 0.1
 
 
 @pytest.mark.parametrize("patch, message", [

@@ -1,3 +1,6 @@
+# THE RETIRED LAYOUT, kept for the reference outputs (tests/data/reference/) and tests only: its
+# crossed cables collide (the chords of pairs 1-3, 2-8, 4-6, 5-7 intersect at level poses).
+# configs/field_robot_8_cable_crossed.yaml is the layout to use.
 # An 8-cable suspended robot with a rigid platform (CoGiRo / IPAnema class, scaled to a field:
 # 60 m x 40 m between four masts, pulleys 25 m up). Two pulleys per mast, one on each frame
 # edge 1 m from the corner; the cables cross (CoGiRo's pattern: each cable runs to the

@@ -35,8 +35,8 @@ Robots (definitions in ``reference_cases.py``, :data:`ROBOTS`):
     horizontal bounding box grown by 5 m on every side, z from 0 to the highest exit + 5 m,
     seeds 40401, 50501, 60601.
 ``rigid-8-inextensible``, ``rigid-8-elastic``
-    ``tests/data/field_robot_8_cable_rigid.yaml`` (a copy of
-    ``configs/field_robot_8_cable_rigid.yaml``), with ``cable_stiffness`` replaced by inf
+    ``tests/data/field_robot_8_cable_rigid.yaml`` (the retired layout, the 8-cable robot
+    ``configs/`` shipped then), with ``cable_stiffness`` replaced by inf
     (as ``explorer/benchmarks.py:_rigid_rows`` does), and as in the file (EA = 2.6e6 N);
     poses in the box of ``explorer.benchmarks.rigid_poses`` (x in [-24, 24], y in [-15, 15],
     z in [2, 20] m, roll, pitch, yaw in [-0.1, 0.1] rad), seeds 8801 and 8802.

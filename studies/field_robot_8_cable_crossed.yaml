@@ -1,19 +1,20 @@
-# The 8-cable rigid-platform field robot (configs/field_robot_8_cable_rigid.yaml): elastic
-# sagging cables against the massless straight model, over the field's workspace at level
-# orientation and along a path that turns the platform; grid over platform mass and rope
-# stiffness; the sizing pass uses min-max, the smallest worst-case tension any tension
-# distribution allows.
-name: field-robot-8-cable-rigid
-robot: ../configs/field_robot_8_cable_rigid.yaml
+# The 8-cable rigid-platform field robot in CoGiRo's crossed pattern
+# (configs/field_robot_8_cable_crossed.yaml: half the cables at the box's bottom corners, so
+# crossing cables pass at different heights): elastic sagging cables against the massless
+# straight model, over the workspace where that layout is feasible at level orientation, and
+# along a path that turns the platform; grid over platform mass and rope stiffness; the sizing
+# pass uses min-max, the smallest worst-case tension any tension distribution allows.
+name: field-robot-8-cable-crossed
+robot: ../configs/field_robot_8_cable_crossed.yaml
 models: [catenary, straight]
 objective: min-variance
 grid:
   platform.mass: [200, 400]        # kg
   cable.stiffness: [1.3e6, 2.6e6]  # N, EA (a 2.6e6 N rope, and one half as stiff)
 workspace:                         # m; the platform level (roll = pitch = yaw = 0)
-  x: {min: -25, max: 25, num: 21}
-  y: {min: -16, max: 16, num: 13}
-  z: {min: 2, max: 20, num: 8}
+  x: {min: -20, max: 20, num: 9}
+  y: {min: -12, max: 12, num: 7}
+  z: {min: 3, max: 18, num: 6}
   orientation: [0, 0, 0]           # rad
 trajectories:
   - name: diagonal-turning         # corner to corner, yawed 0.3 rad
