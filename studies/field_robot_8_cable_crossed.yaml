@@ -2,8 +2,11 @@
 # (configs/field_robot_8_cable_crossed.yaml: half the cables at the box's bottom corners, so
 # crossing cables pass at different heights): elastic sagging cables against the massless
 # straight model, over the workspace where that layout is feasible at level orientation, and
-# along a path that turns the platform; grid over platform mass and rope stiffness; the sizing
-# pass uses min-max, the smallest worst-case tension any tension distribution allows.
+# along a path that turns the platform; grid over platform mass and rope stiffness. The sizing
+# pass keeps the study's min-variance distribution, the one the cables are checked with: a
+# min-max distribution fixes only the largest tension and leaves the other cables free to go
+# slack, and on this layout their sag brought crossing cables within the 0.1 m cable_gap at
+# 73-86 of the 479 required poses and samples of every catenary design.
 name: field-robot-8-cable-crossed
 robot: ../configs/field_robot_8_cable_crossed.yaml
 models: [catenary, straight]
@@ -25,7 +28,7 @@ trajectories:
     samples: 101
     profile: smooth
 sizing:
-  objective: min-max               # size for the best distribution, not the workspace's
+  objective: min-variance          # the distribution the cables are checked with (above)
   safety_factor: 3.15              # Z_p of class M1 (docs/physics.md §8); raise for your duty
   catalogue: ../configs/cables/steel_6x19_iwrc_1960.yaml
   drum_radius: 0.15                # m

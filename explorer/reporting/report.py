@@ -29,9 +29,10 @@ from . import claims, figures
 
 STATUS_COLOURS = {"ok": "#2ca02c", "infeasible-reach": "#7f7f7f",
                   "infeasible-bounds": "#d62728", "not-converged": "#ff7f0e",
-                  "diverged": "#9467bd", "infeasible-clearance": "#8c564b"}
+                  "diverged": "#9467bd", "infeasible-clearance": "#8c564b",
+                  "infeasible-interference": "#e377c2"}
 LIMIT_COLOURS = {"none": "#2ca02c", "reach": "#7f7f7f", "min_tension": "#1f77b4",
-                 "max_tension": "#d62728", "clearance": "#8c564b"}
+                 "max_tension": "#d62728", "clearance": "#8c564b", "cable_gap": "#e377c2"}
 # one short physical explanation per limit, for the designs that miss their workspace
 # (docs/physics.md §9)
 LIMIT_EXPLANATIONS = {
@@ -41,6 +42,8 @@ LIMIT_EXPLANATIONS = {
     "max_tension": "holding the platform there needs more than a cable's T_max",
     "clearance": "a cable cannot be lifted clear of the floor or an obstacle within its "
                  "bounds there",
+    "cable_gap": "two cables of the distribution found pass closer than "
+                 "environment.cable_gap there",
 }
 
 _CSS = """
