@@ -26,12 +26,12 @@ def _write_robot(tmp_path, data, name="robot.yaml"):
 
 def test_solve_writes_the_contract(tmp_path):
     """Columns, order, units and input order of the output parquet (the issue's contract; the
-    clearance issue's limit, limit_cable and clearance_i, NaN without an environment)."""
+    clearance issues' limit, limit_cable, cable_gap and clearance_i, NaN without an environment)."""
     out = tmp_path / "path.parquet"
     assert main(["solve", str(CAMERA_ROBOT), "--poses", str(PAPER_PATH), "--out", str(out)]) == 0
     table = pd.read_parquet(out)
     expected = ["x", "y", "z", "status", "feasible", "residual", "iterations", "limit",
-                "limit_cable"]
+                "limit_cable", "cable_gap"]
     for stem in ("horizontal", "vertical", "tension_platform", "tension_exit", "length",
                  "lowest_z", "stretched_length", "clearance"):
         expected += [f"{stem}_{i}" for i in range(1, 5)]
@@ -41,6 +41,7 @@ def test_solve_writes_the_contract(tmp_path):
     assert set(table["status"]) == {"ok"} and table["feasible"].all()
     assert set(table["limit"]) == {"none"} and (table["limit_cable"] == 0).all()
     assert table[[f"clearance_{i}" for i in range(1, 5)]].isna().all().all()
+    assert table["cable_gap"].isna().all()
     schema = pq.read_schema(out)
     assert schema.field("tension_exit_3").metadata[b"unit"] == b"N"
     assert schema.field("length_1").metadata[b"unit"] == b"m"

@@ -144,13 +144,14 @@ def test_one_batch_gives_every_status_of_the_engine(camera_robot):
 def test_one_batch_gives_every_status_of_the_paper_method(camera_robot):
     """The paper's method adds 'diverged': its own start pose (25, 25, 5) diverges; with 100
     iterations a pose just under the exits whose fixed point needs 110 does not settle
-    (it takes no environment, so never 'infeasible-clearance')."""
+    (it takes no environment, so never 'infeasible-clearance' or 'infeasible-interference')."""
     poses = np.array([[50, 45, 10], [120, 45, 5], [21.5, 45, 22.9], [30.5, 39.0666667, 22.9],
                       [25, 25, 5]])
     res = solve_tensions(camera_robot, poses, method="liu-qiu-2015", max_iterations=100)
     assert list(res.status) == [OK, INFEASIBLE_REACH, INFEASIBLE_BOUNDS, NOT_CONVERGED,
                                 DIVERGED]
-    assert set(res.status_names) == set(STATUS_NAMES) - {"infeasible-clearance"}
+    assert set(res.status_names) == set(STATUS_NAMES) - {"infeasible-clearance",
+                                                        "infeasible-interference"}
 
 
 def test_residual_within_promise(camera_robot):
