@@ -42,6 +42,7 @@ import numba
 import numpy as np
 
 from ..physics.clearance import (
+    BEYOND_X_HI,
     CLEAR,
     MODEL_FAILED,
     cable_clearance,
@@ -201,11 +202,12 @@ def _clear_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _raise_for_clearance(pose, arm, ux, uy, l, h, w, ea, env, boxes, lo, hi, raised):
+def _raise_for_clearance(pose, arm, ux, uy, l, h, w, ea, env, boxes, lo, hi, raised, known):
     """Raise each cable's lower end ``lo`` to its smallest clearing chord tension.
 
     That is the smallest tension that clears the floor and the obstacles standing on it
-    (monotone in the tension: docs/physics.md §9).
+    (monotone in the tension: docs/physics.md §9). ``known[i] > 0`` is a chord tension known
+    to clear cable i (the free answer, where it cleared): the root lies below it.
 
     Returns the 1-based cable that no tension within its interval clears (proved: its chord
     is too close, or it needs more than its upper end), 0 when every cable can clear, and
@@ -213,11 +215,18 @@ def _raise_for_clearance(pose, arm, ux, uy, l, h, w, ea, env, boxes, lo, hi, rai
     """
     for i in range(l.shape[0]):
         raised[i] = 0.0
+        top = hi[i]
+        if known[i] > 0.0:
+            if known[i] <= lo[i]:
+                continue                 # lo is above a tension that clears: it clears
+            top = min(top, known[i])
         x, code = clearance_bound(pose[0] + arm[i, 0], pose[1] + arm[i, 1],
                                   pose[2] + arm[i, 2], ux[i], uy[i], l[i], h[i], w[i],
-                                  _ea_at(ea, i), env[0], env[1], env[2], boxes, lo[i], hi[i])
+                                  _ea_at(ea, i), env[0], env[1], env[2], boxes, lo[i], top)
         if code == MODEL_FAILED:
             return -(i + 1)
+        if code == BEYOND_X_HI and top < hi[i]:
+            x, code = top, CLEAR         # round-off at the known clearing tension
         if code != CLEAR:
             return i + 1
         if x > lo[i]:
@@ -464,7 +473,7 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     m = exits.shape[0]
     n = 6 if rigid else 3
     size_t = m + 1 + n
-    owned = (np.empty((16, m)), np.empty((8, m)), np.empty((2, n, m)), np.empty((3, n)),
+    owned = (np.empty((17, m)), np.empty((8, m)), np.empty((2, n, m)), np.empty((3, n)),
              np.empty((m, 3)), np.empty((3, 3)), np.empty((size_t, size_t)),
              np.empty(size_t), np.empty(size_t), np.empty(cables_gap_work_size(m)),
              np.zeros(2, dtype=np.int64))
@@ -511,6 +520,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     x_keep, x_best, ux, uy = vectors[7], vectors[8], vectors[9], vectors[10]
     angles, zero_w, inf_ea, d_t = vectors[11], vectors[12], vectors[13], vectors[14]
     clear = vectors[15]
+    known = vectors[16]
     gap_work = borrowed(owned[9])
     pair = borrowed(owned[10])
     scratch = borrowed(owned[1])
@@ -609,8 +619,14 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         converged_free = ok
         if ok:
             ok = bounds_met(x, st, tmin, tmax)
+        if env is not None:
+            for i in range(m):
+                known[i] = 0.0
         if env is not None and ok:
             ok = _clear(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes, clear, 1)
+            for i in range(m):
+                if clear[i] >= env[1]:
+                    known[i] = x[i]
         verdict = OK
         proof = _NO_PROOF
         tcap = math.inf
@@ -637,7 +653,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                 continue
             if env is not None:
                 blocked = _raise_for_clearance(poses[p], arm, ux, uy, l, h, w, ea, env, boxes,
-                                               lo, hi, raised)
+                                               lo, hi, raised, known)
                 if blocked > 0:
                     out.status[p] = INFEASIBLE_CLEARANCE
                     out.limit[p] = LIMIT_CLEARANCE
@@ -689,7 +705,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                     lo[i], hi[i] = cable_interval(l[i], h[i], w[i], stiffness(ea, i), tmin[i],
                                                   tmax[i])
                 _raise_for_clearance(poses[p], arm, ux, uy, l, h, w, ea, env, boxes, lo, hi,
-                                     raised)
+                                     raised, known)
             verdict, cable = _roof_verdict(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes,
                                            lo, hi)
             if verdict == INFEASIBLE_CLEARANCE:
