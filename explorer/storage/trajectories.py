@@ -130,7 +130,10 @@ def message_schema(m: int, rigid: bool = False) -> dict:
              "limit": {"type": "string", "enum": list(LIMIT_NAMES),
                        "description": "why the sample fails, or the bound that binds most"},
              "limit_cable": {"type": "integer", "description": "the limit's cable, 1-based "
-                             "(0: no single cable)"}}
+                             "(0: no single cable)"},
+             "cable_gap": {"type": ["number", "null"], "description": "smallest distance "
+                           "between two cables' curves [m] (null unless environment.cable_gap "
+                           "is set, or when no two cables approach)"}}
     for stem, (unit, description) in PER_CABLE.items():
         if stem in ("epsilon", "omega"):
             continue
@@ -187,6 +190,7 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
                 msg["status"] = data["status"][r]
                 msg["limit"] = data["limit"][r]
                 msg["limit_cable"] = int(data["limit_cable"][r])
+                msg["cable_gap"] = _json_number(data["cable_gap"][r])
                 for stem, cols in per_cable.items():
                     msg[stem] = [_json_number(c[r]) for c in cols]
                 t_ns = int(round(data["t"][r] * 1e9))
