@@ -77,8 +77,10 @@ _CHORD = 0          # arc length s along the chord, 0 <= s <= c
 _INEXTENSIBLE = 1   # horizontal distance xi, 0 <= xi <= l
 _ELASTIC = 2        # unstretched arc length p, 0 <= p <= L0
 
-# sphere crossings: Newton stops when its step is below this fraction of the radius
-_CROSSING_RTOL = 1e-6
+# sphere crossings: Newton stops when its step is below this fraction of the radius; the
+# point returned is then off by about the step squared over the radius (1e-8 radius), far
+# inside the 1 mm promised
+_CROSSING_RTOL = 1e-4
 _MAX_CROSSING_ITERATIONS = 60
 # box distances: coarse samples along the measured arc, Brent's minimiser around the best one,
 # then in every interval whose lower bound could beat the best value by more than
