@@ -1,7 +1,9 @@
 # The 4-cable camera robot over a football pitch (configs/pitch_camera_4_cable.yaml): both
 # cable models over the playing area, from 2 m to 20 m above the grass, for a small grid of
-# mast heights and camera-head masses; sizes the HMPE rope and the winch motors. The robot's
-# environment (floor, 2 m clearance) is read and validated; the solver does not honour it yet.
+# mast heights and camera-head masses; sizes the HMPE rope and the winch motors. Every cable
+# keeps 2 m from the pitch (the robot's environment, docs/physics.md §9): near the edges, a
+# platform 2 m up cannot hold its far cable that high, so no sagging-cable design meets this
+# whole workspace.
 name: pitch-camera
 robot: ../configs/pitch_camera_4_cable.yaml
 models: [catenary, straight]

@@ -155,8 +155,8 @@ def test_report_says_why_a_design_misses_its_workspace(tmp_path):
     """A design whose cables are capped at 250 N cannot hold the 50 kg camera platform
     (490 N over four cables, each inclined) anywhere in a small workspace: every pose is
     infeasible-bounds with limit max_tension (docs/physics.md §9). The report says so in
-    words, with the share computed from the manifest's counts, the cable most of those rows
-    name, and the physical reason; the design with the robot's own 10 kN cables is not
+    words, with the share computed from the manifest's counts, the cable that most of those
+    rows name (all of them, most first, when none holds a majority), and the physical reason; the design with the robot's own 10 kN cables is not
     listed. The limit map is drawn, and the sizing tables show both heights and the limits."""
     ws = {"x": {"min": 30, "max": 70, "num": 3}, "y": {"min": 30, "max": 60, "num": 3},
           "z": {"min": 5, "max": 15, "num": 2}}
@@ -175,10 +175,17 @@ def test_report_says_why_a_design_misses_its_workspace(tmp_path):
     rows = pd.read_parquet(out / "results")
     bad = rows[(rows.design_id == 0) & (rows.status.astype(str) != "ok")
                & (rows.limit.astype(str) == "max_tension")]
-    cable = int(bad["limit_cable"].value_counts().idxmax())
+    # one cable is named when it holds most of them, else all, most first
+    per_cable = bad.groupby("limit_cable").size().sort_index()
+    if per_cable.max() > 0.5 * per_cable.sum():
+        where = f"on cable {int(per_cable.idxmax())}"
+    else:
+        order = per_cable.sort_values(ascending=False, kind="stable")
+        where = "spread over cables " + ", ".join(f"{int(c)} ({int(n)})"
+                                                  for c, n in order.items())
     page = (out / "index.html").read_text()
     assert (f"design 0 (catenary): infeasible at {share:.0f} % of the workspace poses, mostly "
-            f"max_tension on cable {cable}: holding the platform there needs more than a "
+            f"max_tension {where}: holding the platform there needs more than a "
             "cable's T_max") in page
     assert "design 1 (catenary)" not in page
     assert "figures/workspace-limit.png" in page and (out / "figures/workspace-limit.png").is_file()

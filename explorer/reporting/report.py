@@ -40,8 +40,10 @@ LIMIT_EXPLANATIONS = {
     "min_tension": "the lower bounds' pull exceeds what the platform's weight can balance "
                    "there",
     "max_tension": "holding the platform there needs more than a cable's T_max",
-    "clearance": "a cable cannot be lifted clear of the floor or an obstacle within its "
-                 "bounds there",
+    "clearance": "no tensions within the bounds keep every cable clear of the floor and the "
+                 "obstacles there: lifting a sagging cable clear needs tensions that the "
+                 "platform's equilibrium cannot balance (it would lift the platform) or that "
+                 "exceed a bound",
     "cable_gap": "two cables of the distribution found pass closer than "
                  "environment.cable_gap there",
 }
@@ -167,7 +169,14 @@ def _why_sentence(design, model, rows, bad, poses_text):
         by_cable = by_cable[by_cable.index > 0]
         text += f", mostly {limit}"
         if len(by_cable):
-            text += f" on cable {int(by_cable.idxmax())}"
+            top = int(by_cable.max())
+            if top > 0.5 * by_cable.sum():
+                text += f" on cable {int(by_cable.idxmax())}"
+            else:
+                # no cable dominates: name them all, most first
+                order = by_cable.sort_values(ascending=False, kind="stable")
+                text += " spread over cables " + ", ".join(
+                    f"{int(c)} ({int(n)})" for c, n in order.items())
         text += f": {LIMIT_EXPLANATIONS[limit]}"
     else:
         statuses = bad.groupby("status")["count"].sum()

@@ -7,9 +7,13 @@ sample not ``ok`` does not meet its workspace: its row says so, with the count, 
 nothing. With ``select_cable`` each catalogue cable, lightest first, is re-solved with its own
 density and the upper bound ``min(cable.max_tension, breaking_load / safety_factor)``; the
 first for which every required pose and sample is ``ok`` is chosen (so it is, by construction,
-stable under re-solving with its own density). Without it, the lightest rope whose breaking
-load covers ``safety_factor`` x the worst tension is named, and ``density_ok`` says whether
-that rope is no heavier than the density the design was solved with.
+stable under re-solving with its own density). When none is, even the strongest with its
+breaking bound lifted, the row's counts are the design's own (its own rope and bounds, as its
+stored results show). Selection changes a rope's density and upper bound, not its stiffness:
+the catalogue gives no EA, so an elastic robot keeps the EA of its robot file. Without it,
+the lightest rope whose breaking load covers ``safety_factor`` x the worst tension is
+named, and ``density_ok`` says whether that rope is no heavier than the density the design
+was solved with.
 """
 
 from __future__ import annotations
@@ -181,9 +185,17 @@ def size_design(study: Study, design: int, model: str) -> dict:
     ws, trajectories = _solve_all(study, replace(robot, cable_density=strongest.density),
                                   model)
     bad, worst, cable_i, pose, longest = _worst([ws] + [r for _, r in trajectories])
-    shortfall = sizing.safety_factor * worst - strongest.breaking_load if bad == 0 else np.nan
+    if bad == 0:
+        shortfall = sizing.safety_factor * worst - strongest.breaking_load
+        return _row(study, design, model, 0, worst, cable_i, pose, longest, trajectories,
+                    None, shortfall, _clearance([ws] + [r for _, r in trajectories]))
+    # not even the strongest rope, its breaking bound lifted, holds every required pose: no
+    # rope does. The row counts the design as it is (its own rope and bounds, as its stored
+    # results show), not the last rope tried
+    ws, trajectories = _solve_all(study, robot, model)
+    bad, worst, cable_i, pose, longest = _worst([ws] + [r for _, r in trajectories])
     return _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories, None,
-                shortfall, _clearance([ws] + [r for _, r in trajectories]))
+                np.nan, _clearance([ws] + [r for _, r in trajectories]))
 
 
 def size_study(study: Study, client=None) -> pa.Table:

@@ -96,6 +96,11 @@ def _solve_engine(robot, poses, model, objective, max_iterations):
             out.limit_cable[cleared] = np.where(out.limit[cleared] == LIMIT_CLEARANCE,
                                                 out.limit_cable[cleared], 0)
             out.limit[cleared] = LIMIT_CLEARANCE
+            # infeasible without the environment too: the tension bounds are the reason, and
+            # that solve's certificate names them
+            bounds = free.status == INFEASIBLE_BOUNDS
+            out.limit[rows[bounds]] = free.limit[bounds]
+            out.limit_cable[rows[bounds]] = free.limit_cable[bounds]
     return TensionResult(poses=poses, model=model, objective=objective, method="newton-kkt",
                          **out._asdict())
 
