@@ -156,8 +156,9 @@ def test_report_says_why_a_design_misses_its_workspace(tmp_path):
     (490 N over four cables, each inclined) anywhere in a small workspace: every pose is
     infeasible-bounds with limit max_tension (docs/physics.md §9). The report says so in
     words, with the share computed from the manifest's counts, the cable that most of those
-    rows name (all of them, most first, when none holds a majority), and the physical reason; the design with the robot's own 10 kN cables is not
-    listed. The limit map is drawn, and the sizing tables show both heights and the limits."""
+    rows name (all of them, most first, when none holds a majority), and the physical
+    reason; the design with the robot's own 10 kN cables is not listed. The limit map is
+    drawn, and the sizing tables show both heights and the limits."""
     ws = {"x": {"min": 30, "max": 70, "num": 3}, "y": {"min": 30, "max": 60, "num": 3},
           "z": {"min": 5, "max": 15, "num": 2}}
     data = dict(BASE, models=["catenary"], grid={"cable.max_tension": [250.0, 10000.0]},

@@ -488,7 +488,10 @@ def build_report(out_dir) -> Path:
                        "worst_tension",
                        "worst_cable", "worst_x", "worst_y", "worst_z", "required_breaking_load",
                        "breaking_load", "shortfall"]
-        winch = lead + ["min_lowest_z", "min_clearance", "min_drum_radius", "drum_radius_ok",
+        heights = ["min_lowest_z", "min_clearance"] + (
+            ["min_cable_gap"] if "min_cable_gap" in frame and frame["min_cable_gap"].notna().any()
+            else [])
+        winch = lead + heights + ["min_drum_radius", "drum_radius_ok",
                         "drum_capacity", "drum_torque",
                         "motor_torque", "motor_torque_rms", "motor_speed_rpm", "power"]
         fmt = {c: _UNIT_FORMATS.get(u, "{:,.4g}") for c, u in units.items()}
