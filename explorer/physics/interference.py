@@ -44,7 +44,7 @@ import math
 
 import numba
 
-from .clearance import _CHORD, _INEXTENSIBLE, _eval, _exit_a, _setup
+from .clearance import _CHORD, _ELASTIC, _INEXTENSIBLE, _eval, _exit_a, _setup
 
 __all__ = ["cables_gap", "cables_gap_work_size", "pair_gap"]
 
@@ -250,14 +250,16 @@ def _pair(ci, smax_i, sv_i, cj, smax_j, sv_j, dep_i, dep_j, gap, best):
         if on_i:
             s = s1 if k == 0 else smax_i
             p = _point(s, ci)
-            if _point_chord_gap(p[0], p[1], p[2], cj, f_j) - dep_j >= best:
+            if max(_point_chord_gap(p[0], p[1], p[2], cj, f_j) - dep_j,
+                   _plane_gap(p[0], p[1], cj)) >= best:
                 continue
             d, _, _ = _descend(s, min(max(ft * smax_j, t1), smax_j), s, s, t1, smax_j, ci,
                                cj)
         else:
             t = t1 if k == 2 else smax_j
             q = _point(t, cj)
-            if _point_chord_gap(q[0], q[1], q[2], ci, f_i) - dep_i >= best:
+            if max(_point_chord_gap(q[0], q[1], q[2], ci, f_i) - dep_i,
+                   _plane_gap(q[0], q[1], ci)) >= best:
                 continue
             d, _, _ = _descend(min(max(fs * smax_i, s1), smax_i), t, s1, smax_i, t, t, ci,
                                cj)
@@ -325,6 +327,52 @@ def cables_gap_work_size(m):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _plane_gap(x, y, cab):
+    """Return a lower bound [m] on a point's distance to a cable's curve.
+
+    The point's horizontal distance to the vertical strip over the cable's plan segment:
+    every curve point lies above or below that segment (for an elastic cable, whose end may
+    miss its exit by round-off, only the distance across the plane is used; 0 for a
+    vertical cable).
+    """
+    if cab[6] == 0.0:
+        return 0.0
+    dx = x - cab[0]
+    dy = y - cab[1]
+    along = dx * cab[3] + dy * cab[4]
+    across = -dx * cab[4] + dy * cab[3]
+    excess = max(-along, along - cab[6], 0.0) if cab[5] != _ELASTIC else 0.0
+    return math.sqrt(across * across + excess * excess)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _line_bound(ci, cj, dep_i, dep_j):
+    """Lower bound [m] on two curves' distance from their chords' common normal.
+
+    Along the unit common normal n of the two chords' lines, every pair of chord points is
+    the lines' distance d apart; each curve hangs only downwards from its chord, by at most
+    its depth, so every pair of curve points is at least ``d - max(dep_i, dep_j) |n_z|``
+    apart. Much tighter than the segments' distance less both depths when the normal is
+    nearly horizontal; ``-inf`` for nearly parallel chords.
+    """
+    if ci[5] == _ELASTIC or cj[5] == _ELASTIC:
+        return -math.inf                 # an elastic curve's end misses its exit slightly
+    ax, ay, az = ci[0], ci[1], ci[2]
+    bx, by, bz = cj[0], cj[1], cj[2]
+    px, py, pz = ci[6] * ci[3], ci[6] * ci[4], ci[7]       # chord vectors l u + h e_z
+    qx, qy, qz = cj[6] * cj[3], cj[6] * cj[4], cj[7]
+    nx = py * qz - pz * qy
+    ny = pz * qx - px * qz
+    nz = px * qy - py * qx
+    norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+    scale = math.sqrt((px * px + py * py + pz * pz) * (qx * qx + qy * qy + qz * qz))
+    if not norm > 1e-6 * scale:
+        return -math.inf
+    d = abs((ax - bx) * nx + (ay - by) * ny + (az - bz) * nz) / norm
+    return d - max(dep_i, dep_j) * abs(nz) / norm
+
+
+@numba.njit(cache=True, error_model="numpy")
 def cables_gap(px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap, work, out_pair):
     """Smallest distance between any two cables' curves at a pose, and the closest pair.
 
@@ -373,7 +421,10 @@ def cables_gap(px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap, work, out_
                 near = dx * dx + dy * dy + dz * dz < gap * gap
             f_i = max(gap - dep_i, 0.0) if near else 0.0
             f_j = max(gap - dep_j, 0.0) if near else 0.0
-            work[k] = _chord_gap(ci, cj, f_i, f_j)[0] - dep_i - dep_j
+            bound = _chord_gap(ci, cj, f_i, f_j)[0] - dep_i - dep_j
+            if not near:
+                bound = max(bound, _line_bound(ci, cj, dep_i, dep_j))
+            work[k] = bound
             k += 1
     for _ in range(n_pairs):
         # the unmeasured pair with the smallest bound (measured ones are set to inf)
