@@ -43,6 +43,7 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 from .clearance import _CHORD, _ELASTIC, _INEXTENSIBLE, _eval, _exit_a, _setup
 
@@ -320,10 +321,33 @@ def pair_gap(i, j, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap):
                  gap, math.inf)
 
 
+#: floats :func:`cables_gap` keeps per cable: its curve tuple (15), smax and s_vertex
+_CACHED = 17
+
+
 @numba.njit(cache=True)
 def cables_gap_work_size(m):
     """Length of the ``work`` array :func:`cables_gap` needs for ``m`` cables."""
-    return m * (m - 1) // 2 + m
+    return m * (m - 1) // 2 + m + _CACHED * m
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _store(work, o, cab, smax, sv):
+    """Keep a cable's curve tuple, smax and s_vertex in ``work[o:o + _CACHED]``."""
+    (work[o], work[o + 1], work[o + 2], work[o + 3], work[o + 4], work[o + 5], work[o + 6],
+     work[o + 7], work[o + 8], work[o + 9], work[o + 10], work[o + 11], work[o + 12],
+     work[o + 13], work[o + 14]) = cab
+    work[o + 15] = smax
+    work[o + 16] = sv
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _load(work, o):
+    """Return the ``(cab, smax, sv)`` that :func:`_store` kept at ``o``."""
+    cab = (work[o], work[o + 1], work[o + 2], work[o + 3], work[o + 4], np.int64(work[o + 5]),
+           work[o + 6], work[o + 7], work[o + 8], work[o + 9], work[o + 10], work[o + 11],
+           work[o + 12], work[o + 13], work[o + 14])
+    return cab, work[o + 15], work[o + 16]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -380,9 +404,9 @@ def cables_gap(px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap, work, out_
     ----------
     px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap
         As in :func:`pair_gap` ([m], [-], [m], [N/m], [N], [N], [m], [m]).
-    work : ndarray (>= m (m - 1) / 2 + m,), float64
-        Scratch space (:func:`cables_gap_work_size`): the pairs' lower bounds [m], then each
-        cable's depth below its chord [m]. Overwritten.
+    work : ndarray (>= m (m - 1) / 2 + 18 m,), float64
+        Scratch space (:func:`cables_gap_work_size`): the pairs' lower bounds [m], each
+        cable's depth below its chord [m], then each cable's curve. Overwritten.
     out_pair : ndarray (2,), int64
         Output: ``(i, j)``, ``i < j``, of the closest pair (0-based); ``(-1, -1)`` when no pair
         is measured (fewer than two cables, or every distance ``inf``).
@@ -405,15 +429,17 @@ def cables_gap(px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap, work, out_
     out_pair[0] = -1
     out_pair[1] = -1
     best = math.inf
+    cache = n_pairs + m
     for i in range(m):
-        ci, smax_i, _ = _cable(i, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+        ci, smax_i, sv_i = _cable(i, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
         work[n_pairs + i] = _depth(ci, smax_i)
+        _store(work, cache + _CACHED * i, ci, smax_i, sv_i)
     k = 0
     for i in range(m):
-        ci, _, _ = _cable(i, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+        ci, _, _ = _load(work, cache + _CACHED * i)
         dep_i = work[n_pairs + i]
         for j in range(i + 1, m):
-            cj, _, _ = _cable(j, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+            cj, _, _ = _load(work, cache + _CACHED * j)
             dep_j = work[n_pairs + j]
             near = False
             if gap > 0.0:
@@ -444,8 +470,8 @@ def cables_gap(px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0, gap, work, out_
             k -= m - 1 - i
             i += 1
         j = i + 1 + k
-        ci, smax_i, sv_i = _cable(i, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
-        cj, smax_j, sv_j = _cable(j, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0)
+        ci, smax_i, sv_i = _load(work, cache + _CACHED * i)
+        cj, smax_j, sv_j = _load(work, cache + _CACHED * j)
         d = _pair(ci, smax_i, sv_i, cj, smax_j, sv_j, work[n_pairs + i], work[n_pairs + j],
                   gap, best)
         if d < best:
