@@ -152,6 +152,17 @@ def _setup(l, h, w, ea, H, V_A, L0):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
+    """In-plane point ``(xi, zeta)`` [m] of the lowest point, at parameter ``sv``."""
+    if sv == 0.0:
+        return 0.0, 0.0
+    if sv == smax:
+        return l, h
+    xv, zv, _, _ = _eval(sv, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    return xv, zv
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _crossing(ex, ez, radius, s_in, s_out, s0, mode, l, h, w, ea, H, V_A, c, sa, ca):
     """Where the cable crosses the sphere of ``radius`` [m] around ``(ex, ez)``.
 
@@ -529,28 +540,34 @@ def _point_segment(px, py, ax, ay, bx, by):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _plan_gap(ax, ay, bx, by, x0, y0, x1, y1):
-    """Distance [m] in the plane from the segment a-b to the rectangle [x0, x1] x [y0, y1].
+def _clip(ax, ay, dx, dy, x0, y0, x1, y1, t0, t1):
+    """Clip the plan line ``(ax, ay) + t (dx, dy)``, t in [t0, t1], to a rectangle.
 
-    0 when they meet; else the smallest of the ends' distances to the rectangle and of the
-    corners' distances to the segment.
+    The rectangle is [x0, x1] x [y0, y1] (Liang-Barsky); returns the part (t0, t1) inside it,
+    empty when t0 > t1.
     """
-    # Liang-Barsky clip: does the segment meet the rectangle?
-    t0, t1 = 0.0, 1.0
-    dx = bx - ax
-    dy = by - ay
-    meets = True
     for p, q in ((-dx, ax - x0), (dx, x1 - ax), (-dy, ay - y0), (dy, y1 - ay)):
         if p == 0.0:
             if q < 0.0:
-                meets = False
+                return 1.0, 0.0
         else:
             r = q / p
             if p < 0.0:
                 t0 = max(t0, r)
             else:
                 t1 = min(t1, r)
-    if meets and t0 <= t1:
+    return t0, t1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _plan_gap(ax, ay, bx, by, x0, y0, x1, y1):
+    """Distance [m] in the plane from the segment a-b to the rectangle [x0, x1] x [y0, y1].
+
+    0 when they meet; else the smallest of the ends' distances to the rectangle and of the
+    corners' distances to the segment.
+    """
+    t0, t1 = _clip(ax, ay, bx - ax, by - ay, x0, y0, x1, y1, 0.0, 1.0)
+    if t0 <= t1:
         return 0.0
     gap = math.inf
     for px, py in ((ax, ay), (bx, by)):
@@ -575,20 +592,8 @@ def _far_where_near(ax, ay, az, bx_, by_, box, down, best, plan, sv, zv, smax, m
     """
     if not best > 0.0:
         return False, 0.0, smax          # a point inside: its depth needs the full search
-    t0, t1 = 0.0, 1.0
-    dx = bx_ - ax
-    dy = by_ - ay
-    for p, q in ((-dx, ax - (box[0] - best)), (dx, box[3] + best - ax),
-                 (-dy, ay - (box[1] - best)), (dy, box[4] + best - ay)):
-        if p == 0.0:
-            if q < 0.0:
-                return True, 0.0, 0.0
-        else:
-            r = q / p
-            if p < 0.0:
-                t0 = max(t0, r)
-            else:
-                t1 = min(t1, r)
+    t0, t1 = _clip(ax, ay, bx_ - ax, by_ - ay, box[0] - best, box[1] - best, box[3] + best,
+                   box[4] + best, 0.0, 1.0)
     if t0 > t1:
         return True, 0.0, 0.0
     s0 = t0 * smax
@@ -658,12 +663,7 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
     best = math.inf
     if c == 0.0:
         return best
-    if sv == 0.0:
-        xv, zv = 0.0, 0.0
-    elif sv == smax:
-        xv, zv = l, h
-    else:
-        xv, zv, _, _ = _eval(sv, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    xv, zv = _vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
     dva2 = xv * xv + zv * zv
     dvb2 = (l - xv) * (l - xv) + (h - zv) * (h - zv)
     if selection != 2 and math.isfinite(floor):
@@ -898,22 +898,7 @@ def window_empty(ax, ay, az, ux, uy, l, h, w, ea, c, radius, b0, b1, b2, b3, b4,
     if math.isfinite(ea):
         return False
     # the xi interval whose plan point lies in the footprint, away from both ends
-    lo = radius
-    hi = l - radius
-    if ux != 0.0:
-        t0 = (b0 - ax) / ux
-        t1 = (b3 - ax) / ux
-        lo = max(lo, min(t0, t1))
-        hi = min(hi, max(t0, t1))
-    elif not (b0 <= ax <= b3):
-        return False
-    if uy != 0.0:
-        t0 = (b1 - ay) / uy
-        t1 = (b4 - ay) / uy
-        lo = max(lo, min(t0, t1))
-        hi = min(hi, max(t0, t1))
-    elif not (b1 <= ay <= b4):
-        return False
+    lo, hi = _clip(ax, ay, ux, uy, b0, b1, b3, b4, radius, l - radius)
     if not lo < hi:
         return False
     r1 = cable_kernel(l, h, w, x_lo)

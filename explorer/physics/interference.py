@@ -45,7 +45,7 @@ import math
 import numba
 import numpy as np
 
-from .clearance import _CHORD, _ELASTIC, _INEXTENSIBLE, _eval, _exit_a, _setup
+from .clearance import _CHORD, _ELASTIC, _INEXTENSIBLE, _eval, _exit_a, _setup, _vertex
 
 __all__ = ["cables_gap", "cables_gap_work_size", "pair_gap"]
 
@@ -152,12 +152,7 @@ def _arc_start(radius, cab, smax, sv):
     ax, ay, az, ux, uy, mode, l, h, w, ea, H, V_A, c, sa, ca = cab
     if radius <= 0.0:
         return 0.0
-    if sv == 0.0:
-        xv, zv = 0.0, 0.0
-    elif sv == smax:
-        xv, zv = l, h
-    else:
-        xv, zv, _, _ = _eval(sv, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    xv, zv = _vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
     return _exit_a(radius, sv, xv * xv + zv * zv, smax, mode, l, h, w, ea, H, V_A, c, sa,
                    ca)[0]
 

@@ -180,14 +180,9 @@ def _clear(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
     everything is the smallest of the two, so only a cable that does not clear everything is
     measured again.
     """
-    c = env[1] - CLEARANCE_TOL
-    ok = True
     for i in range(l.shape[0]):
         clear[i] = _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, 0)
-        if clear[i] < c and _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
-                                       selection) < c:
-            ok = False
-    return ok
+    return _clear_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -29,6 +29,7 @@ from ..physics.elastic import elastic_kernel
 from ._min_max import upper_tension
 from ._newton import hessian, jacobian, lin_solve
 from ._work import C_T_A, C_T_B, C_T_LOW
+from .feasibility import cable_term
 from .status import LIMIT_CLEARANCE, LIMIT_MAX_TENSION, LIMIT_MIN_TENSION, LIMIT_NONE
 from .tolerances import ACTIVE_TOL, MAX_SET_TOL
 
@@ -180,11 +181,7 @@ def limit_of_certificate(l, h, w, ea, A, B, lam, lo, hi, raised, tmax):
     best_side = 0
     weight = 0.0
     for i in range(m):
-        p = 0.0
-        q = 0.0
-        for k in range(n):
-            p += lam[k] * A[k, i]
-            q += lam[k] * B[k, i]
+        p, q = cable_term(lam, A, B, i)
         v_lo, dv_lo, _ = _state(l, h, w, ea, i, lo[i])
         g_lo = p * lo[i] + q * v_lo
         s_lo = p + q * dv_lo

@@ -344,6 +344,17 @@ def _max_1d(l, h, w, ea, p, q, a, b):
     return best
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def cable_term(lam, A, B, i):
+    """``(lam . A_i, lam . B_i)``: cable i's term of a certificate is ``p x + q V(x)``."""
+    p = 0.0
+    q = 0.0
+    for k in range(A.shape[0]):
+        p += lam[k] * A[k, i]
+        q += lam[k] * B[k, i]
+    return p, q
+
+
 @numba.njit(cache=True, error_model="numpy")
 def certificate(l, h, w, ea, A, B, W, lo, hi, lam):
     """Return True when ``lam`` proves that no x in [lo, hi] satisfies ``G(x) = W``.
@@ -361,11 +372,7 @@ def certificate(l, h, w, ea, A, B, W, lo, hi, lam):
     total = 0.0
     size = 0.0
     for i in range(m):
-        p = 0.0
-        q = 0.0
-        for k in range(n):
-            p += lam[k] * A[k, i]
-            q += lam[k] * B[k, i]
+        p, q = cable_term(lam, A, B, i)
         v = _max_1d(l[i], h[i], w[i], stiffness(ea, i), p, q, lo[i], hi[i])
         total += v
         size += abs(v)
