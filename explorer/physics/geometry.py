@@ -180,7 +180,7 @@ def cable_geometry(exits, poses, arms=None):
     return span, d[..., 2], ux, uy
 
 
-def equilibrium_residual(robot, poses, horizontal, vertical):
+def equilibrium_residual(robot, poses, horizontal, vertical, wrench=None):
     """Largest residual of the platform's equilibrium [N; N m for moments], per pose.
 
     Computed from the cables' pulls alone, independently of the solvers: forces
@@ -195,6 +195,9 @@ def equilibrium_residual(robot, poses, horizontal, vertical):
         [m, rad].
     horizontal, vertical : array_like (N, m)
         H and V_A of each cable [N].
+    wrench : array_like (6,), (1, 6) or (N, 6), optional
+        The external wrench besides gravity [N, N m] in place of the robot's (a motion's
+        d'Alembert terms included, :func:`explorer.physics.motion.effective_wrench`).
     """
     poses = np.asarray(poses, float)
     horizontal = np.asarray(horizontal, float)
@@ -206,10 +209,12 @@ def equilibrium_residual(robot, poses, horizontal, vertical):
     _, _, ux, uy = cable_geometry(robot.exit_points, poses, arms)
     f = np.stack([horizontal * ux, horizontal * uy, vertical], axis=-1)
     gravity = np.array([0.0, 0.0, -robot.platform_mass * robot.gravity])
-    rows = f.sum(axis=1) + gravity + robot.external_force
+    external = (robot.external_wrench[None, :] if wrench is None
+                else np.atleast_2d(np.asarray(wrench, float)))
+    rows = f.sum(axis=1) + gravity + external[:, :3]
     if robot.rigid:
         com = R @ robot.centre_of_mass
         moments = (np.cross(arms, f).sum(axis=1) + np.cross(com, gravity)
-                   + robot.external_moment)
+                   + external[:, 3:])
         rows = np.concatenate([rows, moments], axis=1)
     return np.max(np.abs(rows), axis=1)

@@ -221,6 +221,10 @@ class Robot:
         point mass (3 DOF).
     centre_of_mass : ndarray, shape (3,)
         Body-frame centre of mass [m] (rigid platform; zero for a point mass).
+    inertia : ndarray, shape (3, 3), or None
+        Inertia tensor of a rigid platform about its centre of mass, body frame [kg m^2]
+        (symmetric positive definite; off-diagonal entries ``I_xy = -∫ x y dm``); None: not
+        given (a point mass, or a rigid platform that is never turned along a trajectory).
     cable_stiffness : ndarray, shape (m,)
         Axial stiffness EA of each cable [N]; ``inf`` for inextensible cables.
     name : str
@@ -239,6 +243,7 @@ class Robot:
     external_moment: np.ndarray = field(default_factory=lambda: np.zeros(3))
     attachments: np.ndarray | None = None
     centre_of_mass: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    inertia: np.ndarray | None = None
     cable_stiffness: np.ndarray = field(default_factory=lambda: np.array(np.inf))
     name: str = "robot"
     environment: Environment | None = None
@@ -297,6 +302,22 @@ class Robot:
                                  "cannot take one (give platform.attachments)")
             if np.any(com != 0):
                 raise ValueError("platform.centre_of_mass needs platform.attachments")
+            if self.inertia is not None:
+                raise ValueError("platform.inertia needs platform.attachments (a point mass "
+                                 "has no rotational inertia)")
+        inertia = None
+        if self.inertia is not None:
+            inertia = np.array(self.inertia, dtype=float)
+            if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)):
+                raise ValueError(f"platform.inertia must be a finite 3 x 3 tensor, got shape "
+                                 f"{inertia.shape}")
+            if not np.allclose(inertia, inertia.T, rtol=0.0,
+                               atol=1e-12 * np.max(np.abs(inertia))):
+                raise ValueError("platform.inertia must be symmetric")
+            if np.min(np.linalg.eigvalsh(inertia)) <= 0:
+                raise ValueError("platform.inertia must be positive definite (its smallest "
+                                 f"principal moment is {np.min(np.linalg.eigvalsh(inertia)):g} "
+                                 "kg m^2)")
         object.__setattr__(self, "exit_points", exits)
         object.__setattr__(self, "platform_mass",
                            _positive("platform.mass", self.platform_mass, "kg"))
@@ -309,7 +330,8 @@ class Robot:
         object.__setattr__(self, "centre_of_mass", com)
         object.__setattr__(self, "cable_stiffness", stiffness)
         object.__setattr__(self, "attachments", attach)
-        for a in (exits, density, tmin, tmax, force, moment, com, stiffness, attach):
+        object.__setattr__(self, "inertia", inertia)
+        for a in (exits, density, tmin, tmax, force, moment, com, stiffness, attach, inertia):
             if a is not None:
                 a.setflags(write=False)
 

@@ -60,6 +60,7 @@ def study_description(study: Study) -> dict:
                      "rigid": r.rigid,
                      "attachments": None if r.attachments is None else r.attachments.tolist(),
                      "centre_of_mass": r.centre_of_mass.tolist(),
+                     "inertia": None if r.inertia is None else r.inertia.tolist(),
                      "wrench": r.external_wrench.tolist(),
                      "environment": environment_to_mapping(r.environment),
                      "per_cable": {"density": r.cable_density.tolist(),

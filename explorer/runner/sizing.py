@@ -28,6 +28,7 @@ from ..solvers.status import LIMIT_NAMES
 from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 from ..storage.trajectories import cable_rates
 from ..study.spec import Study
+from .paths import solve_path
 
 __all__ = ["COLUMNS", "size_study"]
 
@@ -52,8 +53,8 @@ def _solve_all(study: Study, robot, model):
     ws = solve_tensions(robot, study.workspace.poses(robot), **kw)
     trajectories = []
     for traj in study.trajectories:
-        t, poses = traj.sample_poses(robot)
-        trajectories.append((t, solve_tensions(robot, poses, **kw)))
+        t, _, result = solve_path(robot, traj, **kw)
+        trajectories.append((t, result))
     return ws, trajectories
 
 

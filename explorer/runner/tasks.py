@@ -13,6 +13,7 @@ from ..solvers import solve_tensions
 from ..storage.study_tables import chunk_path, study_chunk_table, write_chunk
 from ..study.spec import Study
 from . import faults
+from .paths import solve_path
 from .plan import chunk_segments, trajectory_chunk_id
 
 __all__ = ["solve_chunk", "solve_trajectory", "warm_up"]
@@ -57,11 +58,12 @@ def solve_trajectory(study: Study, index: int, design: int, out_dir: str) -> dic
     start = time.perf_counter()
     traj = study.trajectories[index]
     robot = study.design_robot(design)
-    t, poses = traj.sample_poses(robot)
-    results = {model: solve_tensions(robot, poses, model=model, objective=study.objective,
-                                     method=study.method) for model in study.models}
+    results = {}
+    for model in study.models:
+        t, motion, results[model] = solve_path(robot, traj, model=model,
+                                               objective=study.objective, method=study.method)
     table = trajectory_table(traj.name, design, study.design_values(design), study.grid_units,
-                             t, results)
+                             t, results, motion, traj.dynamics)
     counts = {}
     limits = {}
     for res in results.values():

@@ -448,8 +448,9 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     for a point mass (only ``x, y, z`` are read).
 
     ``attach`` (m, 3) and ``com`` (3,) are the body-frame attachment points and centre of
-    mass [m] of a rigid platform (``rigid``); ``weight`` = m g [N]; ``wrench`` (6,) the
-    external wrench [N, N m]; ``w`` (m,) [N/m] is zero for the massless straight model;
+    mass [m] of a rigid platform (``rigid``); ``weight`` = m g [N]; ``wrench`` (1, 6) or
+    (N, 6) the external wrench besides gravity [N, N m], one for every pose or one per pose
+    (with the d'Alembert terms of a motion, :mod:`explorer.physics.motion`); ``w`` (m,) [N/m] is zero for the massless straight model;
     ``ea`` (m,) [N] is ``inf`` for inextensible cables; ``tmin``, ``tmax`` (m,) [N];
     ``objective`` a code of :mod:`explorer.solvers._newton`; ``interior`` and ``min_max``
     True or None (see :func:`_solve_poses`). ``env`` is None (no environment: no clearance
@@ -568,7 +569,8 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             out.stretched_length[p, i] = np.nan
         out.residual[p] = np.nan
         out.iterations[p] = 0
-        if not pose_rows(poses[p], exits, attach, com, weight, wrench, rigid, l, h, chord,
+        q = p if wrench.shape[0] > 1 else 0
+        if not pose_rows(poses[p], exits, attach, com, weight, wrench[q], rigid, l, h, chord,
                          arm, A, B, W, R):
             out.status[p] = INFEASIBLE_REACH
             out.limit[p] = LIMIT_REACH

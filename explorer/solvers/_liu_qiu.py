@@ -66,13 +66,19 @@ class _FrozenQP:
         return None, False
 
 
-def _straight_reachable(robot, pose):
+def _straight_reachable(robot, pose, W):
     span, rise, ux, uy = (np.nan_to_num(a) for a in _pose_geometry(robot, pose))
-    W = robot.wrench
     return reach_verdict(ux, uy, span, rise, W[0], W[1], W[2], np.empty(robot.n_cables)) != 0
 
 
-def solve_liu_qiu(robot, poses, model, objective, max_iterations):
+def supplied(robot, wrench):
+    """``W = (0, 0, m g) - F_ext`` [N] per row of a (K, 6) external wrench: (K, 3)."""
+    W = -np.asarray(wrench, float)[:, :3].copy()
+    W[:, 2] += robot.platform_mass * robot.gravity
+    return W
+
+
+def solve_liu_qiu(robot, poses, wrench, model, objective, max_iterations):
     """Run the paper's steps 1-8 at each pose; see :func:`explorer.solvers.solve_tensions`.
 
     Notes
@@ -87,16 +93,17 @@ def solve_liu_qiu(robot, poses, model, objective, max_iterations):
     """
     N, m = poses.shape[0], robot.n_cables
     w = robot.weight_per_length if model == "catenary" else np.zeros(m)
-    W = robot.wrench
+    W_rows = supplied(robot, wrench)
     H_out = np.full((N, m), np.nan)
     status = np.empty(N, dtype=np.int64)
     iterations = np.zeros(N, dtype=np.int64)
     qp = _FrozenQP(m, objective)
-    limit = RUNAWAY * (np.max(np.abs(W)) + np.sum(w * 100.0))
     for p in range(N):
         pose = poses[p]
+        W = W_rows[p if len(W_rows) > 1 else 0]
+        limit = RUNAWAY * (np.max(np.abs(W)) + np.sum(w * 100.0))
         span = np.hypot(*(robot.exit_points[:, :2] - pose[None, :2]).T)
-        if np.any(span == 0) or not _straight_reachable(robot, pose):
+        if np.any(span == 0) or not _straight_reachable(robot, pose, W):
             status[p] = INFEASIBLE_REACH if np.all(span > 0) else NOT_CONVERGED
             continue
         span, rise, ux, uy = _pose_geometry(robot, pose)
@@ -138,7 +145,7 @@ def solve_liu_qiu(robot, poses, model, objective, max_iterations):
     with np.errstate(divide="ignore", invalid="ignore"):
         chord_tension = H_out * np.hypot(span_all, rise_all) / span_all
     return result_from_chord(robot, poses, model, chord_tension, status, iterations, objective,
-                             "liu-qiu-2015", check=False)
+                             "liu-qiu-2015", check=False, wrench=wrench)
 
 
 def frozen_qp_loop(robot, poses, objective="min-variance", rounds=50, tol=1e-6):

@@ -166,7 +166,7 @@ class TensionResult:
 
 
 def result_from_chord(robot, poses, model, x, status, iterations, objective, method,
-                      check=True):
+                      check=True, wrench=None):
     """Evaluate the cables at chord tensions ``x`` [N] and pack a TensionResult.
 
     Used by the frozen-structure-matrix methods (inextensible cables, point mass). With
@@ -187,13 +187,16 @@ def result_from_chord(robot, poses, model, x, status, iterations, objective, met
         "length": st.unstretched_length,
         "lowest_z": st.lowest_z + poses[:, 2:3],
     }
-    residual = equilibrium_residual(robot, poses, fields["horizontal"], fields["vertical"])
+    residual = equilibrium_residual(robot, poses, fields["horizontal"], fields["vertical"],
+                                    wrench)
     status = status.copy()
     if check:
         # the answer must hold: residual within the promise, bounds met
         tol = BOUND_TOL * robot.max_tension
         t_up = np.maximum(st.tension_platform, st.tension_exit)
-        good = ((residual <= RESIDUAL_LIMIT * np.max(np.abs(robot.wrench)))
+        scale = robot.wrench if wrench is None else np.concatenate(
+            [np.asarray(wrench)[:, :3], [[0.0, 0.0, robot.platform_mass * robot.gravity]]])
+        good = ((residual <= RESIDUAL_LIMIT * np.max(np.abs(scale)))
                 & np.all(st.tension_lowest >= robot.min_tension - tol, axis=1)
                 & np.all(t_up <= robot.max_tension + tol, axis=1))
         status[ok & ~good] = NOT_CONVERGED

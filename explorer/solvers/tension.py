@@ -58,7 +58,7 @@ def _kernel_output(N, m):
         **{k: np.empty((N, m)) for k in _kernel.KernelOutput._fields[6:]})
 
 
-def _run_kernel(robot, full, model, objective, max_iterations, environment):
+def _run_kernel(robot, full, wrench, model, objective, max_iterations, environment):
     N, m = full.shape[0], robot.n_cables
     out = _kernel_output(N, m)
     attach = robot.attachments if robot.rigid else np.zeros((m, 3))
@@ -71,25 +71,26 @@ def _run_kernel(robot, full, model, objective, max_iterations, environment):
     solve_batch = _kernel.kernel_for(robot.rigid, robot.elastic, OBJECTIVES[objective])
     solve_batch(full, robot.exit_points, np.ascontiguousarray(attach),
                 robot.centre_of_mass, robot.platform_mass * robot.gravity,
-                robot.external_wrench, robot.rigid, _weights(robot, model),
+                wrench, robot.rigid, _weights(robot, model),
                 np.ascontiguousarray(robot.cable_stiffness), robot.min_tension,
                 robot.max_tension, OBJECTIVES[objective], max_iterations, out, env, boxes)
     return out
 
 
-def _solve_engine(robot, poses, model, objective, max_iterations):
+def _solve_engine(robot, poses, wrench, model, objective, max_iterations):
     N = poses.shape[0]
     full = poses
     if robot.rigid and poses.shape[1] == 3:       # a level platform: zero roll, pitch, yaw
         full = np.zeros((N, 6))
         full[:, :3] = poses
-    out = _run_kernel(robot, full, model, objective, max_iterations, robot.environment)
+    out = _run_kernel(robot, full, wrench, model, objective, max_iterations, robot.environment)
     if robot.environment is not None:
         # proved infeasible within the environment's bounds: the clearance is the reason
         # where the pose is feasible without them (docs/physics.md §9)
         rows = np.flatnonzero(out.status == INFEASIBLE_BOUNDS)
         if rows.size:
-            free = _run_kernel(robot, np.ascontiguousarray(full[rows]), model, objective,
+            sub = wrench if wrench.shape[0] == 1 else np.ascontiguousarray(wrench[rows])
+            free = _run_kernel(robot, np.ascontiguousarray(full[rows]), sub, model, objective,
                                max_iterations, None)
             cleared = rows[free.status == OK]
             out.status[cleared] = INFEASIBLE_CLEARANCE
@@ -122,11 +123,11 @@ def method_refusal(robot: Robot, objective: str, method: str) -> str | None:
     return None
 
 
-def _solve_liu_qiu(robot, poses, model, objective, max_iterations):
+def _solve_liu_qiu(robot, poses, wrench, model, objective, max_iterations):
     refusal = method_refusal(robot, objective, "liu-qiu-2015")
     if refusal:
         raise ValueError(refusal)
-    return solve_liu_qiu(robot, poses, model, objective, max_iterations)
+    return solve_liu_qiu(robot, poses, wrench, model, objective, max_iterations)
 
 
 # method name -> (function, default max_iterations)
@@ -138,7 +139,7 @@ METHODS = {
 
 def solve_tensions(robot: Robot, poses, *, model: str = "catenary",
                    objective: str = "min-variance", method: str = "newton-kkt",
-                   max_iterations: int | None = None) -> TensionResult:
+                   max_iterations: int | None = None, wrench=None) -> TensionResult:
     """Optimal bounded cable tensions at each pose of a batch.
 
     Parameters
@@ -156,6 +157,11 @@ def solve_tensions(robot: Robot, poses, *, model: str = "catenary",
         See the module notes.
     max_iterations : int, optional
         Per-pose iteration cap (default per method).
+    wrench : array_like (6,) or (N, 6), optional
+        The external wrench besides gravity ``[Fx, Fy, Fz, Mx, My, Mz]`` [N, N m] (world
+        frame, at the reference point), for every pose or one per pose, in place of the
+        robot's ``platform.wrench``: a motion's d'Alembert terms enter here
+        (:func:`explorer.physics.motion.effective_wrench`). A point mass takes no moment.
 
     Returns
     -------
@@ -186,12 +192,31 @@ def solve_tensions(robot: Robot, poses, *, model: str = "catenary",
         shapes = " or ".join(f"(N, {c}) or ({c},)" for c in columns)
         raise ValueError(f"poses must have shape {shapes} for this robot, got "
                          f"{tuple(poses.shape)}")
-    finite = np.all(np.isfinite(poses), axis=1)
+    wrench = _wrench_rows(robot, wrench, poses.shape[0])
+    finite = np.all(np.isfinite(poses), axis=1) & np.all(np.isfinite(wrench), axis=1)
     if not np.all(finite):
         safe = np.where(finite[:, None], poses, 0.0)
-        res = function(robot, safe, model, objective, int(max_iterations))
+        safe_wrench = np.where(finite[:, None], wrench, 0.0) if wrench.shape[0] > 1 else wrench
+        res = function(robot, safe, np.ascontiguousarray(safe_wrench), model, objective,
+                       int(max_iterations))
         return _mask_rows(res, ~finite, poses)
-    return function(robot, poses, model, objective, int(max_iterations))
+    return function(robot, poses, wrench, model, objective, int(max_iterations))
+
+
+def _wrench_rows(robot, wrench, n):
+    """The external wrench as a contiguous (1, 6) or (n, 6) array [N, N m]."""
+    if wrench is None:
+        return np.ascontiguousarray(robot.external_wrench[None, :])
+    wrench = np.asarray(wrench, dtype=float)
+    if wrench.ndim == 1:
+        wrench = wrench[None, :]
+    if wrench.ndim != 2 or wrench.shape[1] != 6 or wrench.shape[0] not in (1, n):
+        raise ValueError(f"wrench must have shape (6,) or ({n}, 6), got {wrench.shape}")
+    if not robot.rigid and np.any(wrench[:, 3:] != 0):
+        raise ValueError("wrench has a moment, but a point-mass platform cannot take one")
+    if n == 1 or wrench.shape[0] == 1:
+        wrench = wrench[:1]
+    return np.ascontiguousarray(wrench)
 
 
 def _mask_rows(res: TensionResult, bad, poses):

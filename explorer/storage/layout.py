@@ -29,8 +29,10 @@ __all__ = ["CHUNK_GLOB", "FIGURES", "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX"
 # The format of everything the explorer writes: parquet schema metadata (VERSION_KEY), the
 # manifest's "format_version". Readers refuse, and reruns will not mix, another version.
 # 1: the first; 2: the columns limit, limit_cable and clearance_i, the status
-# infeasible-clearance, and the sizing table's min_lowest_z (the old min_clearance).
-FORMAT_VERSION = "2"
+# infeasible-clearance, and the sizing table's min_lowest_z (the old min_clearance); 3: the
+# trajectories' motion columns (ax ... alpha_z, dynamics, horizontal_i, vertical_i), the
+# sizing pass's time series and its four-quadrant motor columns.
+FORMAT_VERSION = "3"
 VERSION_KEY = b"explorer.format_version"
 
 MANIFEST = "manifest.json"

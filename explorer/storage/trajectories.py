@@ -24,6 +24,8 @@ __all__ = ["PER_CABLE", "cable_rates", "trajectory_table", "write_mcap"]
 
 # per-cable column stem -> (unit, description)
 PER_CABLE = {
+    "horizontal": ("N", "horizontal tension H (constant along the cable)"),
+    "vertical": ("N", "vertical pull V on the platform at the attachment (up positive)"),
     "tension_platform": ("N", "tension at the platform end"),
     "tension_exit": ("N", "tension at the exit (pulley) end"),
     "length": ("m", "unstretched length"),
@@ -43,8 +45,31 @@ def cable_rates(t, length):
     return speed, np.gradient(speed, t, axis=0, edge_order=2)
 
 
-def trajectory_table(name, design_id, values, units, t, results) -> pa.Table:
-    """Rows of one trajectory x design, every model of ``results`` (model -> TensionResult)."""
+# motion column -> (Motion attribute, component, unit, description); the angular ones only
+# for a rigid platform
+MOTION = {
+    "ax": ("acceleration", 0, "m/s^2", "platform acceleration, x (of the reference point)"),
+    "ay": ("acceleration", 1, "m/s^2", "platform acceleration, y (of the reference point)"),
+    "az": ("acceleration", 2, "m/s^2", "platform acceleration, z (of the reference point)"),
+}
+ANGULAR = {
+    "wx": ("omega", 0, "rad/s", "platform angular velocity, x (world frame)"),
+    "wy": ("omega", 1, "rad/s", "platform angular velocity, y (world frame)"),
+    "wz": ("omega", 2, "rad/s", "platform angular velocity, z (world frame)"),
+    "alpha_x": ("alpha", 0, "rad/s^2", "platform angular acceleration, x (world frame)"),
+    "alpha_y": ("alpha", 1, "rad/s^2", "platform angular acceleration, y (world frame)"),
+    "alpha_z": ("alpha", 2, "rad/s^2", "platform angular acceleration, z (world frame)"),
+}
+
+
+def trajectory_table(name, design_id, values, units, t, results, motion,
+                     dynamics=True) -> pa.Table:
+    """Rows of one trajectory x design, every model of ``results`` (model -> TensionResult).
+
+    ``motion`` (:class:`~explorer.physics.motion.Motion`) gives the acceleration columns, the
+    path's kinematics; ``dynamics`` says whether the samples were solved with them (the
+    ``dynamics`` column).
+    """
     columns = {}
     meta = {}
 
@@ -81,6 +106,11 @@ def trajectory_table(name, design_id, values, units, t, results) -> pa.Table:
         for k, angle in enumerate(ANGLES):
             add(angle, np.concatenate([b[2].poses[:, 3 + k] for b in blocks]), "rad",
                 f"platform orientation, {angle} ({ROTATION})")
+    rigid = blocks[0][2].poses.shape[1] == 6
+    for col, (attr, k, unit, description) in {**MOTION, **(ANGULAR if rigid else {})}.items():
+        add(col, np.tile(getattr(motion, attr)[:, k], len(blocks)), unit, description)
+    add("dynamics", np.full(total, bool(dynamics)), "",
+        "solved with the platform's inertia (d'Alembert); false: quasi-statically")
     status = np.concatenate([b[2].status for b in blocks]).astype(np.int8)
     columns["status"] = pa.DictionaryArray.from_arrays(pa.array(status), pa.array(STATUS_NAMES))
     meta["status"] = {"unit": "", "description": "solver status"}
@@ -93,7 +123,8 @@ def trajectory_table(name, design_id, values, units, t, results) -> pa.Table:
         "the limit's cable, 1-based (0: no single cable)")
     add("cable_gap", np.concatenate([b[2].cable_gap for b in blocks]), "m",
         "smallest distance between two cables' curves (NaN unless environment.cable_gap)")
-    sources = {"tension_platform": lambda b: b[2].tension_platform,
+    sources = {"horizontal": lambda b: b[2].horizontal, "vertical": lambda b: b[2].vertical,
+               "tension_platform": lambda b: b[2].tension_platform,
                "tension_exit": lambda b: b[2].tension_exit,
                "length": lambda b: b[2].length,
                "stretched_length": lambda b: b[2].stretched_length, "speed": lambda b: b[3],
@@ -115,7 +146,8 @@ def _json_number(v):
 def message_schema(m: int, rigid: bool = False) -> dict:
     """JSON Schema of one MCAP message (SI units in the descriptions).
 
-    A rigid platform's messages also carry ``roll, pitch, yaw`` [rad].
+    A rigid platform's messages also carry ``roll, pitch, yaw`` [rad] and the angular
+    velocity and acceleration.
     """
     per_cable = {"type": "array", "minItems": m, "maxItems": m,
                  "items": {"type": ["number", "null"]}}
@@ -125,6 +157,10 @@ def message_schema(m: int, rigid: bool = False) -> dict:
              "z": {"type": "number", "description": "platform z [m]"},
              **({a: {"type": "number", "description": f"platform {a} [rad], "
                      f"{ROTATION}"} for a in ANGLES} if rigid else {}),
+             **{c: {"type": "number", "description": f"{d} [{u}]"}
+                for c, (_, _, u, d) in {**MOTION, **(ANGULAR if rigid else {})}.items()},
+             "dynamics": {"type": "boolean", "description": "solved with the platform's "
+                          "inertia; false: quasi-statically"},
              "feasible": {"type": "boolean"},
              "status": {"type": "string", "enum": list(STATUS_NAMES)},
              "limit": {"type": "string", "enum": list(LIMIT_NAMES),
@@ -160,8 +196,8 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
     n = table.num_rows
     rigid = all(a in data for a in ANGLES)
     per_cable = {stem: [data[f"{stem}_{i + 1}"] for i in range(m)]
-                 for stem in ("tension_platform", "tension_exit", "length", "stretched_length",
-                              "speed", "acceleration", "clearance")}
+                 for stem in PER_CABLE if stem not in ("epsilon", "omega")}
+    motion = [c for c in {**MOTION, **ANGULAR} if c in data]
     channels = {}
     try:
         with open(tmp, "wb") as fh:
@@ -186,6 +222,9 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
                 if rigid:
                     for a in ANGLES:
                         msg[a] = data[a][r]
+                for c in motion:
+                    msg[c] = data[c][r]
+                msg["dynamics"] = bool(data["dynamics"][r])
                 msg["feasible"] = bool(data["feasible"][r])
                 msg["status"] = data["status"][r]
                 msg["limit"] = data["limit"][r]

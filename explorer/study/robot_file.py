@@ -13,6 +13,9 @@ The contract::
         - [-0.5, -0.5, 0.5]
         - ...
       centre_of_mass: [0, 0, 0]    # body frame, m (rigid only; default the reference point)
+      inertia: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz]  # kg m^2, about the centre of mass, body
+                                   # frame, Ixy = -∫ x y dm (rigid only; positive definite;
+                                   # needed on trajectories that turn the platform)
     cable:
       density: 0.188        # kg/m
       min_tension: 10.0     # N
@@ -54,7 +57,7 @@ __all__ = ["environment_to_mapping", "load_robot", "read_yaml", "robot_from_mapp
 
 _TOP = {"name", "gravity", "platform", "cable", "exits", "environment"}
 _PLATFORM = {"mass"}
-_PLATFORM_OPTIONAL = {"attachments", "centre_of_mass", "wrench"}
+_PLATFORM_OPTIONAL = {"attachments", "centre_of_mass", "inertia", "wrench"}
 _CABLE = {"density", "min_tension", "max_tension"}
 _CABLE_OPTIONAL = {"stiffness"}
 _ENVIRONMENT = {"floor", "clearance"}
@@ -267,6 +270,14 @@ def robot_from_mapping(data, source: str = "robot") -> Robot:
             raise InputError(f"{where}platform.centre_of_mass needs platform.attachments "
                              "(a rigid platform)")
         com = _vector(where, "platform.centre_of_mass", platform["centre_of_mass"], 3, "m")
+    inertia = None
+    if "inertia" in platform:
+        if attachments is None:
+            raise InputError(f"{where}platform.inertia needs platform.attachments (a rigid "
+                             "platform; a point mass has no rotational inertia)")
+        ixx, iyy, izz, ixy, ixz, iyz = _vector(where, "platform.inertia", platform["inertia"],
+                                               6, "kg m^2")
+        inertia = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]
     for i in range(len(points)):
         for j in range(i):
             if points[i] == points[j]:
@@ -292,7 +303,8 @@ def robot_from_mapping(data, source: str = "robot") -> Robot:
         return Robot(exit_points=points, platform_mass=mass, cable_density=density,
                      min_tension=tmin, max_tension=tmax, gravity=gravity, name=name,
                      external_force=wrench[:3], external_moment=wrench[3:],
-                     attachments=attachments, centre_of_mass=com, cable_stiffness=stiffness,
+                     attachments=attachments, centre_of_mass=com, inertia=inertia,
+                     cable_stiffness=stiffness,
                      environment=environment)
     except ValueError as exc:
         raise InputError(f"{where}{exc}") from None

@@ -172,14 +172,21 @@ SCHEMA = (
         strict=True, description="time from `from` to `to`"),
     Key("trajectories[].waypoints", "list of list", unit="s, m", required=True,
         form="waypoints", description="`[[t, x, y, z], ...]`, at least 2, t strictly "
-                                      "increasing"),
+                                      "increasing; a rigid platform's may all be "
+                                      "`[t, x, y, z, roll, pitch, yaw]` (rad), the orientation "
+                                      "interpolated with the time law"),
     Key("trajectories[].profile", "str", default="constant", allowed=("constant", "smooth"),
         description="`constant`: constant speed on each segment (the paper's case); "
                     "`smooth`: a quintic time law on each segment, at rest at its ends"),
     Key("trajectories[].samples", "integer", required=True, lower=3,
         description="samples evenly spaced in time over the whole path"),
     Key("trajectories[].orientation", "list of number", unit="rad", default=(0, 0, 0),
-        description="rigid platform: `[roll, pitch, yaw]` held along the path"),
+        description="rigid platform: `[roll, pitch, yaw]` held along the path (unless the "
+                    "waypoints carry it)"),
+    Key("trajectories[].dynamics", "bool", default=True,
+        description="solve each sample with the platform's inertia (d'Alembert: the cables "
+                    "supply m (a - g) - F_ext, and a rigid platform's I alpha + omega x I omega); "
+                    "`false`: quasi-static, for comparison"),
     Key("chunk_size", "integer", default=200_000, lower=1,
         description="pose-solves per task; tasks should run for about a second"),
     Key("sizing", "mapping",

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..physics.motion import Motion, angular_rates, time_law
 from ..physics.robot import Robot
 from ..solvers.tension import method_refusal
 from .poses import read_poses
@@ -94,8 +95,13 @@ class Trajectory:
     """A path sampled in time: waypoints ``(t [s], x, y, z [m])`` and a time law.
 
     ``constant`` moves at constant speed along each segment (the velocity jumps at a
-    waypoint); ``smooth`` follows ``s(u) = 10 u^3 - 15 u^4 + 6 u^5`` on each segment, so that
-    it starts and stops at rest with finite acceleration.
+    waypoint, which is not modelled: its acceleration is zero); ``smooth`` follows
+    ``s(u) = 10 u^3 - 15 u^4 + 6 u^5`` on each segment, so that it starts and stops at rest
+    with finite acceleration (:func:`explorer.physics.motion.time_law`). A rigid platform's
+    waypoints may carry its orientation (``angles``, roll, pitch, yaw [rad] per waypoint),
+    interpolated with the same time law; otherwise it keeps ``orientation``. With
+    ``dynamics`` the samples are solved with the platform's inertia (d'Alembert), without it
+    quasi-statically.
     """
 
     name: str
@@ -104,23 +110,49 @@ class Trajectory:
     profile: str
     samples: int
     orientation: tuple     # roll, pitch, yaw [rad] (rigid platforms); default in the schema
+    angles: tuple | None = None   # per waypoint (roll, pitch, yaw) [rad], or None
+    dynamics: bool = True
 
-    def sample_poses(self, robot: Robot):
-        """Sample times (samples,) [s] and the robot's poses (with orientation if rigid)."""
-        t, positions = self.sample()
-        return t, with_orientation(robot, positions, self.orientation)
-
-    def sample(self):
-        """Sample times from the path's start (samples,) [s] and poses (samples, 3) [m]."""
+    def sample_motion(self, robot: Robot):
+        """Sample times (samples,) [s], poses (with orientation if rigid) and the Motion."""
         times = np.asarray(self.times, float)
         points = np.asarray(self.points, float)
         t = np.linspace(times[0], times[-1], self.samples)
         k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
-        u = (t - times[k]) / (times[k + 1] - times[k])
-        if self.profile == "smooth":
-            u = u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
-        poses = points[k] + u[:, None] * (points[k + 1] - points[k])
-        return t - times[0], poses
+        span = times[k + 1] - times[k]
+        s, ds, dds = time_law(self.profile, (t - times[k]) / span)
+
+        def interpolate(values):
+            step = values[k + 1] - values[k]
+            return (values[k] + s[:, None] * step, step * (ds / span)[:, None],
+                    step * (dds / span**2)[:, None])
+
+        positions, velocity, acceleration = interpolate(points)
+        zero = np.zeros_like(positions)
+        omega = alpha = zero
+        poses = positions
+        if robot.rigid:
+            if self.angles is None:
+                poses = with_orientation(robot, positions, self.orientation)
+            else:
+                angles, rates, accelerations = interpolate(np.asarray(self.angles, float))
+                poses = np.column_stack([positions, angles])
+                omega, alpha = angular_rates(angles, rates, accelerations)
+        return t - times[0], poses, Motion(velocity, acceleration, omega, alpha)
+
+    def sample_poses(self, robot: Robot):
+        """Sample times (samples,) [s] and the robot's poses (with orientation if rigid)."""
+        t, poses, _ = self.sample_motion(robot)
+        return t, poses
+
+    def sample(self):
+        """Sample times from the path's start (samples,) [s] and positions (samples, 3) [m]."""
+        times = np.asarray(self.times, float)
+        points = np.asarray(self.points, float)
+        t = np.linspace(times[0], times[-1], self.samples)
+        k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+        s, _, _ = time_law(self.profile, (t - times[k]) / (times[k + 1] - times[k]))
+        return t - times[0], points[k] + s[:, None] * (points[k + 1] - points[k])
 
 
 @dataclass(frozen=True)
@@ -360,21 +392,31 @@ def _trajectories(src, raw) -> tuple:
         samples = _within(src, f"{where}.samples",
                           _number(src, f"{where}.samples", item["samples"], integer=True),
                           key(f"{item_keys}.samples"))
+        angles = None
         if _form(src, where, item_keys, item) == "waypoints":
             wps = item["waypoints"]
             if not isinstance(wps, list) or len(wps) < 2:
                 _fail(src, f"{where}.waypoints must list at least 2 [t, x, y, z] points")
-            times, points = [], []
+            width = len(wps[0]) if isinstance(wps[0], list) and len(wps[0]) in (4, 7) else 4
+            times, points, turns = [], [], []
             for j, wp in enumerate(wps):
-                if not isinstance(wp, list) or len(wp) != 4:
-                    _fail(src, f"{where}.waypoints[{j}] must be [t, x, y, z] (s, m), got {wp!r}")
+                if not isinstance(wp, list) or len(wp) != width:
+                    form = ("[t, x, y, z] (s, m)" if width == 4 else
+                            "[t, x, y, z, roll, pitch, yaw] (s, m, rad), as the first")
+                    _fail(src, f"{where}.waypoints[{j}] must be {form}, got {wp!r}")
                 values = [_number(src, f"{where}.waypoints[{j}][{c}]", v)
                           for c, v in enumerate(wp)]
                 if times and values[0] <= times[-1]:
                     _fail(src, f"{where}.waypoints[{j}]: t must increase, got {values[0]:g} "
                                f"after {times[-1]:g} s")
                 times.append(values[0])
-                points.append(tuple(values[1:]))
+                points.append(tuple(values[1:4]))
+                turns.append(tuple(values[4:]))
+            if width == 7:
+                if "orientation" in item:
+                    _fail(src, f"{where}: give the orientation in the waypoints or in "
+                               f"{where}.orientation, not both")
+                angles = tuple(turns)
         else:
             duration = _within(src, f"{where}.duration",
                                _number(src, f"{where}.duration", item["duration"]),
@@ -384,8 +426,11 @@ def _trajectories(src, raw) -> tuple:
                       _point3(src, f"{where}.to", item["to"])]
         orientation = _angles(src, f"{where}.orientation",
                               item.get("orientation", default(f"{item_keys}.orientation")))
+        dynamics = _flag(src, f"{where}.dynamics",
+                         item.get("dynamics", default(f"{item_keys}.dynamics")))
         out.append(Trajectory(name=name, times=tuple(times), points=tuple(points),
-                              profile=profile, samples=samples, orientation=orientation))
+                              profile=profile, samples=samples, orientation=orientation,
+                              angles=angles, dynamics=dynamics))
     return tuple(out)
 
 
@@ -509,6 +554,16 @@ def load_study(path) -> Study:
     files = {"study": path, "robot": robot_path}
     workspace = _workspace(src, path, data["workspace"], robot, files)
     trajectories = _trajectories(src, data.get("trajectories") or default("trajectories"))
+    for i, traj in enumerate(trajectories):
+        turns = traj.angles is not None and len(set(traj.angles)) > 1
+        if traj.angles is not None and not robot.rigid:
+            _fail(src, f"trajectories[{i}].waypoints carry an orientation, but the robot's "
+                       "platform is a point mass (give platform.attachments in the robot file "
+                       "for a rigid one)")
+        if turns and traj.dynamics and robot.inertia is None:
+            _fail(src, f"trajectories[{i}] turns the platform: its dynamics need "
+                       f"platform.inertia in the robot file {robot_path} (or set "
+                       f"trajectories[{i}].dynamics: false)")
     sizing = None
     if data.get("sizing") is not None:
         sizing = _sizing(src, path, data["sizing"], files)
