@@ -18,6 +18,9 @@ gravity: 9.80665
 platform:
   mass: 400.0                 # kg
   centre_of_mass: [0, 0, -0.2]   # body frame, m: below the reference point (the box centre)
+  inertia: [108.3, 166.7, 208.3, 0, 0, 0]  # kg m^2 about the centre of mass, body frame: a
+                              # uniform 2 x 1.5 x 1 m box of 400 kg, m (b^2 + c^2) / 12 (an
+                              # estimate; weigh and swing the real platform)
   attachments:                # body frame, m: the 2 x 1.5 x 1 m box's corners (z +-0.5)
     - [-1.0,  0.75,  0.5]     # from mast (+x, +y), x-edge pulley: top
     - [ 1.0, -0.75, -0.5]     # from mast (+x, +y), y-edge pulley: bottom

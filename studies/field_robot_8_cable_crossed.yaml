@@ -20,13 +20,12 @@ workspace:                         # m; the platform level (roll = pitch = yaw =
   z: {min: 3, max: 18, num: 6}
   orientation: [0, 0, 0]           # rad
 trajectories:
-  - name: diagonal-turning         # corner to corner, yawed 0.3 rad
-    from: [-20, -12, 4]
-    to: [20, 12, 16]
-    duration: 20.0
-    orientation: [0, 0, 0.3]
+  - name: diagonal-turning         # corner to corner, turning from yaw 0 to 0.3 rad
+    waypoints:                     # [t s, x, y, z m, roll, pitch, yaw rad]
+      - [0, -20, -12, 4, 0, 0, 0]
+      - [20, 20, 12, 16, 0, 0, 0.3]
     samples: 101
-    profile: smooth
+    profile: smooth                # solved with the platform's inertia (dynamics: true)
 sizing:
   objective: min-variance          # the distribution the cables are checked with (above)
   safety_factor: 3.15              # Z_p of class M1 (docs/physics.md §8); raise for your duty

@@ -91,7 +91,8 @@ GRID_KEYS = {
     "cable.stiffness": GridKey("N", 0.0, True,
                                "axial stiffness EA of every cable (elastic catenary)",
                                "cable_stiffness"),
-    "platform.mass": GridKey("kg", 0.0, True, "platform mass", "platform_mass"),
+    "platform.mass": GridKey("kg", 0.0, True, "platform mass (a rigid platform's inertia "
+                             "scales with it)", "platform_mass"),
     "gravity": GridKey("m/s^2", 0.0, True, "gravitational acceleration", "gravity"),
     "exits.height": GridKey("m", None, False,
                             "moves every exit vertically so that the highest sits at this "

@@ -246,7 +246,8 @@ def apply_design(robot: Robot, values: dict) -> Robot:
 
     ``environment.*`` keys replace the robot's :class:`~explorer.physics.robot.Environment`
     (an ``attachment_radius`` that was not given follows the clearance); they raise
-    ValueError for a robot without one.
+    ValueError for a robot without one. ``platform.mass`` scales ``platform.inertia`` in
+    proportion: the same platform, its mass distribution scaled.
     """
     kw, environment = {}, {}
     exits = robot.exit_points.copy()
@@ -268,6 +269,8 @@ def apply_design(robot: Robot, values: dict) -> Robot:
             raise ValueError(f"unknown grid key {key_name!r}")
     if environment:
         kw["environment"] = replace(robot.environment, **environment)
+    if "platform_mass" in kw and robot.inertia is not None:
+        kw["inertia"] = robot.inertia * (float(kw["platform_mass"]) / robot.platform_mass)
     return replace(robot, exit_points=exits, **kw)
 
 
