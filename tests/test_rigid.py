@@ -280,8 +280,12 @@ def test_min_max_never_exceeds_min_variance(field_robot, camera_robot):
 def test_min_max_is_the_lp_optimum_for_straight_cables(field_robot):
     """Straight cables: min-max is the LP min t s.t. J x = W, T_min <= x <= t (HiGHS).
 
-    The kernel's answer is never below it and at most MINMAX_ACCURACY above it.
+    The kernel's answer is never below it and at most MINMAX_ACCURACY above it, plus the
+    LEXICOGRAPHIC_TOL that the second, min-variance stage of the lexicographic min-max may
+    add by definition (issue 14: within 1e-8 of the smallest largest tension).
     """
+    from explorer.solvers.tolerances import LEXICOGRAPHIC_TOL
+
     poses = _poses(np.random.default_rng(10), 60)
     r = solve_tensions(field_robot, poses, model="straight", objective="min-max")
     for p, pose in enumerate(poses):
@@ -293,7 +297,8 @@ def test_min_max_is_the_lp_optimum_for_straight_cables(field_robot):
                      bounds=[(100.0, 15000.0)] * 8 + [(0, None)], method="highs")
         assert lp.status == 0 and r.status[p] == OK
         got = np.max(r.tension_exit[p])
-        assert lp.fun * (1 - 1e-9) <= got <= lp.fun * (1 + MINMAX_ACCURACY)
+        assert (lp.fun * (1 - 1e-9) <= got
+                <= lp.fun * (1 + MINMAX_ACCURACY) * (1 + LEXICOGRAPHIC_TOL))
 
 
 def test_mid_range_is_potts_closed_form_for_straight_cables(field_robot):

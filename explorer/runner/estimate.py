@@ -17,7 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from ..solvers import solve_tensions
+from ..storage.layout import CASES
 from ..storage.study_tables import study_chunk_table
+from .paths import solve_required
 from ..study.spec import Study
 
 __all__ = ["Estimate", "cost_lines", "estimate_cost"]
@@ -78,22 +80,25 @@ def estimate_cost(study: Study, out_dir=None, workers: int | None = None,
         kw = dict(model=model, objective=study.objective, method=study.method)
         solve_tensions(robot, poses[:10], **kw)                     # load the kernel
         start = time.perf_counter()
-        result = solve_tensions(robot, poses, **kw)
+        result, case = solve_required(robot, poses, study.workspace.acceleration, **kw)
         per_pose += (time.perf_counter() - start) / len(poses) / len(study.models)
-        table = study_chunk_table(result, 0, study.design_values(0), study.grid_units)
+        table = study_chunk_table(result, 0, study.design_values(0), study.grid_units, case)
         buffer = io.BytesIO()
         pq.write_table(table, buffer, compression="snappy")
         nbytes += buffer.tell() / len(poses) / len(study.models)
     samples = sum(t.samples for t in study.trajectories) * study.n_designs * len(study.models)
     rows = study.n_rows + samples
+    # a required pose is solved once per case of the acceleration box, a sample once
+    cases = 1 if study.workspace.acceleration is None else len(CASES)
+    solves = study.n_rows + samples / cases
     tasks = -(-study.n_rows // study.chunk_size) + len(study.trajectories) * study.n_designs
-    seconds = per_pose * rows / (workers * EFFICIENCY) + PER_TASK * tasks / workers
+    seconds = per_pose * solves / (workers * EFFICIENCY) + PER_TASK * tasks / workers
     sizing = 0.0
     if study.sizing is not None:
         passes = len(study.sizing.catalogue) if study.sizing.select_cable else 1
         objective = study.sizing.objective or study.objective
         factor = 30.0 if objective == "min-max" and study.objective != "min-max" else 1.0
-        sizing = per_pose * factor * rows * passes / (workers * EFFICIENCY)
+        sizing = per_pose * factor * solves * passes / (workers * EFFICIENCY)
     where = Path(out_dir) if out_dir is not None else Path("reports") / study.name
     probe = where
     while not probe.exists() and probe != probe.parent:

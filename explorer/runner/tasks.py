@@ -13,7 +13,7 @@ from ..solvers import solve_tensions
 from ..storage.study_tables import chunk_path, study_chunk_table, write_chunk
 from ..study.spec import Study
 from . import faults
-from .paths import solve_path
+from .paths import solve_path, solve_required
 from .plan import chunk_segments, trajectory_chunk_id
 
 __all__ = ["solve_chunk", "solve_trajectory", "warm_up"]
@@ -37,9 +37,10 @@ def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
     for design, model, p0, p1 in chunk_segments(study, chunk):
         robot = study.design_robot(design)
         poses = study.workspace.poses(robot, p0, p1)
-        result = solve_tensions(robot, poses, model=model, objective=study.objective,
-                                method=study.method)
-        tables.append(study_chunk_table(result, design, study.design_values(design), units))
+        result, case = solve_required(robot, poses, study.workspace.acceleration, model=model,
+                                      objective=study.objective, method=study.method)
+        tables.append(study_chunk_table(result, design, study.design_values(design), units,
+                                        case))
         _add_counts(counts.setdefault(str(design), {}), result.counts())
         _add_counts(limits.setdefault(str(design), {}), result.limit_counts())
         rows += p1 - p0

@@ -451,7 +451,9 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     mass [m] of a rigid platform (``rigid``); ``weight`` = m g [N]; ``wrench`` (1, 6) or
     (N, 6) the external wrench besides gravity [N, N m], one for every pose or one per pose
     (with the d'Alembert terms of a motion, :mod:`explorer.physics.motion`); ``w`` (m,) [N/m] is zero for the massless straight model;
-    ``ea`` (m,) [N] is ``inf`` for inextensible cables; ``tmin``, ``tmax`` (m,) [N];
+    ``ea`` (m,) [N] is ``inf`` for inextensible cables; ``tmin`` (m,) [N]; ``tmax`` (1, m)
+    or (N, m) [N], for every pose or one row per pose (the second stage of a lexicographic
+    min-max caps each pose at its own optimum, :mod:`explorer.solvers.tension`);
     ``objective`` a code of :mod:`explorer.solvers._newton`; ``interior`` and ``min_max``
     True or None (see :func:`_solve_poses`). ``env`` is None (no environment: no clearance
     code is compiled in) or ``[floor, clearance, attachment radius, cable gap]`` [m] (the
@@ -469,7 +471,7 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     m = exits.shape[0]
     n = 6 if rigid else 3
     size_t = m + 1 + n
-    owned = (np.empty((17, m)), np.empty((8, m)), np.empty((2, n, m)), np.empty((3, n)),
+    owned = (np.empty((18, m)), np.empty((8, m)), np.empty((2, n, m)), np.empty((3, n)),
              np.empty((m, 3)), np.empty((3, 3)), np.empty((size_t, size_t)),
              np.empty(size_t), np.empty(size_t), np.empty(cables_gap_work_size(m)),
              np.zeros(2, dtype=np.int64))
@@ -487,6 +489,15 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     _solve_poses(poses, exits, attach, com, weight, wrench, bool(rigid), w, stiff, tmin, tmax,
                  int(objective), int(max_iter), out, allocate(m, n, schur), owned, interior,
                  None if interior else True, min_max, env, np.ascontiguousarray(boxes))
+
+
+@numba.njit(cache=True, inline="always")
+def _same(a):
+    """True when every entry of ``a`` equals the first."""
+    for i in range(a.shape[0]):
+        if a[i] != a[0]:
+            return False
+    return True
 
 
 @numba.njit(cache=True, error_model="numpy", nogil=True)
@@ -541,11 +552,12 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     straight_ea = _like(ea, inf_ea)
     ea = borrowed_or_none(ea)
     tmin = borrowed(tmin)
-    tmax = borrowed(tmax)
-    same_tmax = True
+    tmax_rows = borrowed(tmax)
+    tmax = vectors[17]
     for i in range(m):
-        if tmax[i] != tmax[0]:
-            same_tmax = False
+        tmax[i] = tmax_rows[0, i]
+    same_tmax = _same(tmax)
+    per_pose_tmax = tmax_rows.shape[0] > 1
     for i in range(m):
         raised[i] = 0.0
     roofs = False
@@ -555,6 +567,10 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                 roofs = True
     gap_check = env is not None and math.isfinite(env[3])
     for p in range(N):
+        if per_pose_tmax:
+            for i in range(m):
+                tmax[i] = tmax_rows[p, i]
+            same_tmax = _same(tmax)
         out.limit[p] = LIMIT_NONE
         out.limit_cable[p] = 0
         out.cable_gap[p] = np.nan

@@ -26,7 +26,7 @@ from ._liu_qiu import solve_liu_qiu
 from ._newton import MID_RANGE, MIN_MAX, MIN_NORM, MIN_VARIANCE
 from .result import TensionResult
 from .status import INFEASIBLE_BOUNDS, INFEASIBLE_CLEARANCE, LIMIT_CLEARANCE, NOT_CONVERGED, OK
-from .tolerances import FIXED_POINT_ITERATIONS, NEWTON_ITERATIONS
+from .tolerances import FIXED_POINT_ITERATIONS, LEXICOGRAPHIC_TOL, NEWTON_ITERATIONS
 
 __all__ = ["METHODS", "MODELS", "OBJECTIVES", "OBJECTIVE_DESCRIPTIONS", "method_refusal",
            "solve_tensions"]
@@ -58,8 +58,11 @@ def _kernel_output(N, m):
         **{k: np.empty((N, m)) for k in _kernel.KernelOutput._fields[6:]})
 
 
-def _run_kernel(robot, full, wrench, model, objective, max_iterations, environment):
+def _run_kernel(robot, full, wrench, model, objective, max_iterations, environment,
+                tmax=None, family=None):
     N, m = full.shape[0], robot.n_cables
+    if tmax is None:
+        tmax = robot.max_tension[None, :]
     out = _kernel_output(N, m)
     attach = robot.attachments if robot.rigid else np.zeros((m, 3))
     env = boxes = None
@@ -68,13 +71,50 @@ def _run_kernel(robot, full, wrench, model, objective, max_iterations, environme
         env = np.array([environment.floor, environment.clearance, environment.radius,
                         np.nan if gap is None else gap])
         boxes = environment.boxes
-    solve_batch = _kernel.kernel_for(robot.rigid, robot.elastic, OBJECTIVES[objective])
+    solve_batch = family or _kernel.kernel_for(robot.rigid, robot.elastic, OBJECTIVES[objective])
     solve_batch(full, robot.exit_points, np.ascontiguousarray(attach),
                 robot.centre_of_mass, robot.platform_mass * robot.gravity,
                 wrench, robot.rigid, _weights(robot, model),
                 np.ascontiguousarray(robot.cable_stiffness), robot.min_tension,
-                robot.max_tension, OBJECTIVES[objective], max_iterations, out, env, boxes)
+                np.ascontiguousarray(tmax), OBJECTIVES[objective], max_iterations, out, env,
+                boxes)
     return out
+
+
+def _rows(a, rows):
+    """Rows ``rows`` of a per-pose array, or the array itself when it holds one row."""
+    return a if a.shape[0] == 1 else np.ascontiguousarray(a[rows])
+
+
+def _lexicographic(robot, full, wrench, model, out, max_iterations):
+    """The second stage of min-max: among the distributions whose largest tension is within
+    ``LEXICOGRAPHIC_TOL`` of the optimum t*, the min-variance one (docs/physics.md §5).
+
+    Re-solves the ``ok`` rows of ``out`` with min-variance and every cable's largest tension
+    capped at ``min(T_max, t* (1 + LEXICOGRAPHIC_TOL))``, by the interior strategy for every
+    robot: the first stage's answer lies strictly inside the capped box, and where several
+    cables share t* the active-set strategy meets more active bounds than the box's thin
+    slab has room for (on the crossed 8-cable robot it settled 13 % of the rows, the barrier
+    all). Where that solve is ``ok`` its distribution replaces the first stage's (the row
+    keeps the first stage's limit); where it is not, the first stage's answer stays.
+    Returns the number of rows the second stage did not settle.
+    """
+    rows = np.flatnonzero(out.status == OK)
+    if rows.size == 0:
+        return 0
+    t_star = np.max(np.maximum(out.tension_platform[rows], out.tension_exit[rows]), axis=1)
+    cap = np.minimum(robot.max_tension[None, :],
+                     (t_star * (1.0 + LEXICOGRAPHIC_TOL))[:, None])
+    second = _run_kernel(robot, np.ascontiguousarray(full[rows]), _rows(wrench, rows), model,
+                         "min-variance", max_iterations, robot.environment, cap,
+                         _kernel.solve_batch_interior)
+    done = second.status == OK
+    target = rows[done]
+    for name in ("residual", "cable_gap", "horizontal", "vertical", "tension_platform",
+                 "tension_exit", "length", "lowest_z", "stretched_length", "clearance"):
+        getattr(out, name)[target] = getattr(second, name)[done]
+    out.iterations[rows] += second.iterations
+    return int(np.sum(~done))
 
 
 def _solve_engine(robot, poses, wrench, model, objective, max_iterations):
@@ -89,9 +129,8 @@ def _solve_engine(robot, poses, wrench, model, objective, max_iterations):
         # where the pose is feasible without them (docs/physics.md §9)
         rows = np.flatnonzero(out.status == INFEASIBLE_BOUNDS)
         if rows.size:
-            sub = wrench if wrench.shape[0] == 1 else np.ascontiguousarray(wrench[rows])
-            free = _run_kernel(robot, np.ascontiguousarray(full[rows]), sub, model, objective,
-                               max_iterations, None)
+            free = _run_kernel(robot, np.ascontiguousarray(full[rows]), _rows(wrench, rows),
+                               model, objective, max_iterations, None)
             cleared = rows[free.status == OK]
             out.status[cleared] = INFEASIBLE_CLEARANCE
             out.limit_cable[cleared] = np.where(out.limit[cleared] == LIMIT_CLEARANCE,
@@ -102,6 +141,8 @@ def _solve_engine(robot, poses, wrench, model, objective, max_iterations):
             bounds = free.status == INFEASIBLE_BOUNDS
             out.limit[rows[bounds]] = free.limit[bounds]
             out.limit_cable[rows[bounds]] = free.limit_cable[bounds]
+    if objective == "min-max":
+        _lexicographic(robot, full, wrench, model, out, max_iterations)
     return TensionResult(poses=poses, model=model, objective=objective, method="newton-kkt",
                          **out._asdict())
 

@@ -17,6 +17,10 @@ FINAL_RESIDUAL_FACTOR = 10.0
 #: A bound is met when violated by less than ``BOUND_TOL T_max`` [N] (round-off of the
 #: catenary's tensions, ~1e-13 relative, far inside).
 BOUND_TOL = 1e-9
+#: Lexicographic min-max: the second stage (min-variance) keeps every cable's largest tension
+#: within this fraction of the first stage's optimum t* (so the largest tension is t* to
+#: 1e-8, and the distribution is unique and continuous along a smooth path).
+LEXICOGRAPHIC_TOL = 1e-8
 
 # -- Newton on the KKT conditions ---------------------------------------------------------
 #: Default per-pose iteration cap of ``newton-kkt`` (free and active-set Newton; typically 2

@@ -35,6 +35,12 @@ __all__ = ["CHUNK_GLOB", "FIGURES", "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX"
 FORMAT_VERSION = "3"
 VERSION_KEY = b"explorer.format_version"
 
+#: The cases of an acceleration requirement (``workspace.acceleration``), in the order a
+#: failing pose reports the first: the static case, then the box's 8 corners (the signs of
+#: ax, ay, az); the ``case`` column's values
+CASES = ("static", "+x+y+z", "+x+y-z", "+x-y+z", "+x-y-z", "-x+y+z", "-x+y-z", "-x-y+z",
+         "-x-y-z")
+
 MANIFEST = "manifest.json"
 STUDY_JSON = "study.json"
 RESULTS = "results"                          # workspace chunks

@@ -17,7 +17,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..errors import InputError
-from .layout import CHUNK_GLOB, FORMAT_VERSION, VERSION_KEY, chunk_file, temporary_path
+from .layout import CASES, CHUNK_GLOB, FORMAT_VERSION, VERSION_KEY, chunk_file, temporary_path
 from .parquet import atomic_write_table, result_table
 
 __all__ = ["chunk_path", "finished_chunks", "study_chunk_table", "write_chunk", "write_json"]
@@ -30,8 +30,13 @@ def chunk_path(chunk_dir, chunk: int | str) -> Path:
     return Path(chunk_dir) / chunk_file(chunk)
 
 
-def study_chunk_table(result, design_id: int, values: dict, units: dict) -> pa.Table:
-    """Build the table of one (design, model) segment with the study's leading columns."""
+def study_chunk_table(result, design_id: int, values: dict, units: dict,
+                      case=None) -> pa.Table:
+    """Build the table of one (design, model) segment with the study's leading columns.
+
+    ``case`` (N,) holds indices into :data:`~.layout.CASES` (default: every row ``static``):
+    which case of the acceleration requirement each row is (docs/physics.md §10).
+    """
     table = result_table(result)
     n = table.num_rows
     lead = [(pa.field("design_id", pa.int32(), metadata={"unit": "", "description":
@@ -45,6 +50,12 @@ def study_chunk_table(result, design_id: int, values: dict, units: dict) -> pa.T
                                            pa.array([result.model]))
     lead.append((pa.field("model", model.type, metadata={"unit": "", "description":
                           "cable model"}), model))
+    codes = np.zeros(n, dtype=np.int8) if case is None else np.asarray(case, dtype=np.int8)
+    cases = pa.DictionaryArray.from_arrays(pa.array(codes), pa.array(CASES))
+    lead.append((pa.field("case", cases.type, metadata={
+        "unit": "", "description": "the row's case of workspace.acceleration: static, or the "
+        "corner (+x+y+z ...) with the largest upper-end tension, or the first that fails"}),
+        cases))
     fields = [f for f, _ in lead] + list(table.schema)
     arrays = [a for _, a in lead] + list(table.columns)
     meta = {k: v for k, v in (table.schema.metadata or {}).items()

@@ -155,6 +155,10 @@ SCHEMA = (
         description="rigid platform: `[roll, pitch, yaw]` of every grid pose, "
                     "R = Rz(yaw) Ry(pitch) Rx(roll) (roll about world x first, then pitch "
                     "about world y, then yaw about world z)"),
+    Key("workspace.acceleration", "list of number", unit="m/s^2",
+        description="`[ax, ay, az]` >= 0: half-widths of a box of platform accelerations "
+                    "every pose must hold; each pose is solved for the static case and the "
+                    "box's 8 corners (column `case`), ok only when all 9 are"),
     Key("workspace.points", "path", form="points",
         description="CSV or parquet file with columns x, y, z [m] (and, for a rigid platform, "
                     "roll, pitch, yaw [rad]; zero when absent), relative to the study file "

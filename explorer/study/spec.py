@@ -57,6 +57,7 @@ class Workspace:
     relative: bool = False
     points: np.ndarray | None = None      # (N, 3), or (N, 6) for a rigid platform
     orientation: tuple = (0.0, 0.0, 0.0)  # roll, pitch, yaw [rad] of grid poses
+    acceleration: tuple | None = None     # half-widths [m/s^2] of the required box, or None
 
     def poses(self, robot: Robot, start: int = 0, stop: int | None = None) -> np.ndarray:
         """Poses ``start:stop`` for one design's robot: (N, 3) [m], (N, 6) [m, rad] if rigid.
@@ -497,12 +498,28 @@ def _grid(src, raw) -> tuple:
     return tuple(grid)
 
 
+def _acceleration(src, ws):
+    if "acceleration" not in ws:
+        return None
+    value = ws["acceleration"]
+    if not isinstance(value, list) or len(value) != 3:
+        _fail(src, f"workspace.acceleration must be [ax, ay, az] in m/s^2, got {value!r}")
+    box = tuple(_number(src, f"workspace.acceleration[{j}]", v) for j, v in enumerate(value))
+    for j, v in enumerate(box):
+        if not v >= 0:
+            _fail(src, f"workspace.acceleration[{j}] must be >= 0 m/s^2 (a half-width), "
+                       f"got {v:g}")
+    return box
+
+
 def _workspace(src, path, raw, robot, files) -> Workspace:
     ws = _mapping(src, "workspace", raw, children("workspace"))
+    acceleration = _acceleration(src, ws)
     if _form(src, "workspace", "workspace", ws) == "points":
         pts_path = _resolve(path, ws["points"], src, "workspace.points")
         files["points"] = pts_path
-        return Workspace(points=read_poses(pts_path, orientation=robot.rigid))
+        return Workspace(points=read_poses(pts_path, orientation=robot.rigid),
+                         acceleration=acceleration)
     relative = _flag(src, "workspace.relative", ws.get("relative", default("workspace.relative")))
     axes = []
     for axis in "xyz":
@@ -520,7 +537,8 @@ def _workspace(src, path, raw, robot, files) -> Workspace:
         axes.append((lo, hi, num))
     orientation = _angles(src, "workspace.orientation",
                           ws.get("orientation", default("workspace.orientation")))
-    return Workspace(axes=tuple(axes), relative=relative, orientation=orientation)
+    return Workspace(axes=tuple(axes), relative=relative, orientation=orientation,
+                     acceleration=acceleration)
 
 
 def load_study(path) -> Study:

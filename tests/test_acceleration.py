@@ -1,0 +1,169 @@
+"""Acceleration requirements over the workspace (workspace.acceleration) and the lexicographic
+min-max distribution."""
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from explorer.cli import main
+from explorer.physics import Robot
+from explorer.physics.motion import Motion, effective_wrench
+from explorer.runner import run_study
+from explorer.runner.paths import case_accelerations, solve_required
+from explorer.solvers import solve_tensions
+from explorer.storage.layout import CASES
+from explorer.study.robot_file import load_robot
+from explorer.study.spec import load_study
+
+from .conftest import ROOT
+
+PITCH_ROBOT = ROOT / "configs" / "pitch_camera_4_cable.yaml"
+SQUARE = Robot(exit_points=[[0, 0, 30], [40, 0, 30], [40, 40, 30], [0, 40, 30]],
+               platform_mass=30.0, cable_density=0.1, min_tension=1.0, max_tension=1e5,
+               gravity=9.81)
+
+
+def test_cases_and_their_accelerations():
+    """The 9 cases in the issue's order, each corner's signs those of its name."""
+    assert CASES == ("static", "+x+y+z", "+x+y-z", "+x-y+z", "+x-y-z", "-x+y+z", "-x+y-z",
+                     "-x-y+z", "-x-y-z")
+    a = case_accelerations([1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(a[0], 0)
+    np.testing.assert_array_equal(a[1], [1, 2, 3])
+    np.testing.assert_array_equal(a[6], [-1, 2, -3])
+
+
+def test_vertical_box_on_a_symmetric_robot():
+    """On the square robot's axis a box [0, 0, 3] m/s^2: the worst case is the first +z
+    corner, every tension the static one times (g + 3)/g (the cables supply m (g + a_z)
+    along the same directions)."""
+    poses = np.array([[20.0, 20.0, 10.0], [20.0, 20.0, 20.0]])
+    result, case = solve_required(SQUARE, poses, (0.0, 0.0, 3.0), model="straight",
+                                  objective="min-variance")
+    static = solve_tensions(SQUARE, poses, model="straight")
+    assert [CASES[c] for c in case] == ["+x+y+z", "+x+y+z"]
+    np.testing.assert_allclose(result.tension_platform,
+                               static.tension_platform * (9.81 + 3.0) / 9.81, rtol=1e-10)
+
+
+def test_a_box_beyond_free_fall_fails_at_its_first_downward_corner():
+    """Accelerating down faster than g needs straight cables that push: the first failing
+    case in order is +x+y-z, and the pose is not ok. (Sagging cables can pull the platform
+    down with their own weight, so the straight model makes the case.)"""
+    result, case = solve_required(SQUARE, np.array([[20.0, 20.0, 10.0]]), (1.0, 1.0, 12.0),
+                                  model="straight", objective="min-variance")
+    assert result.status[0] != 0 and CASES[case[0]] == "+x+y-z"
+
+
+def test_straight_corners_bound_the_whole_box():
+    """Straight cables: the wrenches bounded tensions balance form a convex set, so where
+    the 8 corners are feasible every acceleration inside the box is, and min-max's largest
+    tension inside stays below the corners' largest (docs/physics.md §10): checked on 300
+    random accelerations at 3 poses of the pitch robot."""
+    robot = load_robot(PITCH_ROBOT)
+    poses = np.array([[40.0, 30.0, 10.0], [62.5, 45.0, 5.0], [90.0, 60.0, 18.0]])
+    box = (2.0, 2.0, 3.0)
+    corners, case = solve_required(robot, poses, box, model="straight", objective="min-max")
+    assert np.all(corners.status == 0)
+    worst = np.max(np.maximum(corners.tension_platform, corners.tension_exit), axis=1)
+    rng = np.random.default_rng(3)
+    for p, pose in enumerate(poses):
+        acc = rng.uniform(-1, 1, (300, 3)) * np.array(box)
+        many = np.repeat(pose[None], 300, axis=0)
+        zero = np.zeros((300, 3))
+        res = solve_tensions(robot, many, model="straight", objective="min-max",
+                             wrench=effective_wrench(robot, many, Motion(zero, acc, zero,
+                                                                         zero)))
+        assert np.all(res.status == 0)
+        inside = np.max(np.maximum(res.tension_platform, res.tension_exit), axis=1)
+        assert np.max(inside) <= worst[p] * (1 + 1e-8)
+
+
+def _study(tmp_path, **workspace):
+    data = {"name": "acc", "robot": str(PITCH_ROBOT), "models": ["catenary", "straight"],
+            "workspace": {"x": {"min": 30, "max": 90, "num": 3},
+                          "y": {"min": 30, "max": 60, "num": 2},
+                          "z": {"min": 6, "max": 18, "num": 2}, **workspace}}
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def test_study_rows_carry_their_case(tmp_path):
+    """Without workspace.acceleration every row is `static`; with one, each row is its
+    worst corner (the static case never exceeds every corner of a box around zero for
+    straight cables) and its tensions are that corner's solve."""
+    run_study(load_study(_study(tmp_path)), tmp_path / "a", workers=1)
+    plain = pd.read_parquet(tmp_path / "a" / "results")
+    assert set(plain["case"]) == {"static"}
+    study = load_study(_study(tmp_path, acceleration=[2.0, 2.0, 3.0]))
+    run_study(study, tmp_path / "b", workers=1)
+    rows = pd.read_parquet(tmp_path / "b" / "results")
+    assert len(rows) == len(plain) and "static" not in set(rows["case"])
+    robot = study.robot
+    for _, row in rows[rows.model == "straight"].head(4).iterrows():
+        a = case_accelerations([2.0, 2.0, 3.0])[CASES.index(row["case"])]
+        pose = np.array([[row.x, row.y, row.z]])
+        zero = np.zeros((1, 3))
+        one = solve_tensions(robot, pose, model="straight",
+                             wrench=effective_wrench(robot, pose, Motion(zero, a[None], zero,
+                                                                         zero)))
+        assert one.tension_exit[0, 0] == pytest.approx(row["tension_exit_1"], rel=1e-12)
+
+
+@pytest.mark.parametrize("value,message", [
+    ([1, 2], "workspace.acceleration must be [ax, ay, az]"),
+    ([1, -2, 3], "workspace.acceleration[1] must be >= 0"),
+    ([1, "x", 3], "workspace.acceleration[1]"),
+])
+def test_bad_acceleration_is_refused(tmp_path, capsys, value, message):
+    """A malformed workspace.acceleration: exit 2, the key named, nothing written."""
+    path = _study(tmp_path, acceleration=value)
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_min_max_is_lexicographic():
+    """min-max keeps the smallest largest tension (to 1e-8 relative: the first stage's
+    optimum, docs/physics.md §5) and among those distributions takes the min-variance one:
+    along the pitch robot's touchline move its variance of H is never above the first
+    stage's answer's."""
+    from explorer.solvers import tension
+
+    robot = load_robot(PITCH_ROBOT)
+    x = np.linspace(42.5, 82.5, 81)
+    poses = np.column_stack([x, np.full_like(x, 13.0), np.full_like(x, 18.0)])
+    res = solve_tensions(robot, poses, objective="min-max")
+    assert np.all(res.status == 0)
+    wrench = np.ascontiguousarray(robot.external_wrench[None, :])
+    first = tension._run_kernel(robot, poses, wrench, "catenary", "min-max", 50,
+                                robot.environment)
+    top = np.max(np.maximum(res.tension_platform, res.tension_exit), axis=1)
+    top_first = np.max(np.maximum(first.tension_platform, first.tension_exit), axis=1)
+    np.testing.assert_allclose(top, top_first, rtol=1.01e-8)
+    assert np.all(np.var(res.horizontal, axis=1) <= np.var(first.horizontal, axis=1)
+                  * (1 + 1e-9))
+
+
+def test_min_max_cable_speeds_follow_the_geometry():
+    """Issue 14's criterion: on the pitch robot, two 40 m moves in 6 s with the smooth law
+    (across the centre at z 10 m, along the touchline at y 13 m, z 18 m), solved with the
+    head's inertia, the catenary min-max cable speeds stay within 1.2x the straight-cable
+    speeds (which are the geometry's own)."""
+    from explorer.runner.paths import solve_path
+    from explorer.storage.trajectories import cable_rates
+    from explorer.study.spec import Trajectory
+
+    robot = load_robot(PITCH_ROBOT)
+    for points in ([[42.5, 45, 10], [82.5, 45, 10]], [[42.5, 13, 18], [82.5, 13, 18]]):
+        traj = Trajectory(name="move", times=(0.0, 6.0), points=tuple(map(tuple, points)),
+                          profile="smooth", samples=121, orientation=(0.0, 0.0, 0.0))
+        peak = {}
+        for model in ("catenary", "straight"):
+            t, _, res = solve_path(robot, traj, model=model, objective="min-max")
+            assert np.all(res.status == 0)
+            peak[model] = np.max(np.abs(cable_rates(t, res.length)[0]))
+        assert peak["catenary"] <= 1.2 * peak["straight"]
