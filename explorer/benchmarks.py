@@ -107,6 +107,32 @@ def _rigid_rows(rows, rigid_robot_path, n_poses):
         rows.append((label, count, seconds, notes))
 
 
+def _motion_rows(rows, robot, poses, static_s):
+    """The lexicographic min-max against its first stage, and a 9-case acceleration box."""
+    from .runner.paths import solve_required
+    from .solvers import solve_tensions, tension
+
+    n = max(1000, len(poses) // 10)
+    sub = np.ascontiguousarray(poses[:n])
+    wrench = np.ascontiguousarray(robot.external_wrench[None, :])
+    solve_tensions(robot, sub[:100], objective="min-max")      # load the compiled kernels
+    first_s, _ = _time(lambda: tension._run_kernel(robot, sub, wrench, "catenary", "min-max",
+                                                   50, robot.environment))
+    seconds, res = _time(lambda: solve_tensions(robot, sub, objective="min-max"))
+    rows.append(("newton-kkt, catenary, min-max (lexicographic: + min-variance within "
+                 "t* (1 + 1e-8))", n, seconds,
+                 f"ok {res.counts()['ok']}/{n}; {seconds / first_s:.2f}x its first stage "
+                 f"alone ({1e6 * first_s / n:.1f} us/pose)"))
+    box = (2.0, 2.0, 3.0)
+    solve_required(robot, sub[:100], box, model="catenary", objective="min-variance")
+    seconds, (res, _) = _time(lambda: solve_required(robot, poses, box, model="catenary",
+                                                     objective="min-variance"))
+    rows.append((f"workspace.acceleration {list(box)} m/s^2: static + 8 corners, catenary, "
+                 "min-variance", len(poses), seconds,
+                 f"ok {res.counts()['ok']}/{len(poses)}; {seconds / static_s:.2f}x the static "
+                 "row"))
+
+
 def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1_000,
                    end_to_end=True) -> str:
     """Run the benchmark rows and return the table as text."""
@@ -133,6 +159,7 @@ def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1
     kernel_s, result = kernel_row("newton-kkt, catenary, min-variance")
     kernel_row("newton-kkt, straight, min-variance", model="straight")
     kernel_row("newton-kkt, catenary, min-norm", objective="min-norm")
+    _motion_rows(rows, robot, poses, kernel_s)
     plain = robot
     for label, environment in environments.items():
         robot = replace(plain, environment=environment)

@@ -148,22 +148,70 @@ def test_min_max_is_lexicographic():
                   * (1 + 1e-9))
 
 
-def test_min_max_cable_speeds_follow_the_geometry():
-    """Issue 14's criterion: on the pitch robot, two 40 m moves in 6 s with the smooth law
-    (across the centre at z 10 m, along the touchline at y 13 m, z 18 m), solved with the
-    head's inertia, the catenary min-max cable speeds stay within 1.2x the straight-cable
-    speeds (which are the geometry's own)."""
+def test_envelope_equals_nine_explorer_solve_runs(tmp_path):
+    """The 9-case envelope of a study equals 9 separate `explorer solve` runs, each with the
+    robot file's platform.wrench set to the case's d'Alembert force -m a (point mass: the
+    cables then supply m (a - g)), in status and worst tension: the row's status is ok only
+    when all 9 are, and its worst tension is the largest of the 9 (or the first failing
+    case's status)."""
+    box = [6.0, 6.0, 4.0]
+    study = load_study(_study(tmp_path, acceleration=box))
+    run_study(study, tmp_path / "run", workers=1)
+    rows = pd.read_parquet(tmp_path / "run" / "results")
+    rows = rows[rows.model == "catenary"].reset_index(drop=True)
+    pd.DataFrame({"x": rows.x, "y": rows.y, "z": rows.z}).to_csv(tmp_path / "p.csv",
+                                                                 index=False)
+    spec = yaml.safe_load(PITCH_ROBOT.read_text())
+    mass = spec["platform"]["mass"]
+    statuses, worst = [], []
+    for k, a in enumerate(case_accelerations(box)):
+        spec["platform"]["wrench"] = [float(-mass * v) for v in a] + [0.0, 0.0, 0.0]
+        robot_path = tmp_path / f"robot{k}.yaml"
+        robot_path.write_text(yaml.safe_dump(spec))
+        out = tmp_path / f"case{k}.parquet"
+        assert main(["solve", str(robot_path), "--poses", str(tmp_path / "p.csv"),
+                     "--out", str(out)]) == 0
+        one = pd.read_parquet(out)
+        statuses.append(one.status.astype(str).to_numpy())
+        upper = np.maximum(one.filter(like="tension_platform_").to_numpy(),
+                           one.filter(like="tension_exit_").to_numpy())
+        worst.append(np.max(upper, axis=1))
+    statuses, worst = np.array(statuses), np.array(worst)
+    all_ok = np.all(statuses == "ok", axis=0)
+    assert 0 < np.sum(all_ok) < len(rows)          # the box fails some poses, not all
+    np.testing.assert_array_equal(rows.status.astype(str) == "ok", all_ok)
+    got = np.max(np.maximum(rows.filter(like="tension_platform_").to_numpy(),
+                            rows.filter(like="tension_exit_").to_numpy()), axis=1)
+    np.testing.assert_allclose(got[all_ok], np.max(worst[:, all_ok], axis=0), rtol=1e-12)
+    first = np.argmax(statuses != "ok", axis=0)
+    for p in np.flatnonzero(~all_ok):
+        assert rows.loc[p, "case"] == CASES[first[p]]
+        assert str(rows.loc[p, "status"]) == statuses[first[p], p]
+
+
+@pytest.mark.parametrize("objective", ["min-variance", "min-norm", "mid-range", "min-max"])
+def test_cable_speeds_along_smooth_paths(objective):
+    """Continuity along smooth paths: on the pitch robot's two camera moves (40 m in 6 s,
+    smooth law, with the head's inertia) the catenary cable speeds stay within 1.2x the
+    straight-cable speeds, the geometry's own, for every objective, except mid-range along
+    the touchline, documented (docs/physics.md §5): there a slack cable's tension reaches
+    T_min and its length steps 3.6 m in one sample (41.7 m/s against 11.8 m/s)."""
     from explorer.runner.paths import solve_path
     from explorer.storage.trajectories import cable_rates
     from explorer.study.spec import Trajectory
 
     robot = load_robot(PITCH_ROBOT)
-    for points in ([[42.5, 45, 10], [82.5, 45, 10]], [[42.5, 13, 18], [82.5, 13, 18]]):
+    paths = {"centre": [[42.5, 45, 10], [82.5, 45, 10]],
+             "touchline": [[42.5, 13, 18], [82.5, 13, 18]]}
+    for name, points in paths.items():
         traj = Trajectory(name="move", times=(0.0, 6.0), points=tuple(map(tuple, points)),
                           profile="smooth", samples=121, orientation=(0.0, 0.0, 0.0))
         peak = {}
         for model in ("catenary", "straight"):
-            t, _, res = solve_path(robot, traj, model=model, objective="min-max")
+            t, _, res = solve_path(robot, traj, model=model, objective=objective)
             assert np.all(res.status == 0)
             peak[model] = np.max(np.abs(cable_rates(t, res.length)[0]))
-        assert peak["catenary"] <= 1.2 * peak["straight"]
+        if objective == "mid-range" and name == "touchline":
+            assert peak["catenary"] > 3 * peak["straight"]     # the documented jump
+        else:
+            assert peak["catenary"] <= 1.2 * peak["straight"], name

@@ -26,7 +26,7 @@ from ._liu_qiu import solve_liu_qiu
 from ._newton import MID_RANGE, MIN_MAX, MIN_NORM, MIN_VARIANCE
 from .result import TensionResult
 from .status import INFEASIBLE_BOUNDS, INFEASIBLE_CLEARANCE, LIMIT_CLEARANCE, NOT_CONVERGED, OK
-from .tolerances import FIXED_POINT_ITERATIONS, LEXICOGRAPHIC_TOL, NEWTON_ITERATIONS
+from .tolerances import FIXED_POINT_ITERATIONS, LEXICOGRAPHIC_TOL, NEWTON_ITERATIONS, UNIQUE_TOL
 
 __all__ = ["METHODS", "MODELS", "OBJECTIVES", "OBJECTIVE_DESCRIPTIONS", "method_refusal",
            "solve_tensions"]
@@ -95,14 +95,29 @@ def _lexicographic(robot, full, wrench, model, out, max_iterations):
     robot: the first stage's answer lies strictly inside the capped box, and where several
     cables share t* the active-set strategy meets more active bounds than the box's thin
     slab has room for (on the crossed 8-cable robot it settled 13 % of the rows, the barrier
-    all). Where that solve is ``ok`` its distribution replaces the first stage's (the row
-    keeps the first stage's limit); where it is not, the first stage's answer stays.
-    Returns the number of rows the second stage did not settle.
+    all). A row whose first-stage answer has m - n + 1 cables at t* or at T_min is a vertex
+    of the feasible set, the only distribution within the cap: it is kept as it is. Where the
+    second stage is ``ok`` its distribution replaces the first stage's (the row keeps the
+    first stage's limit); where it is not, the first stage's answer stays. Returns the
+    number of rows the second stage did not settle.
     """
-    rows = np.flatnonzero(out.status == OK)
+    ok = out.status == OK
+    upper = np.maximum(out.tension_platform, out.tension_exit)
+    t_star = np.max(np.where(ok[:, None], upper, 0.0), axis=1)
+    # the smallest tension along each cable: H where the cable dips below its platform end
+    # (V_A < 0: its lowest point lies inside the span), else the platform end's
+    lowest = np.where(out.vertical < 0, out.horizontal,
+                      np.minimum(out.tension_platform, out.tension_exit))
+    at_top = upper >= t_star[:, None] * (1.0 - UNIQUE_TOL)
+    at_bottom = lowest <= (robot.min_tension[None, :] * (1.0 + UNIQUE_TOL)
+                           + UNIQUE_TOL * t_star[:, None])
+    # m - n + 1 active bounds fix the answer (a vertex of the feasible set): the first stage
+    # is then the only distribution within the cap, and the second stage is skipped
+    vertex = np.sum(at_top | at_bottom, axis=1) >= robot.n_cables - robot.dof + 1
+    rows = np.flatnonzero(ok & ~vertex)
     if rows.size == 0:
         return 0
-    t_star = np.max(np.maximum(out.tension_platform[rows], out.tension_exit[rows]), axis=1)
+    t_star = t_star[rows]
     cap = np.minimum(robot.max_tension[None, :],
                      (t_star * (1.0 + LEXICOGRAPHIC_TOL))[:, None])
     second = _run_kernel(robot, np.ascontiguousarray(full[rows]), _rows(wrench, rows), model,

@@ -21,6 +21,9 @@ BOUND_TOL = 1e-9
 #: within this fraction of the first stage's optimum t* (so the largest tension is t* to
 #: 1e-8, and the distribution is unique and continuous along a smooth path).
 LEXICOGRAPHIC_TOL = 1e-8
+#: A first-stage min-max answer whose cables number m - n + 1 at t* or at T_min, within this
+#: fraction, is a vertex of the feasible set: unique, so the second stage is skipped there.
+UNIQUE_TOL = 1e-7
 
 # -- Newton on the KKT conditions ---------------------------------------------------------
 #: Default per-pose iteration cap of ``newton-kkt`` (free and active-set Newton; typically 2
