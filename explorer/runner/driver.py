@@ -25,6 +25,7 @@ from ..storage.layout import (
 from ..storage.study_tables import write_json
 from ..study.spec import Study
 from .cluster import connect
+from .lock import RunLock
 from .manifest import manifest, prepare_output
 from .outputs import assemble_trajectories, study_description, write_sizing
 from .plan import plan_chunks, scan_finished, tasks_left, trajectory_parts
@@ -95,14 +96,34 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
     Returns
     -------
     RunSummary
-    """
-    from distributed import as_completed
 
+    Raises
+    ------
+    InputError
+        When another run is writing ``out_dir`` (:mod:`.lock`), or the folder holds another
+        study's or format's results (unless ``fresh``).
+    """
     stream = stream or sys.stderr
     out_dir = Path(out_dir) if out_dir is not None else Path("reports") / study.name
+    lock = RunLock(out_dir).acquire()          # one run per folder (InputError if taken)
+    try:
+        try:
+            hashes = prepare_output(study, out_dir, fresh)
+        except BaseException:
+            lock.release(remove_dir=True)      # refused: leave the folder as it was
+            raise
+        return _run_locked(study, out_dir, hashes, scheduler, workers, stream,
+                           in_flight_per_worker)
+    finally:
+        lock.release()
+
+
+def _run_locked(study, out_dir, hashes, scheduler, workers, stream, in_flight_per_worker):
+    """The body of :func:`run_study`, with the folder's lock held and its checks passed."""
+    from distributed import as_completed
+
     results_dir = out_dir / RESULTS
     traj_dir = out_dir / TRAJECTORY_CHUNKS
-    hashes = prepare_output(study, out_dir, fresh)
     summaries, traj_summaries = scan_finished(study, results_dir, traj_dir)
     results_dir.mkdir(parents=True, exist_ok=True)
     if study.trajectories:

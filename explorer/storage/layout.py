@@ -22,8 +22,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["CHUNK_GLOB", "FIGURES", "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX", "RESULTS",
-           "SIZING_CSV", "SIZING_TABLE", "STUDY_JSON", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS",
+__all__ = ["CASES", "CHUNK_GLOB", "FIGURES", "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX",
+           "RESULTS", "RUN_LOCK", "SIZING_CSV", "SIZING_TABLE", "STUDY_JSON", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS",
            "TRAJECTORY_MCAP", "TRAJECTORY_TABLE", "VERSION_KEY", "chunk_file", "temporary_path"]
 
 # The format of everything the explorer writes: parquet schema metadata (VERSION_KEY), the
@@ -42,6 +42,7 @@ CASES = ("static", "+x+y+z", "+x+y-z", "+x-y+z", "+x-y-z", "-x+y+z", "-x+y-z", "
          "-x-y-z")
 
 MANIFEST = "manifest.json"
+RUN_LOCK = ".explorer-run.lock"              # the writing run's host and pid (runner.lock)
 STUDY_JSON = "study.json"
 RESULTS = "results"                          # workspace chunks
 TRAJECTORY_CHUNKS = "trajectories"           # per (trajectory, design) parts
