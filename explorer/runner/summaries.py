@@ -1,0 +1,175 @@
+"""Per-design summaries, computed where the rows are and merged by the driver.
+
+A task reduces each (design, model) segment it solves to a small mapping of figures
+(:func:`reduce_rows`); summaries of the same design and model merge associatively
+(:func:`merge`), so the driver holds one per design x model whatever the number of poses,
+and ``DIR/designs.parquet`` (:func:`designs_table`) is built from them alone. Every figure is
+over the ``ok`` rows of the study's own solves: the workspace's required poses and, for the
+worst tension and the cables' extremes, the trajectories' samples too.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pyarrow as pa
+
+from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
+from ..storage.layout import FORMAT_VERSION, VERSION_KEY
+
+__all__ = ["COLUMNS", "designs_table", "merge", "reduce_rows"]
+
+_MAX = ("worst_tension", "worst_platform_tension", "longest_cable")
+_MIN = ("min_clearance", "min_lowest_z", "shortest_cable")
+
+#: designs.parquet's figure columns -> (unit, description)
+COLUMNS = {
+    **{f"count_{name.replace('-', '_')}": ("", f"required poses and samples {name}")
+       for name in STATUS_NAMES},
+    **{f"count_limit_{name}": ("", f"required poses and samples whose limit is {name}")
+       for name in LIMIT_NAMES},
+    "meets_workspace": ("", "every required pose and trajectory sample ok"),
+    "poses": ("", "workspace poses solved"),
+    "feasible_fraction": ("", "fraction of the workspace poses that are ok"),
+    "feasible_volume": ("m^3", "volume of the ok part of a regular workspace grid (trapezoid "
+                        "cell weights; a fully feasible grid gives the box's volume); NaN "
+                        "for a workspace of points"),
+    "worst_tension": ("N", "largest upper-end tension over the ok rows"),
+    "worst_cable": ("", "its cable, 1-based"),
+    "worst_x": ("m", "its pose, x"), "worst_y": ("m", "its pose, y"),
+    "worst_z": ("m", "its pose, z"),
+    "worst_platform_tension": ("N", "largest platform-end tension over the ok rows"),
+    "min_clearance": ("m", "smallest signed clearance to the floor and obstacles (NaN "
+                      "without environment)"),
+    "min_lowest_z": ("m", "lowest point of any cable"),
+    "longest_cable": ("m", "longest unstretched cable length"),
+    "shortest_cable": ("m", "shortest unstretched cable length"),
+}
+
+
+def _finite_or(value, default):
+    return float(value) if np.isfinite(value) else default
+
+
+def reduce_rows(result, weights=None, workspace=True) -> dict:
+    """The figures of one segment's TensionResult (JSON-able, merged by :func:`merge`).
+
+    ``weights`` (N,) are the poses' trapezoid cell volumes [m^3] of a regular grid (None:
+    the volume is not defined); ``workspace`` False for trajectory samples (they count, and
+    enter the worst figures, but not the workspace's fraction and volume).
+    """
+    status = result.status
+    ok = status == 0
+    out = {"counts": [int(np.sum(status == c)) for c in range(len(STATUS_NAMES))],
+           "limits": [int(np.sum(result.limit == c)) for c in range(len(LIMIT_NAMES))],
+           "poses": int(status.shape[0]) if workspace else 0,
+           "feasible": int(np.sum(ok)) if workspace else 0,
+           "volume": (float(np.sum(weights[ok])) if weights is not None else None)
+           if workspace else 0.0,
+           "has_volume": weights is not None or not workspace}
+    if not np.any(ok):
+        return out
+    upper = np.maximum(result.tension_platform[ok], result.tension_exit[ok])
+    k, i = np.unravel_index(np.argmax(upper), upper.shape)
+    out["worst_tension"] = float(upper[k, i])
+    out["worst_cable"] = int(i) + 1
+    out["worst_pose"] = [float(v) for v in result.poses[ok][k, :3]]
+    out["worst_platform_tension"] = float(np.max(result.tension_platform[ok]))
+    out["longest_cable"] = float(np.max(result.length[ok]))
+    out["shortest_cable"] = float(np.min(result.length[ok]))
+    out["min_lowest_z"] = float(np.min(result.lowest_z[ok]))
+    clear = result.clearance[ok]
+    if np.any(np.isfinite(clear)):
+        out["min_clearance"] = float(np.nanmin(clear))
+    return out
+
+
+def merge(a: dict | None, b: dict) -> dict:
+    """Merge two summaries of the same design and model (either may come first)."""
+    if a is None:
+        return dict(b)
+    out = {"counts": [x + y for x, y in zip(a["counts"], b["counts"])],
+           "limits": [x + y for x, y in zip(a["limits"], b["limits"])],
+           "poses": a["poses"] + b["poses"], "feasible": a["feasible"] + b["feasible"],
+           "has_volume": a["has_volume"] and b["has_volume"]}
+    out["volume"] = (a["volume"] or 0.0) + (b["volume"] or 0.0) if out["has_volume"] else None
+    for key in _MAX + _MIN:
+        values = [s[key] for s in (a, b) if key in s]
+        if values:
+            out[key] = max(values) if key in _MAX else min(values)
+    worst = [s for s in (a, b) if "worst_tension" in s]
+    if worst:
+        top = max(worst, key=lambda s: s["worst_tension"])
+        out["worst_cable"], out["worst_pose"] = top["worst_cable"], top["worst_pose"]
+    return out
+
+
+def designs_table(study, summaries: dict, sizing=None) -> pa.Table:
+    """designs.parquet: one row per design x model from merged summaries.
+
+    ``summaries`` maps ``(design_id, model)`` to a merged summary; ``sizing`` (a pyarrow
+    table, one row per design x model) is merged with the prefix ``sizing_`` on its own
+    columns (its objective's and its rope's figures).
+    """
+    rows = []
+    for design in range(study.n_designs):
+        for model in study.models:
+            s = summaries.get((design, model)) or {
+                "counts": [0] * len(STATUS_NAMES), "limits": [0] * len(LIMIT_NAMES),
+                "poses": 0, "feasible": 0, "volume": None, "has_volume": False}
+            row = {"design_id": design, **study.design_values(design), "model": model}
+            for code, name in enumerate(STATUS_NAMES):
+                row[f"count_{name.replace('-', '_')}"] = s["counts"][code]
+            for code, name in enumerate(LIMIT_NAMES):
+                row[f"count_limit_{name}"] = s["limits"][code]
+            total = sum(s["counts"])
+            row["meets_workspace"] = total > 0 and s["counts"][0] == total
+            row["poses"] = s["poses"]
+            row["feasible_fraction"] = s["feasible"] / s["poses"] if s["poses"] else math.nan
+            row["feasible_volume"] = s["volume"] if s["has_volume"] and s["volume"] is not None \
+                else math.nan
+            pose = s.get("worst_pose", [math.nan] * 3)
+            row.update(worst_tension=s.get("worst_tension", math.nan),
+                       worst_cable=s.get("worst_cable"), worst_x=pose[0], worst_y=pose[1],
+                       worst_z=pose[2])
+            for key in ("worst_platform_tension", "min_clearance", "min_lowest_z",
+                        "longest_cable", "shortest_cable"):
+                row[key] = s.get(key, math.nan)
+            rows.append(row)
+    fields = [pa.field("design_id", pa.int32(), metadata={"unit": "", "description":
+                                                          "index of the design point"})]
+    fields += [pa.field(k, pa.float64(), metadata={"unit": u, "description": f"grid key {k}"})
+               for k, u in study.grid_units.items()]
+    fields.append(pa.field("model", pa.string(), metadata={"unit": "", "description":
+                                                           "cable model"}))
+    types = {"meets_workspace": pa.bool_(), "worst_cable": pa.int32(), "poses": pa.int64()}
+    for name in COLUMNS:
+        if name.startswith("count_"):
+            types[name] = pa.int64()
+    fields += [pa.field(k, types.get(k, pa.float64()), metadata={"unit": u, "description": d})
+               for k, (u, d) in COLUMNS.items()]
+    table = pa.Table.from_pylist(rows, schema=pa.schema(fields))
+    if sizing is not None:
+        table = _merge_sizing(table, sizing, study)
+    meta = {VERSION_KEY: FORMAT_VERSION.encode()}
+    return table.replace_schema_metadata(meta)
+
+
+def _merge_sizing(table, sizing, study):
+    """Append sizing's own columns, prefixed ``sizing_``, matched on design_id and model."""
+    keys = {"design_id", "model", *study.grid_keys}
+    index = {(int(d), m): r for r, (d, m) in enumerate(zip(sizing.column("design_id")
+                                                             .to_pylist(),
+                                                             sizing.column("model")
+                                                             .to_pylist()))}
+    order = [index.get((int(d), m)) for d, m in zip(table.column("design_id").to_pylist(),
+                                                   table.column("model").to_pylist())]
+    for field in sizing.schema:
+        if field.name in keys:
+            continue
+        values = sizing.column(field.name).to_pylist()
+        column = pa.array([values[r] if r is not None else None for r in order],
+                          type=field.type)
+        table = table.append_column(field.with_name(f"sizing_{field.name}"), column)
+    return table
