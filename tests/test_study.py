@@ -36,6 +36,10 @@ BASE = {
 }
 
 
+_SIZING = {"catalogue": str(ROOT / "configs" / "cables" / "steel_6x19_iwrc_1960.yaml"),
+           "drum_radius": 0.1}
+
+
 def write_study(tmp_path, data=None, filename="study.yaml", **changes):
     data = json.loads(json.dumps(data or BASE))
     data.update(changes)
@@ -107,6 +111,12 @@ def test_derived_grid_keys_and_relative_workspace(tmp_path):
     (dict(robot="missing-robot.yaml"), "missing-robot.yaml"),
     (dict(chunk_size=0), "chunk_size"),
     (dict(name="a b"), "name"),
+    (dict(sizing=dict(_SIZING, drum_length=-1.0)), "sizing.drum_length"),
+    (dict(sizing=dict(_SIZING, drum_length=0)), "sizing.drum_length"),
+    (dict(sizing=dict(_SIZING, dead_wraps=-1)), "sizing.dead_wraps"),
+    (dict(sizing=dict(_SIZING, max_layers=1.5)), "sizing.max_layers"),
+    (dict(sizing=dict(_SIZING, max_layers=0)), "sizing.max_layers"),
+    (dict(sizing=dict(_SIZING, max_layers="two")), "sizing.max_layers"),
 ])
 def test_bad_studies_exit_2_and_write_nothing(tmp_path, capsys, change, words):
     """Every bad study: a one-line message naming the key or file, exit code 2, and nothing
@@ -121,6 +131,43 @@ def test_bad_studies_exit_2_and_write_nothing(tmp_path, capsys, change, words):
         err = capsys.readouterr().err.strip()
         assert words in err and "\n" not in err and "Traceback" not in err
     assert not out.exists()
+
+
+def test_catalogue_defaults_and_the_study_overrides(tmp_path, capsys):
+    """A catalogue's own drum_ratio and safety_factor (docs/physics.md §8) apply unless the
+    study gives the key; the schema's default only when neither does; a bad catalogue value
+    exits 2 naming the key and the catalogue file, and writes nothing."""
+    cables = [{"name": "a", "diameter": 0.01, "density": 0.2, "breaking_load": 9e4}]
+    own = tmp_path / "own.yaml"
+    own.write_text(yaml.safe_dump({"drum_ratio": 12.5, "safety_factor": 7, "cables": cables}))
+    plain = tmp_path / "plain.yaml"
+    plain.write_text(yaml.safe_dump({"cables": cables}))
+
+    def sizing(path, **given):
+        data = dict(BASE, sizing={"catalogue": str(path), "drum_radius": 0.1, **given})
+        return load_study(write_study(tmp_path, data)).sizing
+
+    sz = sizing(own)
+    assert (sz.drum_ratio, sz.safety_factor) == (12.5, 7.0)
+    assert sz.sources == {"drum_ratio": "catalogue", "safety_factor": "catalogue"}
+    sz = sizing(own, drum_ratio=18)
+    assert (sz.drum_ratio, sz.safety_factor) == (18.0, 7.0)
+    assert sz.sources == {"drum_ratio": "study", "safety_factor": "catalogue"}
+    sz = sizing(plain)
+    assert (sz.drum_ratio, sz.safety_factor) == (18.0, 5.0)      # the schema's defaults
+    assert sz.sources == {"drum_ratio": "schema", "safety_factor": "schema"}
+    for bad in ({"drum_ratio": -2}, {"safety_factor": "high"}, {"drum_ratio": float("nan")},
+                {"colour": 1}):
+        broken = tmp_path / "broken.yaml"
+        broken.write_text(yaml.safe_dump({**bad, "cables": cables}))
+        path = write_study(tmp_path, dict(BASE, sizing={"catalogue": str(broken),
+                                                        "drum_radius": 0.1}))
+        out = tmp_path / "out"
+        for argv in (["check", str(path)], ["run", str(path), "--out", str(out)]):
+            assert main(argv) == 2
+            err = capsys.readouterr().err.strip()
+            assert next(iter(bad)) in err and "broken.yaml" in err and "\n" not in err
+        assert not out.exists()
 
 
 def test_invalid_robot_and_yaml_syntax(tmp_path, capsys):
@@ -414,6 +461,7 @@ def test_embedded_cluster_serves_no_dashboard():
 def test_the_validator_takes_defaults_and_required_keys_from_the_schema(tmp_path, capsys):
     """A minimal study gets every default from the schema table, the one place they are
     written; each required top-level key the table names is refused when absent."""
+    from explorer.study.catalogue import DEFAULT_KEYS
     from explorer.study.schema import children, default, key, required
 
     data = {"name": "t", "robot": str(CAMERA_ROBOT), "workspace": BASE["workspace"],
@@ -430,10 +478,15 @@ def test_the_validator_takes_defaults_and_required_keys_from_the_schema(tmp_path
     traj = study.trajectories[0]
     assert traj.profile == default("trajectories[].profile")
     assert list(traj.orientation) == default("trajectories[].orientation")
+    own = yaml.safe_load(Path(data["sizing"]["catalogue"]).read_text())
     for name in children("sizing"):
         row = key(f"sizing.{name}")
-        if row.default is not None:
+        if name in DEFAULT_KEYS and name in own:       # the catalogue's own default wins
+            assert getattr(study.sizing, name) == own[name], name
+            assert study.sizing.sources[name] == "catalogue"
+        elif row.default is not None:
             assert getattr(study.sizing, name) == row.default, name
+    assert study.sizing.drum_length is None
     default("models").append("straight")        # a copy: the table cannot be changed
     assert default("models") == ["catenary"]
     assert required() == ("name", "robot", "workspace")

@@ -10,6 +10,19 @@
 # a selection from this catalogue. (Fibre-rope tables quote the working load at 5:1 of the
 # breaking load; about 10x steel's strength per weight, which is what changes the sag.)
 name: hmpe-12-strand
+# This catalogue's own sizing defaults (a study's explicit sizing.drum_ratio or
+# sizing.safety_factor overrides them; docs/physics.md §8). Typical guidance, not standards'
+# clauses:
+#   safety_factor 8: the Cordage Institute's guideline CI 1401 ("Safer Use of Fiber Rope")
+#     recommends a design factor (minimum breaking strength / working load) in the general
+#     range 5:1 to 12:1, the low end only with expert knowledge of the conditions, and a higher
+#     one for cyclic and dynamic loads and long periods under tension, which is a winch
+#     robot's duty; 8 is a middle value of that range.
+#   drum_ratio 10: HMPE rope makers commonly quote a minimum sheave or drum D/d of about 8:1
+#     for their 12-strand HMPE ropes (e.g. Samson's guidance), with larger ratios for longer
+#     bending life; 10 keeps a margin above it. Confirm with the maker of the rope bought.
+safety_factor: 8.0
+drum_ratio: 10.0
 cables:
   - {name: "HMPE 12-strand 9.5 mm",  diameter: 0.0095, density: 0.048, breaking_load: 80100.0}
   - {name: "HMPE 12-strand 12.7 mm", diameter: 0.0127, density: 0.088, breaking_load: 149700.0}

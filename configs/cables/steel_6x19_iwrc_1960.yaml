@@ -12,6 +12,17 @@
 # (treat each figure as +-3 %). Confirm against ISO 2408's table for the construction and the
 # supplier's datasheet before buying.
 name: steel-6x19-iwrc-1960
+# This catalogue's own sizing defaults (a study's explicit sizing.drum_ratio or
+# sizing.safety_factor overrides them; docs/physics.md §8):
+#   safety_factor 5: the usual general-purpose coefficient of utilisation Z_p of running steel
+#     wire ropes; it lies between the Z_p of mechanism classes M5 (4.5) and M6 (5.6) of
+#     ISO 4308-1 / FEM 1.001 (ISO 16625 has since replaced ISO 4308-1).
+#   drum_ratio 20: the minimum drum D/d (coefficient h1 of drums) of class M6 in the same
+#     tables, the class whose Z_p (5.6) covers 5; class M5's is 18. Values as recorded in
+#     docs/physics.md §8, not re-checked here against a copy of the standard; choose the class
+#     for the robot's duty (EN 13001-3-2 gives the equivalent verification for cranes).
+safety_factor: 5.0
+drum_ratio: 20.0
 cables:
   - {name: "steel 6x19 IWRC 4 mm",  diameter: 0.004, density: 0.064, breaking_load: 11200.0}
   - {name: "steel 6x19 IWRC 5 mm",  diameter: 0.005, density: 0.100, breaking_load: 17400.0}

@@ -1,19 +1,26 @@
 """Cable catalogues.
 
-``cables: [{name, diameter [m], density [kg/m], breaking_load [N], stiffness [N, optional]}]``
+``name`` (optional), ``cables: [{name, diameter [m], density [kg/m], breaking_load [N],
+stiffness [N, optional]}]`` and, optionally, the catalogue's own defaults of the sizing keys
+in :data:`DEFAULT_KEYS` (``drum_ratio``, the minimum D/d, and ``safety_factor``, Z_p): steel
+and fibre ropes call for different ones (docs/physics.md §8). A study's explicit
+``sizing.drum_ratio`` or ``sizing.safety_factor`` overrides them; the schema's default
+applies only when neither gives a value.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..errors import InputError
 from .robot_file import read_yaml
 
-__all__ = ["CatalogueCable", "load_catalogue"]
+__all__ = ["DEFAULT_KEYS", "Catalogue", "CatalogueCable", "load_catalogue"]
 
 _KEYS = {"name", "diameter", "density", "breaking_load", "stiffness"}
+# sizing keys a catalogue may give its own default of (all numbers > 0, no unit)
+DEFAULT_KEYS = ("drum_ratio", "safety_factor")
 
 
 @dataclass(frozen=True)
@@ -27,16 +34,33 @@ class CatalogueCable:
     stiffness: float | None = None   # N, EA
 
 
-def load_catalogue(path) -> tuple:
-    """Read and validate a catalogue file; the cables sorted lightest first."""
+@dataclass(frozen=True)
+class Catalogue:
+    """A validated catalogue: its ropes, lightest first, and its own sizing defaults."""
+
+    cables: tuple                                  # CatalogueCable, lightest first
+    defaults: dict = field(default_factory=dict)   # key of DEFAULT_KEYS -> value
+
+
+def _positive(where, key, value, unit=""):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+            not math.isfinite(float(value)) or value <= 0:
+        raise InputError(f"{where}{key} must be a number > 0{' ' + unit if unit else ''}, "
+                         f"got {value!r}")
+    return float(value)
+
+
+def load_catalogue(path) -> Catalogue:
+    """Read and validate a catalogue file; raises InputError naming the key and the file."""
     data = read_yaml(path)
     src = str(path)
     if not isinstance(data, dict) or not isinstance(data.get("cables"), list) \
             or not data["cables"]:
         raise InputError(f"{src}: a catalogue needs a non-empty list 'cables'")
-    unknown = set(data) - {"name", "cables"}
+    unknown = set(map(str, data)) - {"name", "cables", *DEFAULT_KEYS}
     if unknown:
         raise InputError(f"{src}: unknown key '{sorted(unknown)[0]}'")
+    defaults = {k: _positive(f"{src}: ", k, data[k]) for k in DEFAULT_KEYS if k in data}
     out = []
     for i, item in enumerate(data["cables"]):
         where = f"{src}: cables[{i}]"
@@ -55,10 +79,7 @@ def load_catalogue(path) -> tuple:
                 if key == "stiffness":
                     continue
                 raise InputError(f"{where}: missing key '{key}'")
-            v = item[key]
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or \
-                    not math.isfinite(float(v)) or v <= 0:
-                raise InputError(f"{where}.{key} must be a number > 0 {unit}, got {v!r}")
-            values[key] = float(v)
+            values[key] = _positive(f"{where}.", key, item[key], unit)
         out.append(CatalogueCable(name=name, **values))
-    return tuple(sorted(out, key=lambda c: (c.density, c.breaking_load)))
+    return Catalogue(cables=tuple(sorted(out, key=lambda c: (c.density, c.breaking_load))),
+                     defaults=defaults)

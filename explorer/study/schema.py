@@ -196,7 +196,9 @@ SCHEMA = (
         description="objective of the sizing pass (default: the study's `objective`); "
                     "`min-max` gives the smallest worst-case tension any distribution allows"),
     Key("sizing.safety_factor", "number", default=5.0, lower=0.0, strict=True,
-        description="required breaking load / worst tension (ISO 4308 Z_p: 3.15-9)"),
+        description="required breaking load / worst tension (ISO 4308 Z_p: 3.15-9); when "
+                    "not given, the catalogue's own `safety_factor` if it has one, else this "
+                    "default"),
     Key("sizing.catalogue", "path", required=True,
         description="cable catalogue file, relative to the study file"),
     Key("sizing.select_cable", "bool", default=False,
@@ -206,7 +208,17 @@ SCHEMA = (
     Key("sizing.drum_radius", "number", unit="m", required=True, lower=0.0, strict=True,
         description="drum radius to the rope axis"),
     Key("sizing.drum_ratio", "number", default=18.0, lower=0.0, strict=True,
-        description="minimum drum diameter / rope diameter (D/d)"),
+        description="minimum drum diameter / rope diameter (D/d); when not given, the "
+                    "catalogue's own `drum_ratio` if it has one, else this default"),
+    Key("sizing.drum_length", "number", unit="m", lower=0.0, strict=True,
+        description="usable length of the drum (along its axis); with it the sizing counts "
+                    "the layers the rope needs (`drum_layers`, at a winding pitch of 1.1 x the "
+                    "rope's diameter)"),
+    Key("sizing.dead_wraps", "number", default=3.0, lower=0.0,
+        description="turns that stay on the drum at the cable's longest (they relieve the "
+                    "rope's anchorage), added to the working stroke's turns"),
+    Key("sizing.max_layers", "integer", default=1, lower=1,
+        description="most layers of rope the drum may carry (`drum_layers_ok`)"),
     Key("sizing.gear_ratio", "number", default=1.0, lower=0.0, strict=True,
         description="motor / drum speed"),
     Key("sizing.efficiency", "number", default=1.0, lower=0.0, strict=True, upper=1.0,

@@ -170,6 +170,11 @@ class Sizing:
     efficiency: float
     motor_inertia: float
     drum_inertia: float
+    drum_length: float | None = None   # m; None: the layers are not counted
+    dead_wraps: float = 3.0
+    max_layers: int = 1
+    # where each catalogue-defaulted key's value came from: "study", "catalogue" or "schema"
+    sources: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -435,27 +440,38 @@ def _trajectories(src, raw) -> tuple:
 
 
 def _sizing(src, path, raw, files) -> Sizing:
-    from .catalogue import load_catalogue
+    from .catalogue import DEFAULT_KEYS, load_catalogue
 
     _mapping(src, "sizing", raw, children("sizing"))
     _require(src, "sizing", raw, "sizing")
     cat_path = _resolve(path, raw["catalogue"], src, "sizing.catalogue")
     catalogue = load_catalogue(cat_path)
     files["catalogue"] = cat_path
-    kw = {}
+    kw, sources = {}, {}
     for name in children("sizing"):
         row = key(f"sizing.{name}")
-        if row.kind == "number":
-            kw[name] = _within(src, row.path,
-                               _number(src, row.path, raw.get(name, default(row.path))), row)
+        if row.kind not in ("number", "integer"):
+            continue
+        # a value the study gives, else the catalogue's own default, else the schema's
+        if name in raw:
+            value, sources[name] = raw[name], "study"
+        elif name in catalogue.defaults:
+            value, sources[name] = catalogue.defaults[name], "catalogue"
+        else:
+            value, sources[name] = default(row.path), "schema"
+        if value is None:                 # optional, without a default
+            continue
+        kw[name] = _within(src, row.path,
+                           _number(src, row.path, value, integer=row.kind == "integer"), row)
+    sources = {k: v for k, v in sources.items() if k in DEFAULT_KEYS}
     select = _flag(src, "sizing.select_cable",
                    raw.get("select_cable", default("sizing.select_cable")))
     objective = None
     if "objective" in raw:
         objective = _choice(src, "sizing.objective", raw["objective"],
                             key("sizing.objective").allowed)
-    return Sizing(catalogue=catalogue, catalogue_path=cat_path, select_cable=select,
-                  objective=objective, **kw)
+    return Sizing(catalogue=catalogue.cables, catalogue_path=cat_path, select_cable=select,
+                  objective=objective, sources=sources, **kw)
 
 
 def _reference(src, raw, trajectories, models) -> Reference:
