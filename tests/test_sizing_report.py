@@ -25,6 +25,9 @@ from .test_study import BASE, write_study
 STEEL = ROOT / "configs" / "cables" / "steel_6x19_iwrc_1960.yaml"
 SLOPING = {"name": "sloping-line", "from": [25, 25, 5], "to": [65, 53, 18], "duration": 10.0,
            "samples": 21}
+# up and down again, at rest at both ends and between: the winches motor, then generate
+LIFT = {"name": "lift-lower", "waypoints": [[0, 50, 45, 4], [4, 50, 45, 14], [8, 50, 45, 4]],
+        "profile": "smooth", "samples": 33}
 SMALL_WS = {"x": {"min": 25, "max": 75, "num": 5}, "y": {"min": 25, "max": 65, "num": 5},
             "z": {"min": 2, "max": 16, "num": 3}}
 
@@ -59,7 +62,7 @@ def test_select_cable_takes_the_lightest_acceptable_and_is_stable(tmp_path):
               {"name": "mid", "diameter": 0.006, "density": 0.15, "breaking_load": 30000.0},
               {"name": "strong", "diameter": 0.01, "density": 0.4, "breaking_load": 90000.0}]
     study = sized_study(tmp_path, cables)
-    row = size_design(study, 0, "catenary")
+    row = size_design(study, 0, "catenary").row
     assert row["cable"] == "mid" and row["meets_workspace"]
     robot = study.design_robot(0)
     weak = replace(robot, cable_density=0.05, max_tension=np.minimum(robot.max_tension, 1600.0))
@@ -79,7 +82,7 @@ def test_select_cable_takes_the_lightest_acceptable_and_is_stable(tmp_path):
     assert np.isnan(row["min_clearance"])
     # stable: the same choice when the robot already has the chosen rope's density
     again = sized_study(tmp_path, cables, robot=str(_robot_with_density(tmp_path, 0.15)))
-    assert size_design(again, 0, "catenary")["cable"] == "mid"
+    assert size_design(again, 0, "catenary").row["cable"] == "mid"
 
 
 def _robot_with_density(tmp_path, density):
@@ -96,7 +99,7 @@ def test_no_acceptable_cable_reports_the_shortfall(tmp_path):
     cables = [{"name": "thin", "diameter": 0.003, "density": 0.03, "breaking_load": 5000.0},
               {"name": "thinner", "diameter": 0.002, "density": 0.02, "breaking_load": 3000.0}]
     study = sized_study(tmp_path, cables)
-    row = size_design(study, 0, "catenary")
+    row = size_design(study, 0, "catenary").row
     assert row["cable"] is None
     robot = replace(study.design_robot(0), cable_density=0.03)
     ok, ws, tr = _all_ok(study, robot)
@@ -114,7 +117,7 @@ def test_design_that_misses_its_workspace_is_not_sized(tmp_path):
           "z": {"min": 5, "max": 5, "num": 1}}
     study = sized_study(tmp_path, [{"name": "a", "diameter": 0.01, "density": 0.2,
                                     "breaking_load": 1e6}], select=False, workspace=ws)
-    row = size_design(study, 0, "catenary")
+    row = size_design(study, 0, "catenary").row
     poses = study.workspace.poses(study.design_robot(0))
     expected = int(np.sum(solve_tensions(study.design_robot(0), poses).status != 0))
     assert not row["meets_workspace"] and row["infeasible_count"] == expected > 0
@@ -122,28 +125,75 @@ def test_design_that_misses_its_workspace_is_not_sized(tmp_path):
 
 
 def test_motor_figures_follow_the_formulas(tmp_path):
-    """Drum torque T r, motor torque T r / (i eta) + (J_m + J_d / i^2) a i / r, speed v i / r,
-    power T v / eta (docs/physics.md §8), recomputed from the trajectory's own tensions,
-    speeds and accelerations."""
+    """The four-quadrant winch of docs/physics.md §8 (PHYSICS.md §8), recomputed here from
+    the trajectory's own solve (the same path, with the platform's inertia): ω_m = -i
+    (dL/dt) / r, α_m = -i (d2L/dt2) / r, τ = T r / i + (J_m + J_d / i^2) α_m, the motor's
+    torque τ / η where τ ω_m >= 0 and τ η where τ ω_m < 0, P = τ_motor ω_m; drum torque
+    T_worst r and holding torque T_worst r / (i η)."""
+    from explorer.runner.paths import solve_path
     from explorer.storage.trajectories import cable_rates
 
     study = sized_study(tmp_path, [{"name": "a", "diameter": 0.01, "density": 0.188,
                                     "breaking_load": 1e6}], select=False)
-    row = size_design(study, 0, "catenary")
-    t, poses = study.trajectories[0].sample()
-    res = solve_tensions(study.design_robot(0), poses)
+    row = size_design(study, 0, "catenary").row
+    t, _, res = solve_path(study.design_robot(0), study.trajectories[0], model="catenary",
+                           objective=study.objective)
     v, a = cable_rates(t, res.length)
     r, i, eta, J = 0.1, 10.0, 0.9, 2e-4 + 2e-3 / 100
-    tau = res.tension_exit * r / (i * eta) + J * a * i / r
+    omega, alpha = -i * v / r, -i * a / r
+    load = res.tension_exit * r / i + J * alpha
+    tau = np.where(load * omega < 0, load * eta, load / eta)
+    power = tau * omega
+    assert np.any(power < 0) and np.any(power > 0)      # the path motors and generates
     assert row["drum_torque"] == pytest.approx(row["worst_tension"] * r)
+    assert row["holding_torque"] == pytest.approx(row["worst_tension"] * r / (i * eta))
     assert row["motor_torque"] == pytest.approx(max(np.max(np.abs(tau)),
-                                                    row["worst_tension"] * r / (i * eta)))
-    assert row["motor_torque_rms"] == pytest.approx(np.max(np.sqrt(np.mean(tau**2, axis=0))))
+                                                    row["holding_torque"]))
+    assert row["motor_torque_motoring"] == pytest.approx(np.max(np.abs(tau[power >= 0])))
+    assert row["motor_torque_braking"] == pytest.approx(np.max(np.abs(tau[power < 0])))
+    rms = np.sqrt(np.trapezoid(tau**2, t, axis=0) / (t[-1] - t[0]))
+    assert row["motor_torque_rms"] == pytest.approx(np.max(rms))
     assert row["motor_speed"] == pytest.approx(np.max(np.abs(v)) * i / r)
     assert row["motor_speed_rpm"] == pytest.approx(row["motor_speed"] * 60 / (2 * np.pi))
-    assert row["power"] == pytest.approx(np.max(res.tension_exit * np.abs(v) / eta))
+    assert row["power"] == pytest.approx(np.max(power))
+    assert row["power_regenerative"] == pytest.approx(-np.min(power))
+    assert row["energy_motoring"] == pytest.approx(
+        np.sum(np.trapezoid(np.maximum(power, 0), t, axis=0)))
+    assert row["energy_regenerated"] == pytest.approx(
+        np.sum(np.trapezoid(np.maximum(-power, 0), t, axis=0)))
     assert row["min_drum_radius"] == pytest.approx(18 * 0.01 / 2)
     assert row["drum_radius_ok"] is True            # 0.1 m >= 18 x 10 mm / 2 = 0.09 m
+
+
+def test_drum_stroke_turns_and_layers(tmp_path):
+    """The drum (docs/physics.md §8): each cable's stroke is its longest minus shortest
+    unstretched length over the required poses and samples of the accepted solve; turns =
+    the largest stroke / (2π r) + dead_wraps; single-layer length turns x 1.1 d; layers on
+    drum_length ceil(turns / (drum_length / 1.1 d)), checked against max_layers."""
+    from explorer.runner.paths import solve_path
+
+    cables = [{"name": "a", "diameter": 0.01, "density": 0.188, "breaking_load": 1e6}]
+    study = sized_study(tmp_path, cables, select=False)
+    robot = study.design_robot(0)
+    ws = solve_tensions(robot, study.workspace.poses(robot))
+    _, _, tr = solve_path(robot, study.trajectories[0], model="catenary",
+                          objective=study.objective)
+    lengths = np.vstack([ws.length, tr.length])
+    stroke = float(np.max(lengths.max(axis=0) - lengths.min(axis=0)))
+    row = size_design(study, 0, "catenary").row
+    assert row["stroke"] == pytest.approx(stroke, rel=1e-12)
+    turns = stroke / (2 * np.pi * 0.1) + 3
+    assert row["drum_turns"] == pytest.approx(turns, rel=1e-12)
+    assert row["drum_length_required"] == pytest.approx(turns * 0.011, rel=1e-12)
+    assert row["drum_layers"] is None and row["drum_layers_ok"] is None
+    sizing = dict(safety_factor=5, catalogue=str(catalogue(tmp_path, cables)),
+                  drum_radius=0.1, drum_length=0.2, dead_wraps=2, max_layers=2)
+    data = dict(BASE, grid={"platform.mass": [50]}, workspace=SMALL_WS,
+                trajectories=[SLOPING], sizing=sizing)
+    row = size_design(load_study(write_study(tmp_path, data)), 0, "catenary").row
+    turns = stroke / (2 * np.pi * 0.1) + 2
+    layers = int(np.ceil(turns / (0.2 / 0.011)))
+    assert row["drum_layers"] == layers and row["drum_layers_ok"] is (layers <= 2)
 
 
 def test_design_density_is_checked_against_the_named_rope(tmp_path):
@@ -152,7 +202,7 @@ def test_design_density_is_checked_against_the_named_rope(tmp_path):
     cables = [{"name": "light", "diameter": 0.004, "density": 0.1, "breaking_load": 9000.0},
               {"name": "heavy", "diameter": 0.008, "density": 0.3, "breaking_load": 60000.0}]
     study = sized_study(tmp_path, cables, select=False)       # the robot assumes 0.188 kg/m
-    row = size_design(study, 0, "catenary")
+    row = size_design(study, 0, "catenary").row
     assert row["required_breaking_load"] > 9000.0
     assert row["cable"] == "heavy" and row["density_ok"] is False
 
@@ -161,7 +211,7 @@ def test_drum_smaller_than_d_over_d_is_flagged(tmp_path):
     """A 12 mm rope needs a drum radius of at least 18 x 12 mm / 2 = 0.108 m: 0.1 m is flagged."""
     study = sized_study(tmp_path, [{"name": "a", "diameter": 0.012, "density": 0.188,
                                     "breaking_load": 1e6}], select=False)
-    row = size_design(study, 0, "catenary")
+    row = size_design(study, 0, "catenary").row
     assert row["min_drum_radius"] == pytest.approx(0.108) and row["drum_radius_ok"] is False
 
 
@@ -179,9 +229,10 @@ def paper_like_run(tmp_path_factory):
     """A small version of the paper's study, run through `explorer run` (report included)."""
     tmp = tmp_path_factory.mktemp("report")
     data = dict(BASE, grid={"platform.mass": [25, 50]}, workspace=SMALL_WS,
-                trajectories=[SLOPING],
+                trajectories=[SLOPING, LIFT],
                 sizing={"catalogue": str(STEEL), "select_cable": True, "drum_radius": 0.1,
-                        "gear_ratio": 10, "efficiency": 0.9},
+                        "gear_ratio": 10, "efficiency": 0.9, "motor_inertia": 2e-4,
+                        "drum_inertia": 2e-3, "drum_length": 0.5},
                 reference={"source": "Liu & Qiu", "trajectory": "sloping-line",
                            "claims": {"tension_ratio": 2.0, "epsilon_max_percent": 186,
                                       "epsilon_mean_percent": 155, "omega_max_percent": 26}})
@@ -207,6 +258,77 @@ def test_sizing_files(paper_like_run):
         assert col in frame.columns and col in csv.columns
     assert frame["meets_workspace"].all()
     assert (frame["breaking_load"] >= frame["required_breaking_load"]).all()
+
+
+def _figures_from_samples(frame, m):
+    """The trajectory figures of docs/physics.md §8 recomputed from sizing_trajectories rows
+    of one design x model (one or more trajectories), with numpy only."""
+    tau = frame[[f"motor_torque_{i}" for i in range(1, m + 1)]].to_numpy()
+    omega = frame[[f"motor_speed_{i}" for i in range(1, m + 1)]].to_numpy()
+    power = frame[[f"power_{i}" for i in range(1, m + 1)]].to_numpy()
+    squared, duration, e_in, e_out = np.zeros(m), 0.0, 0.0, 0.0
+    for _, part in frame.groupby("trajectory", sort=False):
+        t = part["t"].to_numpy()
+        p = part[[f"power_{i}" for i in range(1, m + 1)]].to_numpy()
+        tt = part[[f"motor_torque_{i}" for i in range(1, m + 1)]].to_numpy()
+        squared += np.trapezoid(tt**2, t, axis=0)
+        duration += t[-1] - t[0]
+        e_in += np.sum(np.trapezoid(np.maximum(p, 0), t, axis=0))
+        e_out += np.sum(np.trapezoid(np.maximum(-p, 0), t, axis=0))
+    return {"motor_torque": np.max(np.abs(tau)),
+            "motor_torque_motoring": np.max(np.abs(tau[power >= 0])),
+            "motor_torque_braking": np.max(np.abs(tau[power < 0])),
+            "motor_torque_rms": np.max(np.sqrt(squared / duration)),
+            "motor_speed": np.max(np.abs(omega)),
+            "motor_speed_rpm": np.max(np.abs(omega)) * 60 / (2 * np.pi),
+            "power": np.max(power), "power_regenerative": -np.min(power),
+            "energy_motoring": e_in, "energy_regenerated": e_out}
+
+
+@pytest.mark.slow
+def test_sizing_figures_equal_the_stored_samples(paper_like_run):
+    """Every trajectory-derived peak, RMS and energy of sizing.csv (and of
+    sizing_per_trajectory.csv) equals what DIR/sizing_trajectories.parquet gives, recomputed
+    from that table alone; the table's own columns agree with the winch formulas of
+    docs/physics.md §8 (P = τ_motor ω_m, ω_m = -i (dL/dt) / r, drum torque T r); its units
+    are in the field metadata. The run used two dask workers: the samples came back from the
+    rows' tasks."""
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(paper_like_run / "sizing_trajectories.parquet")
+    units = {f.name: f.metadata[b"unit"].decode() for f in table.schema}
+    assert units["t"] == "s" and units["motor_torque_1"] == "N m" and units["power_4"] == "W"
+    assert units["motor_speed_2"] == "rad/s" and units["speed_3"] == "m/s"
+    samples = table.to_pandas()
+    sizing = pd.read_csv(paper_like_run / "sizing.csv")
+    per = pd.read_csv(paper_like_run / "sizing_per_trajectory.csv")
+    assert len(per) == 2 * 2 * 2                      # designs x models x trajectories
+    m, r, i = 4, 0.1, 10.0
+    for c in range(1, m + 1):
+        np.testing.assert_allclose(samples[f"power_{c}"],
+                                   samples[f"motor_torque_{c}"] * samples[f"motor_speed_{c}"],
+                                   rtol=1e-15)
+        np.testing.assert_allclose(samples[f"motor_speed_{c}"], -i * samples[f"speed_{c}"] / r,
+                                   rtol=1e-15)
+        np.testing.assert_allclose(samples[f"drum_torque_{c}"],
+                                   samples[f"tension_exit_{c}"] * r, rtol=1e-15)
+    assert sizing["meets_workspace"].all() and len(sizing) == 4
+    for _, row in sizing.iterrows():
+        rows = samples[(samples.design_id == row.design_id) & (samples.model == row.model)]
+        assert len(rows) == 21 + 33
+        expected = _figures_from_samples(rows, m)
+        assert (rows[[f"power_{c}" for c in range(1, m + 1)]].to_numpy() < 0).any()
+        for name, value in expected.items():
+            if name == "motor_torque":        # the larger of it and the static holding torque
+                value = max(value, row["holding_torque"])
+            assert row[name] == pytest.approx(value, rel=1e-12), name
+        for name_t, part in rows.groupby("trajectory"):
+            got = per[(per.design_id == row.design_id) & (per.model == row.model)
+                      & (per.trajectory == name_t)].iloc[0]
+            for name, value in _figures_from_samples(part, m).items():
+                assert got[name] == pytest.approx(value, rel=1e-12), (name_t, name)
+        assert row["drum_layers"] == np.ceil(row["drum_turns"] / (0.5 / (1.1 * row[
+            "min_drum_radius"] * 2 / 20)))          # d = 2 min_drum_radius / drum_ratio (20)
 
 
 @pytest.mark.slow

@@ -9,7 +9,9 @@ from pathlib import Path
 from ..provenance import versions
 from ..storage.layout import (
     SIZING_CSV,
+    SIZING_PER_TRAJECTORY_CSV,
     SIZING_TABLE,
+    SIZING_TRAJECTORIES,
     TRAJECTORY_CHUNKS,
     TRAJECTORY_MCAP,
     TRAJECTORY_TABLE,
@@ -76,7 +78,11 @@ def study_description(study: Study) -> dict:
         out["sizing"] = {"safety_factor": sz.safety_factor, "catalogue": str(sz.catalogue_path),
                          "select_cable": sz.select_cable, "drum_radius": sz.drum_radius,
                          "drum_ratio": sz.drum_ratio, "gear_ratio": sz.gear_ratio,
-                         "efficiency": sz.efficiency,
+                         "efficiency": sz.efficiency, "motor_inertia": sz.motor_inertia,
+                         "drum_inertia": sz.drum_inertia, "drum_length": sz.drum_length,
+                         "dead_wraps": sz.dead_wraps, "max_layers": sz.max_layers,
+                         # "study", "catalogue" or "schema" (the default)
+                         "sources": dict(sz.sources),
                          "objective": sz.objective or study.objective}
     if study.reference is not None:
         ref = study.reference
@@ -86,12 +92,20 @@ def study_description(study: Study) -> dict:
 
 
 def write_sizing(study: Study, out_dir: Path, client=None) -> None:
-    """Size the study (re-solving per candidate cable where asked) and write both tables."""
+    """Size the study (re-solving per candidate cable where asked) and write its tables.
+
+    DIR/sizing.parquet and sizing.csv (one row per design x model), sizing_per_trajectory.csv
+    and sizing_trajectories.parquet (the samples, gathered here from the rows' tasks); each
+    through a dot-prefixed temporary and ``os.replace``.
+    """
     from ..storage.parquet import atomic_write_table
     from .sizing import size_study
 
-    table = size_study(study, client)
-    atomic_write_table(table, out_dir / SIZING_TABLE)
-    tmp = temporary_path(out_dir / SIZING_CSV)
-    table.to_pandas().to_csv(tmp, index=False)
-    os.replace(tmp, out_dir / SIZING_CSV)
+    sized = size_study(study, client)
+    atomic_write_table(sized.table, out_dir / SIZING_TABLE)
+    atomic_write_table(sized.series, out_dir / SIZING_TRAJECTORIES)
+    for table, name in ((sized.table, SIZING_CSV),
+                        (sized.per_trajectory, SIZING_PER_TRAJECTORY_CSV)):
+        tmp = temporary_path(out_dir / name)
+        table.to_pandas().to_csv(tmp, index=False)
+        os.replace(tmp, out_dir / name)

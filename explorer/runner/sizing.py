@@ -14,11 +14,18 @@ the catalogue gives no EA, so an elastic robot keeps the EA of its robot file. W
 the lightest rope whose breaking load covers ``safety_factor`` x the worst tension is
 named, and ``density_ok`` says whether that rope is no heavier than the density the design
 was solved with.
+
+The winch figures (docs/physics.md §8, arithmetic in :mod:`.winch`) come from the accepted
+solve's trajectory samples, with the four-quadrant motor torque (τ/η motoring or holding, τη
+generating); the drum's stroke from its required poses and samples. Each row also returns
+its trajectories' figures (:data:`PER_TRAJECTORY`) and its samples (:data:`SERIES`), which
+the driver writes to DIR/sizing_per_trajectory.csv and DIR/sizing_trajectories.parquet; a
+row that sizes nothing has NaN figures and no samples.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pyarrow as pa
@@ -26,24 +33,104 @@ import pyarrow as pa
 from ..solvers import solve_tensions
 from ..solvers.status import LIMIT_NAMES
 from ..storage.layout import FORMAT_VERSION, VERSION_KEY
-from ..storage.trajectories import cable_rates
 from ..study.spec import Study
 from .paths import solve_path
+from .winch import drum_winding, series_figures, winch_series
 
-__all__ = ["COLUMNS", "size_study"]
+__all__ = ["COLUMNS", "PER_TRAJECTORY", "SERIES", "DesignSizing", "StudySizing", "size_design",
+           "size_study"]
 
-# column -> unit
+_MOTOR = "the torque the motor supplies: τ/η motoring or holding, τη generating (§8)"
+# column -> (unit, description)
 COLUMNS = {
-    "meets_workspace": "", "infeasible_count": "", "cable": "", "cable_density": "kg/m",
-    "density_ok": "",
-    "worst_tension": "N", "worst_cable": "", "worst_x": "m", "worst_y": "m", "worst_z": "m",
-    "required_breaking_load": "N", "breaking_load": "N", "shortfall": "N",
-    "min_lowest_z": "m", "min_clearance": "m", "min_cable_gap": "m",
-    **{f"count_limit_{name}": "" for name in LIMIT_NAMES},
-    "min_drum_radius": "m", "drum_radius_ok": "", "drum_capacity": "m", "drum_torque": "N m",
-    "motor_torque": "N m", "motor_torque_rms": "N m", "motor_speed": "rad/s",
-    "motor_speed_rpm": "rpm", "power": "W",
+    "meets_workspace": ("", "every required pose and sample is ok"),
+    "infeasible_count": ("", "required poses and samples that are not ok"),
+    "cable": ("", "the rope chosen (select_cable) or named"),
+    "cable_density": ("kg/m", "its linear density"),
+    "density_ok": ("", "the rope is no heavier than the density the design was solved with"),
+    "worst_tension": ("N", "largest tension along any cable over the required poses and "
+                      "samples"),
+    "worst_cable": ("", "the cable it is on (1-based)"),
+    "worst_x": ("m", "where it occurs, x"), "worst_y": ("m", "where it occurs, y"),
+    "worst_z": ("m", "where it occurs, z"),
+    "required_breaking_load": ("N", "safety_factor x worst_tension"),
+    "breaking_load": ("N", "the rope's minimum breaking force"),
+    "shortfall": ("N", "required_breaking_load - the strongest rope's, when none suffices"),
+    "min_lowest_z": ("m", "lowest point of any cable"),
+    "min_clearance": ("m", "smallest signed clearance to the floor and the obstacles"),
+    "min_cable_gap": ("m", "smallest distance between two cables"),
+    **{f"count_limit_{name}": ("", f"required poses and samples whose limit is {name}")
+       for name in LIMIT_NAMES},
+    "min_drum_radius": ("m", "drum_ratio x d / 2"),
+    "drum_radius_ok": ("", "drum_radius >= min_drum_radius"),
+    "drum_capacity": ("m", "the longest unstretched length of any cable met"),
+    "drum_torque": ("N m", "worst_tension x r"),
+    "holding_torque": ("N m", "motor torque holding the worst tension: worst_tension r / (i η)"),
+    "motor_torque": ("N m", "peak |motor torque|: the larger of holding_torque and the "
+                     "trajectory samples' peak"),
+    "motor_torque_motoring": ("N m", "peak |motor torque| over the samples where the motor "
+                              "motors or holds (P >= 0)"),
+    "motor_torque_braking": ("N m", "peak |motor torque| over the samples where it generates "
+                             "(P < 0, paying out under tension)"),
+    "motor_torque_rms": ("N m", "per cable sqrt(∫ τ_motor² dt / ∫ dt) over every trajectory "
+                         "(trapezoid in t), the largest over cables"),
+    "motor_speed": ("rad/s", "peak |ω_m|, ω_m = −i (dL/dt) / r (positive reeling in)"),
+    "motor_speed_rpm": ("rpm", "motor_speed x 60 / 2π"),
+    "power": ("W", "peak motoring power, P = τ_motor ω_m > 0"),
+    "power_regenerative": ("W", "peak regenerated power, the magnitude of P < 0"),
+    "energy_motoring": ("J", "∫ max(P, 0) dt, summed over the trajectories and the cables"),
+    "energy_regenerated": ("J", "∫ max(−P, 0) dt (a positive magnitude), summed over the "
+                           "trajectories and the cables"),
+    "stroke": ("m", "working stroke: longest minus shortest unstretched length over the "
+               "required poses and samples, the largest over cables"),
+    "drum_turns": ("", "turns on the drum: stroke / (2π r) + dead_wraps"),
+    "drum_length_required": ("m", "single-layer drum length: drum_turns x 1.1 d (winding "
+                             "pitch 1.1 x the rope's diameter)"),
+    "drum_layers": ("", "layers needed on sizing.drum_length: ceil(drum_turns / "
+                    "(drum_length / (1.1 d)))"),
+    "drum_layers_ok": ("", "drum_layers <= sizing.max_layers"),
 }
+# the trajectory figures (winch.series_figures), per design x model x trajectory
+PER_TRAJECTORY = ("motor_torque", "motor_torque_motoring", "motor_torque_braking",
+                  "motor_torque_rms", "motor_speed", "motor_speed_rpm", "power",
+                  "power_regenerative", "energy_motoring", "energy_regenerated")
+# per-cable column stem of the sizing pass's samples -> (WinchSeries field, unit, description)
+SERIES = {
+    "tension_exit": ("tension_exit", "N", "tension at the exit (winch) end"),
+    "speed": ("speed", "m/s", "dL/dt of the unstretched length (negative reeling in)"),
+    "acceleration": ("acceleration", "m/s^2", "d2L/dt2 of the unstretched length"),
+    "drum_torque": ("drum_torque", "N m", "T r"),
+    "motor_torque": ("motor_torque", "N m", "signed, positive reeling in: " + _MOTOR),
+    "motor_speed": ("motor_speed", "rad/s", "ω_m = −i (dL/dt) / r, positive reeling in"),
+    "power": ("power", "W", "τ_motor ω_m; negative where the motor generates"),
+}
+_TYPES = {"meets_workspace": pa.bool_(), "infeasible_count": pa.int64(),
+          **{f"count_limit_{name}": pa.int64() for name in LIMIT_NAMES},
+          "cable": pa.string(), "worst_cable": pa.int32(), "drum_radius_ok": pa.bool_(),
+          "density_ok": pa.bool_(), "drum_layers": pa.int64(), "drum_layers_ok": pa.bool_()}
+
+
+@dataclass(frozen=True)
+class DesignSizing:
+    """What sizing one design x model gives (one dask task's result).
+
+    ``row``: the sizing row (:data:`COLUMNS`); ``per_trajectory``: one row of the
+    :data:`PER_TRAJECTORY` figures per trajectory; ``series``: the samples of the accepted
+    solve (:data:`SERIES`), None when the row sizes nothing.
+    """
+
+    row: dict
+    per_trajectory: list
+    series: pa.Table | None
+
+
+@dataclass(frozen=True)
+class StudySizing:
+    """The sizing of a study: the three tables the driver writes."""
+
+    table: pa.Table              # sizing.parquet / sizing.csv
+    per_trajectory: pa.Table     # sizing_per_trajectory.csv
+    series: pa.Table             # sizing_trajectories.parquet
 
 
 def _solve_all(study: Study, robot, model):
@@ -97,136 +184,208 @@ def _worst(results):
     return bad, best[0], best[1], best[2], longest
 
 
-def _motor(sizing, trajectories, worst):
-    """Drum and motor figures: static from the worst tension, dynamic from trajectories."""
-    r, i, eta = sizing.drum_radius, sizing.gear_ratio, sizing.efficiency
-    inertia = sizing.motor_inertia + sizing.drum_inertia / i**2
-    drum_torque = worst * r
-    peak = worst * r / (i * eta)
-    rms = speed = power = np.nan
-    if trajectories:
-        torques, speeds, powers = [], [], []
-        for t, res in trajectories:
-            v, a = cable_rates(t, res.length)
-            tension = res.tension_exit                    # the winch side
-            tau = tension * r / (i * eta) + inertia * a * i / r
-            torques.append(tau)
-            speeds.append(np.abs(v) * i / r)
-            powers.append(tension * np.abs(v) / eta)
-        tau = np.concatenate(torques)
-        peak = max(peak, float(np.nanmax(np.abs(tau))))
-        rms = float(np.nanmax(np.sqrt(np.nanmean(tau**2, axis=0))))
-        speed = float(np.nanmax(np.concatenate(speeds)))
-        power = float(np.nanmax(np.concatenate(powers)))
-    return drum_torque, peak, rms, speed, power
+def _stroke(results):
+    """Return the working stroke [m] over the ok rows of TensionResults.
+
+    Per cable the longest minus the shortest unstretched length, the largest over cables
+    (NaN when no row is ok).
+    """
+    lengths = [r.length[r.status == 0] for r in results if np.any(r.status == 0)]
+    if not lengths:
+        return np.nan
+    lengths = np.concatenate(lengths)
+    return float(np.max(np.max(lengths, axis=0) - np.min(lengths, axis=0)))
 
 
-def _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories, cable,
-         shortfall=np.nan, clearance=None):
+def _winch(sizing, trajectories):
+    """Return the WinchSeries of each solved trajectory: [(t, WinchSeries), ...]."""
+    kw = dict(drum_radius=sizing.drum_radius, gear_ratio=sizing.gear_ratio,
+              efficiency=sizing.efficiency, motor_inertia=sizing.motor_inertia,
+              drum_inertia=sizing.drum_inertia)
+    return [(t, winch_series(t, res.length, res.tension_exit, **kw)) for t, res in trajectories]
+
+
+_NOT_SIZED = {k: None if _TYPES.get(k) in (pa.bool_(), pa.string(), pa.int32(), pa.int64())
+              else np.nan for k in COLUMNS}
+
+
+def _row(study, design, model, solved, cable, shortfall, series):
+    """Build the sizing row of an accepted (or final) solve; ``series`` from _winch."""
     sizing = study.sizing
+    ws, trajectories = solved
+    results = [ws] + [r for _, r in trajectories]
+    bad, worst, cable_i, pose, longest = _worst(results)
     row = dict(study.design_values(design))
-    row.update(design_id=design, model=model, objective=sizing.objective or study.objective,
-               meets_workspace=bad == 0, infeasible_count=bad)
-    row.update(clearance)
-    nan = np.nan
+    row.update(design_id=design, model=model, objective=sizing.objective or study.objective)
     if bad:
-        row.update(cable=None, cable_density=nan, density_ok=None, worst_tension=nan,
-                   worst_cable=None,
-                   worst_x=nan, worst_y=nan, worst_z=nan, required_breaking_load=nan,
-                   breaking_load=nan, shortfall=shortfall, min_lowest_z=nan,
-                   min_clearance=nan, min_cable_gap=nan, min_drum_radius=nan,
-                   drum_radius_ok=None, drum_capacity=nan, drum_torque=nan, motor_torque=nan,
-                   motor_torque_rms=nan, motor_speed=nan, motor_speed_rpm=nan, power=nan)
+        row.update(_NOT_SIZED, meets_workspace=False, infeasible_count=bad,
+                   shortfall=shortfall, **{k: v for k, v in _clearance(results).items()
+                                           if k.startswith("count_limit_")})
         return row
-    required = sizing.safety_factor * worst
-    drum_torque, motor_torque, rms, speed, power = _motor(sizing, trajectories, worst)
-    min_r = sizing.drum_ratio * cable.diameter / 2 if cable else nan
+    row.update(meets_workspace=True, infeasible_count=0, **_clearance(results))
+    r, i, eta = sizing.drum_radius, sizing.gear_ratio, sizing.efficiency
+    holding = worst * r / (i * eta)
+    figures = series_figures(series)
+    diameter = cable.diameter if cable else np.nan
+    min_r = sizing.drum_ratio * diameter / 2
+    stroke = _stroke(results)
+    winding = drum_winding(stroke, r, sizing.dead_wraps, diameter, sizing.drum_length,
+                           sizing.max_layers)
     # the rope's density must not exceed the one the design was solved with, or its sag (and
     # so its worst tension) was underestimated; a selected rope was solved with its own
     density_ok = (bool(cable.density <= float(np.max(study.design_robot(design).cable_density))
                        * (1 + 1e-12)) or sizing.select_cable) if cable else None
+    row.update(figures)
     row.update(cable=cable.name if cable else None,
-               cable_density=cable.density if cable else nan, density_ok=density_ok,
-               worst_tension=worst,
-               worst_cable=cable_i, worst_x=float(pose[0]), worst_y=float(pose[1]),
-               worst_z=float(pose[2]), required_breaking_load=required,
-               breaking_load=cable.breaking_load if cable else nan, shortfall=shortfall,
-               min_drum_radius=min_r,
-               drum_radius_ok=bool(sizing.drum_radius >= min_r) if cable else None,
-               drum_capacity=longest, drum_torque=drum_torque, motor_torque=motor_torque,
-               motor_torque_rms=rms, motor_speed=speed,
-               motor_speed_rpm=speed * 60 / (2 * np.pi), power=power)
+               cable_density=cable.density if cable else np.nan, density_ok=density_ok,
+               worst_tension=worst, worst_cable=cable_i, worst_x=float(pose[0]),
+               worst_y=float(pose[1]), worst_z=float(pose[2]),
+               required_breaking_load=sizing.safety_factor * worst,
+               breaking_load=cable.breaking_load if cable else np.nan, shortfall=shortfall,
+               min_drum_radius=min_r, drum_radius_ok=bool(r >= min_r) if cable else None,
+               drum_capacity=longest, drum_torque=worst * r, holding_torque=holding,
+               motor_torque=max(holding, figures["motor_torque"]) if series else holding,
+               stroke=stroke, drum_turns=winding.turns,
+               drum_length_required=winding.length_required, drum_layers=winding.layers,
+               drum_layers_ok=winding.layers_ok)
     return row
 
 
-def size_design(study: Study, design: int, model: str) -> dict:
-    """One sizing row (see :data:`COLUMNS`)."""
+def _series_table(study, design, model, trajectories, series) -> pa.Table:
+    """Tabulate one design x model's samples as the sizing pass solved them (SERIES)."""
+    values = study.design_values(design)
+    columns = {"trajectory": [], "design_id": [], **{k: [] for k in values}, "model": [],
+               "t": []}
+    m = study.robot.n_cables
+    columns.update({f"{stem}_{c}": [] for stem in SERIES for c in range(1, m + 1)})
+    for traj, (t, winch) in zip(study.trajectories, series):
+        n = len(t)
+        columns["trajectory"].append(np.full(n, traj.name, dtype=object))
+        columns["design_id"].append(np.full(n, design, dtype=np.int32))
+        for k, v in values.items():
+            columns[k].append(np.full(n, v, dtype=float))
+        columns["model"].append(np.full(n, model, dtype=object))
+        columns["t"].append(np.asarray(t, float))
+        for stem, (attr, _, _) in SERIES.items():
+            block = getattr(winch, attr)
+            for c in range(m):
+                columns[f"{stem}_{c + 1}"].append(block[:, c])
+    schema = series_schema(study)
+    return pa.Table.from_arrays([pa.array(np.concatenate(columns[f.name]) if columns[f.name]
+                                          else [], type=f.type) for f in schema],
+                                schema=schema)
+
+
+def series_schema(study: Study) -> pa.Schema:
+    """Return the schema of DIR/sizing_trajectories.parquet (units in the field metadata)."""
+    def field(name, typ, unit, description):
+        return pa.field(name, typ, metadata={"unit": unit, "description": description})
+
+    fields = [field("trajectory", pa.string(), "", "trajectory name"),
+              field("design_id", pa.int32(), "", "index of the design point in the grid")]
+    fields += [field(k, pa.float64(), u, f"grid key {k}") for k, u in study.grid_units.items()]
+    fields += [field("model", pa.string(), "", "cable model"),
+               field("t", pa.float64(), "s", "time from the path's start")]
+    fields += [field(f"{stem}_{c}", pa.float64(), unit, f"cable {c}: {description}")
+               for stem, (_, unit, description) in SERIES.items()
+               for c in range(1, study.robot.n_cables + 1)]
+    return pa.schema(fields, metadata={VERSION_KEY: FORMAT_VERSION.encode()})
+
+
+def _sized(study, design, model, solved, cable, shortfall=np.nan) -> DesignSizing:
+    """Size one design x model from its accepted (or final) solve ``(ws, trajectories)``."""
+    bad = _worst([solved[0]] + [r for _, r in solved[1]])[0]
+    series = [] if bad else _winch(study.sizing, solved[1])
+    row = _row(study, design, model, solved, cable, shortfall, series)
+    per_trajectory = []
+    for k, traj in enumerate(study.trajectories):
+        figures = series_figures(series[k:k + 1]) if series else dict.fromkeys(PER_TRAJECTORY,
+                                                                               np.nan)
+        per_trajectory.append({"design_id": design, **study.design_values(design),
+                               "model": model, "trajectory": traj.name, **figures})
+    table = _series_table(study, design, model, solved[1], series) if series else None
+    return DesignSizing(row=row, per_trajectory=per_trajectory, series=table)
+
+
+def size_design(study: Study, design: int, model: str) -> DesignSizing:
+    """Size one design point x model: its row, per-trajectory figures and samples."""
     sizing = study.sizing
     robot = study.design_robot(design)
     if not sizing.select_cable:
-        ws, trajectories = _solve_all(study, robot, model)
-        bad, worst, cable_i, pose, longest = _worst([ws] + [r for _, r in trajectories])
+        solved = _solve_all(study, robot, model)
+        bad, worst = _worst([solved[0]] + [r for _, r in solved[1]])[:2]
         required = sizing.safety_factor * worst
         cable = next((c for c in sizing.catalogue if c.breaking_load >= required), None)
         shortfall = np.nan if cable or bad else required - sizing.catalogue[-1].breaking_load
-        return _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories,
-                    cable, shortfall, _clearance([ws] + [r for _, r in trajectories]))
+        return _sized(study, design, model, solved, cable, shortfall)
     for cable in sizing.catalogue:
         bound = np.minimum(robot.max_tension, cable.breaking_load / sizing.safety_factor)
         if np.any(bound <= robot.min_tension):
             continue
         candidate = replace(robot, cable_density=cable.density, max_tension=bound)
-        ws, trajectories = _solve_all(study, candidate, model)
-        bad, worst, cable_i, pose, longest = _worst([ws] + [r for _, r in trajectories])
-        if bad == 0:
-            return _row(study, design, model, 0, worst, cable_i, pose, longest, trajectories,
-                        cable, clearance=_clearance([ws] + [r for _, r in trajectories]))
+        solved = _solve_all(study, candidate, model)
+        if _worst([solved[0]] + [r for _, r in solved[1]])[0] == 0:
+            return _sized(study, design, model, solved, cable)
     # none acceptable: the strongest rope with its breaking bound lifted, and its shortfall
     strongest = max(sizing.catalogue, key=lambda c: c.breaking_load)
-    ws, trajectories = _solve_all(study, replace(robot, cable_density=strongest.density),
-                                  model)
-    bad, worst, cable_i, pose, longest = _worst([ws] + [r for _, r in trajectories])
+    solved = _solve_all(study, replace(robot, cable_density=strongest.density), model)
+    bad, worst = _worst([solved[0]] + [r for _, r in solved[1]])[:2]
     if bad == 0:
         shortfall = sizing.safety_factor * worst - strongest.breaking_load
-        return _row(study, design, model, 0, worst, cable_i, pose, longest, trajectories,
-                    None, shortfall, _clearance([ws] + [r for _, r in trajectories]))
+        return _sized(study, design, model, solved, None, shortfall)
     # not even the strongest rope, its breaking bound lifted, holds every required pose: no
     # rope does. The row counts the design as it is (its own rope and bounds, as its stored
     # results show), not the last rope tried
-    ws, trajectories = _solve_all(study, robot, model)
-    bad, worst, cable_i, pose, longest = _worst([ws] + [r for _, r in trajectories])
-    return _row(study, design, model, bad, worst, cable_i, pose, longest, trajectories, None,
-                np.nan, _clearance([ws] + [r for _, r in trajectories]))
+    return _sized(study, design, model, _solve_all(study, robot, model), None)
 
 
-def size_study(study: Study, client=None) -> pa.Table:
-    """Size a study: one row per design point x model.
+def size_study(study: Study, client=None) -> StudySizing:
+    """Size a study: one row per design point x model, its trajectories' figures and samples.
 
     With a dask ``client`` each row is one task on the workers (a row re-solves the workspace
-    and trajectories once per candidate rope); without one, they run here, in order.
+    and trajectories once per candidate rope) and returns its own samples only; without one,
+    they run here, in order.
     """
     cases = [(d, m) for d in range(study.n_designs) for m in study.models]
     if client is not None:
         futures = client.map(size_design, [study] * len(cases), [d for d, _ in cases],
                              [m for _, m in cases], pure=False)
-        rows = client.gather(futures)
+        sized = client.gather(futures)
     else:
-        rows = [size_design(study, d, m) for d, m in cases]
-    return sizing_table(study, rows)
+        sized = [size_design(study, d, m) for d, m in cases]
+    series = [s.series for s in sized if s.series is not None]
+    return StudySizing(
+        table=sizing_table(study, [s.row for s in sized]),
+        per_trajectory=per_trajectory_table(study, [r for s in sized for r in s.per_trajectory]),
+        series=pa.concat_tables(series) if series else series_schema(study).empty_table())
 
 
-def sizing_table(study: Study, rows) -> pa.Table:
-    """Arrow table of sizing rows, with units in the field metadata."""
+def _lead(study):
     fields = [pa.field("design_id", pa.int32(), metadata={"unit": ""})]
     fields += [pa.field(k, pa.float64(), metadata={"unit": u})
                for k, u in study.grid_units.items()]
-    fields += [pa.field("model", pa.string(), metadata={"unit": ""}),
-               pa.field("objective", pa.string(), metadata={"unit": ""})]
-    types = {"meets_workspace": pa.bool_(), "infeasible_count": pa.int64(),
-             **{f"count_limit_{name}": pa.int64() for name in LIMIT_NAMES},
-             "cable": pa.string(), "worst_cable": pa.int32(), "drum_radius_ok": pa.bool_(),
-             "density_ok": pa.bool_()}
-    fields += [pa.field(k, types.get(k, pa.float64()), metadata={"unit": u})
-               for k, u in COLUMNS.items()]
+    return fields + [pa.field("model", pa.string(), metadata={"unit": ""})]
+
+
+def sizing_table(study: Study, rows) -> pa.Table:
+    """Arrow table of sizing rows, with units and descriptions in the field metadata."""
+    fields = _lead(study) + [pa.field("objective", pa.string(), metadata={"unit": ""})]
+    fields += [pa.field(k, _TYPES.get(k, pa.float64()),
+                        metadata={"unit": u, "description": d})
+               for k, (u, d) in COLUMNS.items()]
+    schema = pa.schema(fields, metadata={VERSION_KEY: FORMAT_VERSION.encode()})
+    return pa.Table.from_pylist(rows, schema=schema)
+
+
+def per_trajectory_table(study: Study, rows) -> pa.Table:
+    """Arrow table of the per design x model x trajectory figures (:data:`PER_TRAJECTORY`).
+
+    Its ``motor_torque`` is the peak over that trajectory's samples only (the static
+    ``holding_torque`` is in the sizing table).
+    """
+    fields = _lead(study) + [pa.field("trajectory", pa.string(), metadata={"unit": ""})]
+    fields += [pa.field(k, pa.float64(), metadata={"unit": COLUMNS[k][0],
+                                                   "description": COLUMNS[k][1]})
+               for k in PER_TRAJECTORY]
     schema = pa.schema(fields, metadata={VERSION_KEY: FORMAT_VERSION.encode()})
     return pa.Table.from_pylist(rows, schema=schema)

@@ -9,6 +9,8 @@ A study's folder ``DIR`` (default ``reports/<name>/``) holds::
     DIR/trajectories.parquet       the trajectory parts joined
     DIR/trajectories.mcap          the same rows for Foxglove
     DIR/sizing.parquet, sizing.csv one row per design point x model
+    DIR/sizing_per_trajectory.csv  the sizing's figures per design x model x trajectory
+    DIR/sizing_trajectories.parquet  every sample as the sizing pass solved it (winch series)
     DIR/index.html, DIR/figures/   the static report
 
 Every file is written through a dot-prefixed temporary (:func:`temporary_path`) and renamed
@@ -23,8 +25,9 @@ import os
 from pathlib import Path
 
 __all__ = ["CHUNK_GLOB", "FIGURES", "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX", "RESULTS",
-           "SIZING_CSV", "SIZING_TABLE", "STUDY_JSON", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS",
-           "TRAJECTORY_MCAP", "TRAJECTORY_TABLE", "VERSION_KEY", "chunk_file", "temporary_path"]
+           "SIZING_CSV", "SIZING_PER_TRAJECTORY_CSV", "SIZING_TABLE", "SIZING_TRAJECTORIES",
+           "STUDY_JSON", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS", "TRAJECTORY_MCAP",
+           "TRAJECTORY_TABLE", "VERSION_KEY", "chunk_file", "temporary_path"]
 
 # The format of everything the explorer writes: parquet schema metadata (VERSION_KEY), the
 # manifest's "format_version". Readers refuse, and reruns will not mix, another version.
@@ -43,6 +46,8 @@ TRAJECTORY_TABLE = "trajectories.parquet"
 TRAJECTORY_MCAP = "trajectories.mcap"
 SIZING_TABLE = "sizing.parquet"
 SIZING_CSV = "sizing.csv"
+SIZING_PER_TRAJECTORY_CSV = "sizing_per_trajectory.csv"
+SIZING_TRAJECTORIES = "sizing_trajectories.parquet"
 REPORT_INDEX = "index.html"
 FIGURES = "figures"
 
