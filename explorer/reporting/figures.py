@@ -152,3 +152,39 @@ def save(fig, path):
         Where to write the PNG.
     """
     fig.savefig(path, format="png", dpi=100, metadata={"Software": None})
+
+
+def winch_duty(segments, title):
+    """Motor torque and power against time, one line per cable, trajectories end to end.
+
+    ``segments``: list of ``(name, t, torque, power)``, one per trajectory: sample times
+    (samples,) [s] from its start, the signed motor torque [N m] and power [W], each
+    (samples, m) (docs/physics.md §8: positive reeling in; negative power is regenerated).
+    The trajectories are drawn one after another on one time axis, a dotted line between.
+    """
+    fig = Figure(figsize=(9, 6.4))
+    ax_t, ax_p = fig.subplots(2, 1, sharex=True)
+    start = 0.0
+    for k, (name, t, torque, power) in enumerate(segments):
+        t = np.asarray(t, float)
+        for i in range(torque.shape[1]):
+            label = f"cable {i + 1}" if k == 0 else None
+            ax_t.plot(start + t, torque[:, i], color=_cable_colour(i), lw=1.5, label=label)
+            ax_p.plot(start + t, power[:, i], color=_cable_colour(i), lw=1.5)
+        ax_t.text(start + 0.01 * (t[-1] - t[0]), 1.0, name, transform=ax_t.get_xaxis_transform(),
+                  va="bottom", fontsize=8)
+        if k:
+            for ax in (ax_t, ax_p):
+                ax.axvline(start, color="#888", ls=":", lw=1)
+        start += float(t[-1] - t[0])
+    for ax in (ax_t, ax_p):
+        ax.axhline(0.0, color="#444", lw=0.8)
+        ax.grid(alpha=0.3)
+    ax_t.set_ylabel("motor torque τ_motor [N m]")
+    ax_p.set_ylabel("motor power P [W]")
+    ax_p.set_xlabel("time along the trajectories, end to end [s]")
+    ax_t.legend(fontsize=8, ncol=min(segments[0][2].shape[1], 4) if segments else 1)
+    fig.suptitle(title + "\npositive reeling in; P < 0: the motor generates (regenerated)",
+                 fontsize=10)
+    fig.tight_layout()
+    return fig

@@ -14,6 +14,7 @@ A study's published claims are compared by :mod:`explorer.reporting.claims`
 from __future__ import annotations
 
 import html
+import itertools
 import json
 import os
 from pathlib import Path
@@ -66,7 +67,8 @@ img { max-width: 100%; border: 1px solid #ddd; margin: .5em 0; }
 
 # number formats by unit
 _UNIT_FORMATS = {"N": "{:,.0f}", "m": "{:,.3f}", "N m": "{:,.2f}", "rpm": "{:,.0f}",
-                 "W": "{:,.0f}", "rad/s": "{:,.1f}", "kg": "{:g}", "kg/m": "{:g}",
+                 "W": "{:,.0f}", "J": "{:,.0f}", "rad/s": "{:,.1f}", "kg": "{:g}",
+                 "kg/m": "{:g}",
                  "m/s^2": "{:g}", "-": "{:g}"}
 
 
@@ -318,6 +320,78 @@ def _claims_section(study, ref, traj, base, m) -> str:
             + _table(table) + claims.note_html(comparisons, omega, estimate))
 
 
+def _longest_lengths(out_dir, m, traj):
+    """Return each cable's longest unstretched length [m] over what is stored.
+
+    Over the workspace poses (every design and model) and the trajectory samples that are
+    ok; NaN for a cable never ok.
+    """
+    cols = [f"length_{i}" for i in range(1, m + 1)]
+    longest = np.full(m, -np.inf)
+    dataset = ds.dataset(out_dir / layout.RESULTS, format="parquet")
+    frames = (b.to_pandas() for b in dataset.to_batches(columns=cols + ["status"],
+                                                       batch_size=1_000_000))
+    extra = [traj[cols + ["status"]]] if traj is not None else []
+    for f in itertools.chain(frames, extra):
+        ok = f["status"].astype(str).to_numpy() == "ok"
+        if np.any(ok):
+            longest = np.maximum(longest, np.max(f[cols].to_numpy()[ok], axis=0))
+    return np.where(np.isfinite(longest), longest, np.nan)
+
+
+def _cable_mass(study, out_dir, m, traj) -> str:
+    """Sentence: the cables' total mass beside the platform's, and what neglecting it means."""
+    robot = study["robot"]
+    per = robot.get("per_cable") or {}
+    density = np.asarray(per.get("density") or [robot["density"]] * m, float)
+    mass = float(np.nansum(density * _longest_lengths(out_dir, m, traj)))
+    ratio = mass / robot["mass"]
+    return (f"<p>Cables' total mass {mass:,.1f} kg (Σ density × each cable's longest "
+            "unstretched length over the stored workspace poses and trajectory samples, with "
+            f"the robot file's densities) beside the platform's {robot['mass']:g} kg: "
+            f"{100 * ratio:.1f} %. The dynamics neglect the cables' own inertia (the cables "
+            "are quasi-static; only the platform's inertia enters); the assumption weakens as "
+            "this ratio grows.</p>")
+
+
+def _winch_figures(out_dir, sizing, figure) -> str:
+    """Draw the motor torque and power of the governing design of each model.
+
+    The governing design is the sized row with the largest ``motor_torque``; its samples
+    come from DIR/sizing_trajectories.parquet. Returns the HTML ("" without samples).
+    """
+    path = out_dir / layout.SIZING_TRAJECTORIES
+    if not path.exists():
+        return ""
+    samples = pd.read_parquet(path)
+    if not len(samples):
+        return ""
+    samples["model"] = samples["model"].astype(str)
+    samples["trajectory"] = samples["trajectory"].astype(str)
+    m = sum(1 for c in samples.columns if c.startswith("motor_torque_"))
+    parts = []
+    for model, rows in sizing[sizing["meets_workspace"]].groupby("model", sort=False):
+        rows = rows[rows["motor_torque"].notna()]
+        if not len(rows):
+            continue
+        design = int(rows.loc[rows["motor_torque"].idxmax(), "design_id"])
+        mine = samples[(samples.design_id == design) & (samples.model == str(model))]
+        if not len(mine):
+            continue
+        segments = [(name, part["t"].to_numpy(),
+                     part[[f"motor_torque_{i}" for i in range(1, m + 1)]].to_numpy(),
+                     part[[f"power_{i}" for i in range(1, m + 1)]].to_numpy())
+                    for name, part in mine.groupby("trajectory", sort=False)]
+        parts.append(figure(figures.winch_duty(
+            segments, f"Motor torque and power, governing design {design} ({model})"),
+            f"sizing-winch-{model}.png"))
+    if not parts:
+        return ""
+    return ("<h3>Motor along the trajectories</h3><p>The governing design per model (the "
+            "sized row with the largest <code>motor_torque</code>), every sample as the sizing "
+            "pass solved it (<code>sizing_trajectories.parquet</code>).</p>" + "".join(parts))
+
+
 def build_report(out_dir) -> Path:
     """Write ``DIR/index.html`` and ``DIR/figures/*.png`` from the stored results."""
     out_dir = Path(out_dir)
@@ -370,13 +444,13 @@ def build_report(out_dir) -> Path:
                                       for k, v in manifest["hashes"].items())
         + "; " + ", ".join(f"{k} {v}" for k, v in manifest["versions"].items()) + ".</p>",
     ]
+    traj_path = out_dir / layout.TRAJECTORY_TABLE
+    traj = pd.read_parquet(traj_path) if traj_path.exists() else None
+    summary.insert(1, _cable_mass(study, out_dir, m, traj))
     sections.append(("Summary", "".join(summary)))
 
     # -- trajectories ----------------------------------------------------------------------
-    traj_path = out_dir / layout.TRAJECTORY_TABLE
-    traj = None
-    if traj_path.exists():
-        traj = pd.read_parquet(traj_path)
+    if traj is not None:
         traj["model"] = traj["model"].astype(str)
         parts = [f"<p>Design point {base} (the robot file's own parameters where the grid has "
                  "them). Tensions are NaN (gaps) where a sample is not ok.</p>"]
@@ -491,16 +565,28 @@ def build_report(out_dir) -> Path:
         heights = ["min_lowest_z", "min_clearance"] + (
             ["min_cable_gap"] if "min_cable_gap" in frame and frame["min_cable_gap"].notna().any()
             else [])
-        winch = lead + heights + ["min_drum_radius", "drum_radius_ok",
-                        "drum_capacity", "drum_torque",
-                        "motor_torque", "motor_torque_rms", "motor_speed_rpm", "power"]
+        drum = lead + heights + ["min_drum_radius", "drum_radius_ok", "drum_capacity",
+                                 "drum_torque", "stroke", "drum_turns", "drum_length_required",
+                                 "drum_layers", "drum_layers_ok"]
+        motor = lead + [c for c in ("holding_torque", "motor_torque", "motor_torque_motoring",
+                                    "motor_torque_braking", "motor_torque_rms",
+                                    "motor_speed_rpm", "power", "power_regenerative",
+                                    "energy_motoring", "energy_regenerated")
+                        if c in frame]
         fmt = {c: _UNIT_FORMATS.get(u, "{:,.4g}") for c, u in units.items()}
         objective = sz.get("objective") or study["objective"]
+        sources = sz.get("sources") or {}
+
+        def source(key):
+            return f" (from the {sources[key]})" if key in sources else ""
+
         text = (f"<p>Worst-case tensions from the <code>{html.escape(objective)}</code> "
-                f"distribution. Safety factor {sz['safety_factor']:g}; catalogue "
+                f"distribution. Safety factor {sz['safety_factor']:g}"
+                f"{source('safety_factor')}; catalogue "
                 f"<code>{html.escape(sz['catalogue'])}</code>"
                 f"{' (cable selected with density feedback)' if sz['select_cable'] else ''}; "
-                f"drum radius {sz['drum_radius']:g} m, D/d ≥ {sz['drum_ratio']:g}, gear ratio "
+                f"drum radius {sz['drum_radius']:g} m, D/d ≥ {sz['drum_ratio']:g}"
+                f"{source('drum_ratio')}, gear ratio "
                 f"{sz['gear_ratio']:g}, efficiency {sz['efficiency']:g}. A design that leaves "
                 "any required pose or sample infeasible does not meet its workspace and is "
                 "not sized. <code>limits</code>: the required poses and samples counted by "
@@ -510,7 +596,24 @@ def build_report(out_dir) -> Path:
                 "of any cable to the floor and the obstacles of the robot's environment "
                 "(blank without one), docs/physics.md §9.</p><h3>Rope</h3>"
                 + _table(frame[rope], units, fmt)
-                + "<h3>Drum and motor</h3>" + _table(frame[winch], units, fmt))
+                + "<h3>Drum</h3><p>Each cable's working stroke (its longest minus shortest "
+                "unstretched length over the required poses and samples) plus "
+                f"{sz.get('dead_wraps', 3):g} dead wraps, wound at a pitch of 1.1 × the "
+                "rope's diameter; layers counted when the study gives "
+                "<code>sizing.drum_length</code>"
+                + (f" ({sz['drum_length']:g} m, at most {sz['max_layers']} layers)"
+                   if sz.get("drum_length") else "") + ".</p>"
+                + _table(frame[[c for c in drum if c in frame]], units, fmt)
+                + "<h3>Motor</h3><p>Four quadrants (docs/physics.md §8): drum speed positive "
+                "reeling in; the motor supplies τ/η where it motors or holds and τη where it "
+                "generates (paying out under tension); <code>power</code> is the peak "
+                "motoring power, <code>power_regenerative</code> and "
+                "<code>energy_regenerated</code> the magnitudes of what it regenerates; "
+                "energies summed over the trajectories and the cables; "
+                "<code>motor_torque</code> the larger of the holding torque and the "
+                "trajectories' peak. Blank trajectory figures: no trajectories.</p>"
+                + _table(frame[motor], units, fmt)
+                + _winch_figures(out_dir, frame, figure))
         not_met = frame[~frame["meets_workspace"]]
         if len(not_met):
             text += (f"<p class='bad'>{len(not_met)} design/model rows do not meet their "
