@@ -104,7 +104,9 @@ def _check(args) -> int:
     if study.sizing is not None:
         sz = study.sizing
         print(f"  sizing:     {len(sz.catalogue)} catalogue cables, safety factor "
-              f"{sz.safety_factor:g}{', selecting the cable' if sz.select_cable else ''}; "
+              f"{sz.safety_factor:g} ({sz.sources['safety_factor']}), D/d >= "
+              f"{sz.drum_ratio:g} ({sz.sources['drum_ratio']})"
+              f"{', selecting the cable' if sz.select_cable else ''}; "
               f"objective {sz.objective or study.objective}")
     if study.reference is not None:
         print(f"  reference:  {len(study.reference.claims)} claims on "

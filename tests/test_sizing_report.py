@@ -122,6 +122,14 @@ def test_design_that_misses_its_workspace_is_not_sized(tmp_path):
     expected = int(np.sum(solve_tensions(study.design_robot(0), poses).status != 0))
     assert not row["meets_workspace"] and row["infeasible_count"] == expected > 0
     assert row["cable"] is None and np.isnan(row["worst_tension"])
+    for name in ("holding_torque", "motor_torque", "motor_torque_braking", "energy_motoring",
+                 "stroke", "drum_turns", "drum_length_required"):
+        assert np.isnan(row[name]), name
+    assert row["drum_layers"] is None and row["drum_layers_ok"] is None
+    sized = size_design(study, 0, "catenary")      # no samples: nothing was sized
+    assert sized.series is None
+    assert [r["trajectory"] for r in sized.per_trajectory] == ["sloping-line"]
+    assert np.isnan(sized.per_trajectory[0]["motor_torque"])
 
 
 def test_motor_figures_follow_the_formulas(tmp_path):
@@ -194,6 +202,26 @@ def test_drum_stroke_turns_and_layers(tmp_path):
     turns = stroke / (2 * np.pi * 0.1) + 2
     layers = int(np.ceil(turns / (0.2 / 0.011)))
     assert row["drum_layers"] == layers and row["drum_layers_ok"] is (layers <= 2)
+
+
+def test_without_trajectories_the_motor_is_the_holding_torque(tmp_path):
+    """A study without trajectories (docs/physics.md §8): motor_torque is the static holding
+    torque T_worst r / (i η), every trajectory figure is NaN, the stroke comes from the
+    workspace alone, and the row returns no samples and no per-trajectory rows."""
+    study = sized_study(tmp_path, [{"name": "a", "diameter": 0.01, "density": 0.188,
+                                    "breaking_load": 1e6}], select=False, trajectories=[])
+    sized = size_design(study, 0, "catenary")
+    row = sized.row
+    assert row["holding_torque"] == pytest.approx(row["worst_tension"] * 0.1 / (10 * 0.9))
+    assert row["motor_torque"] == row["holding_torque"]
+    for name in ("motor_torque_motoring", "motor_torque_braking", "motor_torque_rms",
+                 "motor_speed", "motor_speed_rpm", "power", "power_regenerative",
+                 "energy_motoring", "energy_regenerated"):
+        assert np.isnan(row[name]), name
+    robot = study.design_robot(0)
+    lengths = solve_tensions(robot, study.workspace.poses(robot)).length
+    assert row["stroke"] == pytest.approx(np.max(lengths.max(axis=0) - lengths.min(axis=0)))
+    assert sized.series is None and sized.per_trajectory == []
 
 
 def test_design_density_is_checked_against_the_named_rope(tmp_path):
@@ -329,6 +357,32 @@ def test_sizing_figures_equal_the_stored_samples(paper_like_run):
                 assert got[name] == pytest.approx(value, rel=1e-12), (name_t, name)
         assert row["drum_layers"] == np.ceil(row["drum_turns"] / (0.5 / (1.1 * row[
             "min_drum_radius"] * 2 / 20)))          # d = 2 min_drum_radius / drum_ratio (20)
+
+
+@pytest.mark.slow
+def test_report_shows_the_winch_and_the_cables_mass(paper_like_run):
+    """The report's sizing section lists the new columns with their units and draws the
+    governing design's motor torque and power per model; its summary gives the cables'
+    total mass, Σ density x each cable's longest unstretched length over the stored ok
+    workspace rows and trajectory samples (recomputed here), beside the platform's."""
+    page = (paper_like_run / "index.html").read_text()
+    sizing = page.split("<h2>Sizing</h2>")[1]
+    for header in ("holding_torque [N m]", "motor_torque_braking [N m]",
+                   "power_regenerative [W]", "energy_regenerated [J]", "stroke [m]",
+                   "drum_length_required [m]", "drum_layers_ok", "(from the catalogue)"):
+        assert header in sizing, header
+    assert "figures/sizing-winch-catenary.png" in sizing
+    assert "figures/sizing-winch-straight.png" in sizing
+    cols = [f"length_{i}" for i in range(1, 5)]
+    results = pd.read_parquet(paper_like_run / "results", columns=cols + ["status"])
+    traj = pd.read_parquet(paper_like_run / "trajectories.parquet", columns=cols + ["status"])
+    both = pd.concat([results, traj])
+    longest = both[both["status"].astype(str) == "ok"][cols].max().to_numpy()
+    study = json.loads((paper_like_run / "study.json").read_text())
+    mass = float(np.sum(np.asarray(study["robot"]["per_cable"]["density"]) * longest))
+    summary = page.split("<h2>Summary</h2>")[1].split("<h2>")[0]
+    assert f"Cables' total mass {mass:,.1f} kg" in summary
+    assert "neglect the cables' own inertia" in summary
 
 
 @pytest.mark.slow

@@ -14,7 +14,6 @@ A study's published claims are compared by :mod:`explorer.reporting.claims`
 from __future__ import annotations
 
 import html
-import itertools
 import json
 import os
 from pathlib import Path
@@ -132,19 +131,25 @@ def _failures(frame):
 def _worst_by_design(results_dir, m):
     """Per (design_id, model): worst upper-end tension over ok rows, and status counts.
 
-    Also returns the not-ok rows counted per (design_id, model, status, limit, limit_cable),
-    read in the same pass (small columns).
+    Also returns the not-ok rows counted per (design_id, model, status, limit, limit_cable)
+    and each cable's longest unstretched length over the ok rows (m,) [m] (-inf for a cable
+    never ok), read in the same pass (small columns).
     """
+    lengths = [f"length_{i}" for i in range(1, m + 1)]
     cols = ["design_id", "model", "status", "limit", "limit_cable"] \
         + [f"tension_exit_{i}" for i in range(1, m + 1)] \
-        + [f"tension_platform_{i}" for i in range(1, m + 1)]
+        + [f"tension_platform_{i}" for i in range(1, m + 1)] + lengths
     dataset = ds.dataset(results_dir, format="parquet")
     parts, fails = [], []
+    longest = np.full(m, -np.inf)
     for batch in dataset.to_batches(columns=cols, batch_size=1_000_000):
         f = batch.to_pandas()
         f["model"] = f["model"].astype(str)
         f["status"] = f["status"].astype(str)
-        f["upper"] = _upper_tension(f, m, f["status"].to_numpy() == "ok")
+        ok = f["status"].to_numpy() == "ok"
+        if np.any(ok):
+            longest = np.maximum(longest, np.max(f[lengths].to_numpy()[ok], axis=0))
+        f["upper"] = _upper_tension(f, m, ok)
         parts.append(f.groupby(["design_id", "model"]).agg(
             worst=("upper", "max"), rows=("status", "size"),
             ok=("status", lambda s: int((s == "ok").sum()))))
@@ -152,7 +157,7 @@ def _worst_by_design(results_dir, m):
     agg = pd.concat(parts).groupby(level=[0, 1]).agg({"worst": "max", "rows": "sum",
                                                       "ok": "sum"})
     failures = pd.concat(fails).groupby(_FAILURE_KEYS)["count"].sum().reset_index()
-    return agg.reset_index(), failures
+    return agg.reset_index(), failures, longest
 
 
 def _why_sentence(design, model, rows, bad, poses_text):
@@ -320,31 +325,21 @@ def _claims_section(study, ref, traj, base, m) -> str:
             + _table(table) + claims.note_html(comparisons, omega, estimate))
 
 
-def _longest_lengths(out_dir, m, traj):
-    """Return each cable's longest unstretched length [m] over what is stored.
+def _cable_mass(study, longest, m, traj) -> str:
+    """Say the cables' total mass beside the platform's, and what neglecting it means.
 
-    Over the workspace poses (every design and model) and the trajectory samples that are
-    ok; NaN for a cable never ok.
+    ``longest``: each cable's longest unstretched length over the workspace's ok rows (m,)
+    [m]; the trajectories' ok samples are added here.
     """
-    cols = [f"length_{i}" for i in range(1, m + 1)]
-    longest = np.full(m, -np.inf)
-    dataset = ds.dataset(out_dir / layout.RESULTS, format="parquet")
-    frames = (b.to_pandas() for b in dataset.to_batches(columns=cols + ["status"],
-                                                       batch_size=1_000_000))
-    extra = [traj[cols + ["status"]]] if traj is not None else []
-    for f in itertools.chain(frames, extra):
-        ok = f["status"].astype(str).to_numpy() == "ok"
-        if np.any(ok):
-            longest = np.maximum(longest, np.max(f[cols].to_numpy()[ok], axis=0))
-    return np.where(np.isfinite(longest), longest, np.nan)
-
-
-def _cable_mass(study, out_dir, m, traj) -> str:
-    """Sentence: the cables' total mass beside the platform's, and what neglecting it means."""
     robot = study["robot"]
     per = robot.get("per_cable") or {}
     density = np.asarray(per.get("density") or [robot["density"]] * m, float)
-    mass = float(np.nansum(density * _longest_lengths(out_dir, m, traj)))
+    if traj is not None:
+        cols = [f"length_{i}" for i in range(1, m + 1)]
+        ok = traj["status"].astype(str).to_numpy() == "ok"
+        if np.any(ok):
+            longest = np.maximum(longest, np.max(traj[cols].to_numpy()[ok], axis=0))
+    mass = float(np.sum(density[np.isfinite(longest)] * longest[np.isfinite(longest)]))
     ratio = mass / robot["mass"]
     return (f"<p>Cables' total mass {mass:,.1f} kg (Σ density × each cable's longest "
             "unstretched length over the stored workspace poses and trajectory samples, with "
@@ -446,7 +441,8 @@ def build_report(out_dir) -> Path:
     ]
     traj_path = out_dir / layout.TRAJECTORY_TABLE
     traj = pd.read_parquet(traj_path) if traj_path.exists() else None
-    summary.insert(1, _cable_mass(study, out_dir, m, traj))
+    worst, failures, longest = _worst_by_design(out_dir / layout.RESULTS, m)
+    summary.insert(1, _cable_mass(study, longest, m, traj))
     sections.append(("Summary", "".join(summary)))
 
     # -- trajectories ----------------------------------------------------------------------
@@ -479,7 +475,6 @@ def build_report(out_dir) -> Path:
                          _claims_section(study, ref, traj, base, m)))
 
     # -- workspace maps --------------------------------------------------------------------
-    worst, failures = _worst_by_design(out_dir / layout.RESULTS, m)
     cat_worst = worst[worst.model == "catenary"] if "catenary" in set(worst.model) else worst
     governing = int(cat_worst.sort_values("worst", ascending=False)["design_id"].iloc[0]) \
         if cat_worst["worst"].notna().any() else base
