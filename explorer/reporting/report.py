@@ -384,7 +384,7 @@ def _winch_figures(out_dir, sizing, figure) -> str:
         return ""
     return ("<h3>Motor along the trajectories</h3><p>The governing design per model (the "
             "sized row with the largest <code>motor_torque</code>), every sample as the sizing "
-            "pass solved it (<code>sizing_trajectories.parquet</code>).</p>" + "".join(parts))
+            f"pass solved it (<code>{layout.SIZING_TRAJECTORIES}</code>).</p>" + "".join(parts))
 
 
 def build_report(out_dir) -> Path:
