@@ -108,7 +108,7 @@ def _rigid_rows(rows, rigid_robot_path, n_poses):
 
 
 def _motion_rows(rows, robot, poses, static_s):
-    """The lexicographic min-max against its first stage, and a 9-case acceleration box."""
+    """Time the lexicographic min-max against its first stage, and a 9-case acceleration box."""
     from .runner.paths import solve_required
     from .solvers import solve_tensions, tension
 

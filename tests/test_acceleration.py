@@ -48,9 +48,11 @@ def test_vertical_box_on_a_symmetric_robot():
 
 
 def test_a_box_beyond_free_fall_fails_at_its_first_downward_corner():
-    """Accelerating down faster than g needs straight cables that push: the first failing
-    case in order is +x+y-z, and the pose is not ok. (Sagging cables can pull the platform
-    down with their own weight, so the straight model makes the case.)"""
+    """Accelerating down faster than g needs straight cables that push.
+
+    The first failing case in order is +x+y-z, and the pose is not ok. (Sagging cables can
+    pull the platform down with their own weight, so the straight model makes the case.)
+    """
     result, case = solve_required(SQUARE, np.array([[20.0, 20.0, 10.0]]), (1.0, 1.0, 12.0),
                                   model="straight", objective="min-variance")
     assert result.status[0] != 0 and CASES[case[0]] == "+x+y-z"

@@ -56,7 +56,7 @@ def test_time_laws_and_their_derivatives():
 
 
 def test_angular_rates_match_the_rotation_matrices():
-    """omega from the skew part of dR/dt R^T, alpha from d omega/dt, both by central
+    """Angular rates: omega from the skew part of dR/dt R^T, alpha from d omega/dt, both by central
     differences of R = Rz Ry Rx along a smooth random angle history."""
     t = np.linspace(0, 2, 401)
     angles = np.column_stack([0.4 * np.sin(1.3 * t), 0.3 * np.cos(0.7 * t), 1.1 * t**2 - t])

@@ -96,7 +96,9 @@ class Motion:
 
 
 def effective_wrench(robot, poses, motion: Motion) -> np.ndarray:
-    """The external wrench with the d'Alembert terms of ``motion``, per pose (N, 6) [N, N m].
+    """Return the external wrench with the d'Alembert terms of ``motion``, per pose (N, 6).
+
+    [N, N m]:
 
     ``F_ext - m a_c`` and, for a rigid platform, ``M_ext - r_c x m a_c - (I_w alpha +
     omega x I_w omega)``, at the reference point, world frame (module notes). A rigid

@@ -66,7 +66,8 @@ img { max-width: 100%; border: 1px solid #ddd; margin: .5em 0; }
 
 # number formats by unit
 _UNIT_FORMATS = {"N": "{:,.0f}", "m": "{:,.3f}", "N m": "{:,.2f}", "rpm": "{:,.0f}",
-                 "W": "{:,.0f}", "rad/s": "{:,.1f}", "kg": "{:g}", "kg/m": "{:g}",
+                 "W": "{:,.0f}", "J": "{:,.0f}", "rad/s": "{:,.1f}", "kg": "{:g}",
+                 "kg/m": "{:g}",
                  "m/s^2": "{:g}", "-": "{:g}"}
 
 
@@ -130,19 +131,25 @@ def _failures(frame):
 def _worst_by_design(results_dir, m):
     """Per (design_id, model): worst upper-end tension over ok rows, and status counts.
 
-    Also returns the not-ok rows counted per (design_id, model, status, limit, limit_cable),
-    read in the same pass (small columns).
+    Also returns the not-ok rows counted per (design_id, model, status, limit, limit_cable)
+    and each cable's longest unstretched length over the ok rows (m,) [m] (-inf for a cable
+    never ok), read in the same pass (small columns).
     """
+    lengths = [f"length_{i}" for i in range(1, m + 1)]
     cols = ["design_id", "model", "status", "limit", "limit_cable"] \
         + [f"tension_exit_{i}" for i in range(1, m + 1)] \
-        + [f"tension_platform_{i}" for i in range(1, m + 1)]
+        + [f"tension_platform_{i}" for i in range(1, m + 1)] + lengths
     dataset = ds.dataset(results_dir, format="parquet")
     parts, fails = [], []
+    longest = np.full(m, -np.inf)
     for batch in dataset.to_batches(columns=cols, batch_size=1_000_000):
         f = batch.to_pandas()
         f["model"] = f["model"].astype(str)
         f["status"] = f["status"].astype(str)
-        f["upper"] = _upper_tension(f, m, f["status"].to_numpy() == "ok")
+        ok = f["status"].to_numpy() == "ok"
+        if np.any(ok):
+            longest = np.maximum(longest, np.max(f[lengths].to_numpy()[ok], axis=0))
+        f["upper"] = _upper_tension(f, m, ok)
         parts.append(f.groupby(["design_id", "model"]).agg(
             worst=("upper", "max"), rows=("status", "size"),
             ok=("status", lambda s: int((s == "ok").sum()))))
@@ -150,7 +157,7 @@ def _worst_by_design(results_dir, m):
     agg = pd.concat(parts).groupby(level=[0, 1]).agg({"worst": "max", "rows": "sum",
                                                       "ok": "sum"})
     failures = pd.concat(fails).groupby(_FAILURE_KEYS)["count"].sum().reset_index()
-    return agg.reset_index(), failures
+    return agg.reset_index(), failures, longest
 
 
 def _why_sentence(design, model, rows, bad, poses_text):
@@ -318,6 +325,68 @@ def _claims_section(study, ref, traj, base, m) -> str:
             + _table(table) + claims.note_html(comparisons, omega, estimate))
 
 
+def _cable_mass(study, longest, m, traj) -> str:
+    """Say the cables' total mass beside the platform's, and what neglecting it means.
+
+    ``longest``: each cable's longest unstretched length over the workspace's ok rows (m,)
+    [m]; the trajectories' ok samples are added here.
+    """
+    robot = study["robot"]
+    per = robot.get("per_cable") or {}
+    density = np.asarray(per.get("density") or [robot["density"]] * m, float)
+    if traj is not None:
+        cols = [f"length_{i}" for i in range(1, m + 1)]
+        ok = traj["status"].astype(str).to_numpy() == "ok"
+        if np.any(ok):
+            longest = np.maximum(longest, np.max(traj[cols].to_numpy()[ok], axis=0))
+    mass = float(np.sum(density[np.isfinite(longest)] * longest[np.isfinite(longest)]))
+    ratio = mass / robot["mass"]
+    return (f"<p>Cables' total mass {mass:,.1f} kg (Σ density × each cable's longest "
+            "unstretched length over the stored workspace poses and trajectory samples, with "
+            f"the robot file's densities) beside the platform's {robot['mass']:g} kg: "
+            f"{100 * ratio:.1f} %. The dynamics neglect the cables' own inertia (the cables "
+            "are quasi-static; only the platform's inertia enters); the assumption weakens as "
+            "this ratio grows.</p>")
+
+
+def _winch_figures(out_dir, sizing, figure) -> str:
+    """Draw the motor torque and power of the governing design of each model.
+
+    The governing design is the sized row with the largest ``motor_torque``; its samples
+    come from DIR/sizing_trajectories.parquet. Returns the HTML ("" without samples).
+    """
+    path = out_dir / layout.SIZING_TRAJECTORIES
+    if not path.exists():
+        return ""
+    samples = pd.read_parquet(path)
+    if not len(samples):
+        return ""
+    samples["model"] = samples["model"].astype(str)
+    samples["trajectory"] = samples["trajectory"].astype(str)
+    m = sum(1 for c in samples.columns if c.startswith("motor_torque_"))
+    parts = []
+    for model, rows in sizing[sizing["meets_workspace"]].groupby("model", sort=False):
+        rows = rows[rows["motor_torque"].notna()]
+        if not len(rows):
+            continue
+        design = int(rows.loc[rows["motor_torque"].idxmax(), "design_id"])
+        mine = samples[(samples.design_id == design) & (samples.model == str(model))]
+        if not len(mine):
+            continue
+        segments = [(name, part["t"].to_numpy(),
+                     part[[f"motor_torque_{i}" for i in range(1, m + 1)]].to_numpy(),
+                     part[[f"power_{i}" for i in range(1, m + 1)]].to_numpy())
+                    for name, part in mine.groupby("trajectory", sort=False)]
+        parts.append(figure(figures.winch_duty(
+            segments, f"Motor torque and power, governing design {design} ({model})"),
+            f"sizing-winch-{model}.png"))
+    if not parts:
+        return ""
+    return ("<h3>Motor along the trajectories</h3><p>The governing design per model (the "
+            "sized row with the largest <code>motor_torque</code>), every sample as the sizing "
+            f"pass solved it (<code>{layout.SIZING_TRAJECTORIES}</code>).</p>" + "".join(parts))
+
+
 def build_report(out_dir) -> Path:
     """Write ``DIR/index.html`` and ``DIR/figures/*.png`` from the stored results."""
     out_dir = Path(out_dir)
@@ -370,13 +439,14 @@ def build_report(out_dir) -> Path:
                                       for k, v in manifest["hashes"].items())
         + "; " + ", ".join(f"{k} {v}" for k, v in manifest["versions"].items()) + ".</p>",
     ]
+    traj_path = out_dir / layout.TRAJECTORY_TABLE
+    traj = pd.read_parquet(traj_path) if traj_path.exists() else None
+    worst, failures, longest = _worst_by_design(out_dir / layout.RESULTS, m)
+    summary.insert(1, _cable_mass(study, longest, m, traj))
     sections.append(("Summary", "".join(summary)))
 
     # -- trajectories ----------------------------------------------------------------------
-    traj_path = out_dir / layout.TRAJECTORY_TABLE
-    traj = None
-    if traj_path.exists():
-        traj = pd.read_parquet(traj_path)
+    if traj is not None:
         traj["model"] = traj["model"].astype(str)
         parts = [f"<p>Design point {base} (the robot file's own parameters where the grid has "
                  "them). Tensions are NaN (gaps) where a sample is not ok.</p>"]
@@ -405,7 +475,6 @@ def build_report(out_dir) -> Path:
                          _claims_section(study, ref, traj, base, m)))
 
     # -- workspace maps --------------------------------------------------------------------
-    worst, failures = _worst_by_design(out_dir / layout.RESULTS, m)
     cat_worst = worst[worst.model == "catenary"] if "catenary" in set(worst.model) else worst
     governing = int(cat_worst.sort_values("worst", ascending=False)["design_id"].iloc[0]) \
         if cat_worst["worst"].notna().any() else base
@@ -491,16 +560,28 @@ def build_report(out_dir) -> Path:
         heights = ["min_lowest_z", "min_clearance"] + (
             ["min_cable_gap"] if "min_cable_gap" in frame and frame["min_cable_gap"].notna().any()
             else [])
-        winch = lead + heights + ["min_drum_radius", "drum_radius_ok",
-                        "drum_capacity", "drum_torque",
-                        "motor_torque", "motor_torque_rms", "motor_speed_rpm", "power"]
+        drum = lead + heights + ["min_drum_radius", "drum_radius_ok", "drum_capacity",
+                                 "drum_torque", "stroke", "drum_turns", "drum_length_required",
+                                 "drum_layers", "drum_layers_ok"]
+        motor = lead + [c for c in ("holding_torque", "motor_torque", "motor_torque_motoring",
+                                    "motor_torque_braking", "motor_torque_rms",
+                                    "motor_speed_rpm", "power", "power_regenerative",
+                                    "energy_motoring", "energy_regenerated")
+                        if c in frame]
         fmt = {c: _UNIT_FORMATS.get(u, "{:,.4g}") for c, u in units.items()}
         objective = sz.get("objective") or study["objective"]
+        sources = sz.get("sources") or {}
+
+        def source(key):
+            return f" (from the {sources[key]})" if key in sources else ""
+
         text = (f"<p>Worst-case tensions from the <code>{html.escape(objective)}</code> "
-                f"distribution. Safety factor {sz['safety_factor']:g}; catalogue "
+                f"distribution. Safety factor {sz['safety_factor']:g}"
+                f"{source('safety_factor')}; catalogue "
                 f"<code>{html.escape(sz['catalogue'])}</code>"
                 f"{' (cable selected with density feedback)' if sz['select_cable'] else ''}; "
-                f"drum radius {sz['drum_radius']:g} m, D/d ≥ {sz['drum_ratio']:g}, gear ratio "
+                f"drum radius {sz['drum_radius']:g} m, D/d ≥ {sz['drum_ratio']:g}"
+                f"{source('drum_ratio')}, gear ratio "
                 f"{sz['gear_ratio']:g}, efficiency {sz['efficiency']:g}. A design that leaves "
                 "any required pose or sample infeasible does not meet its workspace and is "
                 "not sized. <code>limits</code>: the required poses and samples counted by "
@@ -510,7 +591,24 @@ def build_report(out_dir) -> Path:
                 "of any cable to the floor and the obstacles of the robot's environment "
                 "(blank without one), docs/physics.md §9.</p><h3>Rope</h3>"
                 + _table(frame[rope], units, fmt)
-                + "<h3>Drum and motor</h3>" + _table(frame[winch], units, fmt))
+                + "<h3>Drum</h3><p>Each cable's working stroke (its longest minus shortest "
+                "unstretched length over the required poses and samples) plus "
+                f"{sz.get('dead_wraps', 3):g} dead wraps, wound at a pitch of 1.1 × the "
+                "rope's diameter; layers counted when the study gives "
+                "<code>sizing.drum_length</code>"
+                + (f" ({sz['drum_length']:g} m, at most {sz['max_layers']} layers)"
+                   if sz.get("drum_length") else "") + ".</p>"
+                + _table(frame[[c for c in drum if c in frame]], units, fmt)
+                + "<h3>Motor</h3><p>Four quadrants (docs/physics.md §8): drum speed positive "
+                "reeling in; the motor supplies τ/η where it motors or holds and τη where it "
+                "generates (paying out under tension); <code>power</code> is the peak "
+                "motoring power, <code>power_regenerative</code> and "
+                "<code>energy_regenerated</code> the magnitudes of what it regenerates; "
+                "energies summed over the trajectories and the cables; "
+                "<code>motor_torque</code> the larger of the holding torque and the "
+                "trajectories' peak. Blank trajectory figures: no trajectories.</p>"
+                + _table(frame[motor], units, fmt)
+                + _winch_figures(out_dir, frame, figure))
         not_met = frame[~frame["meets_workspace"]]
         if len(not_met):
             text += (f"<p class='bad'>{len(not_met)} design/model rows do not meet their "

@@ -119,7 +119,7 @@ def run_study(study: Study, out_dir=None, *, scheduler: str | None = None,
 
 
 def _run_locked(study, out_dir, hashes, scheduler, workers, stream, in_flight_per_worker):
-    """The body of :func:`run_study`, with the folder's lock held and its checks passed."""
+    """Run the body of :func:`run_study`, the folder's lock held and its checks passed."""
     from distributed import as_completed
 
     results_dir = out_dir / RESULTS

@@ -19,8 +19,8 @@ import numpy as np
 from ..solvers import solve_tensions
 from ..storage.layout import CASES
 from ..storage.study_tables import study_chunk_table
-from .paths import solve_required
 from ..study.spec import Study
+from .paths import solve_required
 
 __all__ = ["Estimate", "cost_lines", "estimate_cost"]
 

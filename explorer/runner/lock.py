@@ -22,7 +22,7 @@ __all__ = ["RunLock"]
 
 
 def _start_time(pid: int) -> str | None:
-    """The process's start time in clock ticks since boot (Linux), to tell a reused pid."""
+    """Return a process's start time in clock ticks since boot (Linux): tells a reused pid."""
     try:
         with open(f"/proc/{pid}/stat", encoding="ascii") as fh:
             return fh.read().rsplit(")", 1)[1].split()[19]
@@ -100,8 +100,10 @@ class RunLock:
         return self
 
     def release(self, *, remove_dir: bool = False) -> None:
-        """Drop the lock (and, with ``remove_dir``, the folder if this run created it and
-        left it empty)."""
+        """Drop the lock.
+
+        With ``remove_dir``, also the folder, if this run created it and left it empty.
+        """
         if not self.held:
             return
         try:

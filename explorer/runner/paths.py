@@ -1,5 +1,7 @@
-"""Solving what a study requires: trajectories with the platform's motion, and workspace
-poses for every acceleration of a required box.
+"""Solving what a study requires: paths with the platform's motion, poses with a box.
+
+Trajectories are solved with the platform's motion; workspace poses for every acceleration
+of a required box.
 
 One module for every pass that solves them (the study's chunks and trajectories, the sizing
 pass), so that all solve the same samples and cases with the same dynamics.
@@ -20,7 +22,7 @@ __all__ = ["CASES", "case_accelerations", "solve_path", "solve_required"]
 
 
 def case_accelerations(box) -> np.ndarray:
-    """The platform accelerations of :data:`CASES` (9, 3) [m/s^2] for half-widths ``box``."""
+    """Return the platform accelerations of :data:`CASES` (9, 3) [m/s^2] for ``box``."""
     box = np.asarray(box, float)
     corners = [[1.0 if c == "+" else -1.0 for c in name[::2]] for name in CASES[1:]]
     return np.vstack([np.zeros(3), np.asarray(corners) * box[None, :]])

@@ -53,7 +53,7 @@ def _finite_or(value, default):
 
 
 def reduce_rows(result, weights=None, workspace=True) -> dict:
-    """The figures of one segment's TensionResult (JSON-able, merged by :func:`merge`).
+    """Reduce one segment's TensionResult to its figures (JSON-able; see :func:`merge`).
 
     ``weights`` (N,) are the poses' trapezoid cell volumes [m^3] of a regular grid (None:
     the volume is not defined); ``workspace`` False for trajectory samples (they count, and

@@ -450,7 +450,8 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     ``attach`` (m, 3) and ``com`` (3,) are the body-frame attachment points and centre of
     mass [m] of a rigid platform (``rigid``); ``weight`` = m g [N]; ``wrench`` (1, 6) or
     (N, 6) the external wrench besides gravity [N, N m], one for every pose or one per pose
-    (with the d'Alembert terms of a motion, :mod:`explorer.physics.motion`); ``w`` (m,) [N/m] is zero for the massless straight model;
+    (with the d'Alembert terms of a motion, :mod:`explorer.physics.motion`); ``w`` (m,)
+    [N/m] is zero for the massless straight model;
     ``ea`` (m,) [N] is ``inf`` for inextensible cables; ``tmin`` (m,) [N]; ``tmax`` (1, m)
     or (N, m) [N], for every pose or one row per pose (the second stage of a lexicographic
     min-max caps each pose at its own optimum, :mod:`explorer.solvers.tension`);
@@ -493,7 +494,7 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
 
 @numba.njit(cache=True, inline="always")
 def _same(a):
-    """True when every entry of ``a`` equals the first."""
+    """Return True when every entry of ``a`` equals the first."""
     for i in range(a.shape[0]):
         if a[i] != a[0]:
             return False

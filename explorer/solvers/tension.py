@@ -87,8 +87,10 @@ def _rows(a, rows):
 
 
 def _lexicographic(robot, full, wrench, model, out, max_iterations):
-    """The second stage of min-max: among the distributions whose largest tension is within
-    ``LEXICOGRAPHIC_TOL`` of the optimum t*, the min-variance one (docs/physics.md §5).
+    """Run min-max's second stage: the min-variance distribution within its cap.
+
+    Among the distributions whose largest tension is within ``LEXICOGRAPHIC_TOL`` of the
+    optimum t*, the min-variance one (docs/physics.md §5).
 
     Re-solves the ``ok`` rows of ``out`` with min-variance and every cable's largest tension
     capped at ``min(T_max, t* (1 + LEXICOGRAPHIC_TOL))``, by the interior strategy for every
@@ -260,7 +262,7 @@ def solve_tensions(robot: Robot, poses, *, model: str = "catenary",
 
 
 def _wrench_rows(robot, wrench, n):
-    """The external wrench as a contiguous (1, 6) or (n, 6) array [N, N m]."""
+    """Return the external wrench as a contiguous (1, 6) or (n, 6) array [N, N m]."""
     if wrench is None:
         return np.ascontiguousarray(robot.external_wrench[None, :])
     wrench = np.asarray(wrench, dtype=float)
