@@ -589,7 +589,14 @@ def build_report(out_dir) -> Path:
                 "non-zero counts only). <code>min_lowest_z</code>: the lowest point of any "
                 "cable above z = 0; <code>min_clearance</code>: the smallest signed distance "
                 "of any cable to the floor and the obstacles of the robot's environment "
-                "(blank without one), docs/physics.md §9.</p><h3>Rope</h3>"
+                "(blank without one), docs/physics.md §9."
+                + (f" Every required pose also holds the platform for the accelerations of "
+                   f"the box ±{study['acceleration'][0]:g}, ±{study['acceleration'][1]:g}, "
+                   f"±{study['acceleration'][2]:g} m/s² (<code>workspace.acceleration</code>),"
+                   " checked at its 8 corners: exact for straight cables, an approximation "
+                   "of the box's worst tension for sagging ones (docs/physics.md §10)."
+                   if study.get("acceleration") else "")
+                + "</p><h3>Rope</h3>"
                 + _table(frame[rope], units, fmt)
                 + "<h3>Drum</h3><p>Each cable's working stroke (its longest minus shortest "
                 "unstretched length over the required poses and samples) plus "

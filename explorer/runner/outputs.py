@@ -72,6 +72,8 @@ def study_description(study: Study) -> dict:
            "grid": [[k, list(v)] for k, v in study.grid],
            "grid_units": study.grid_units,
            "trajectories": [t.name for t in study.trajectories],
+           "acceleration": (None if study.workspace.acceleration is None
+                            else list(study.workspace.acceleration)),
            "sizing": None, "reference": None}
     if study.sizing is not None:
         sz = study.sizing
