@@ -132,7 +132,7 @@ def _warn_unit_slips(study) -> None:
 def _run(args) -> int:
     from .runner import run_study
     from .runner.plan import chunk_order
-    from .storage.layout import MANIFEST, RESULTS
+    from .storage.layout import DESIGNS_TABLE, MANIFEST, RESULTS
     from .study.spec import load_study
 
     study = load_study(args.study)
@@ -144,7 +144,9 @@ def _run(args) -> int:
     rate = run.rows_solved / run.seconds if run.seconds > 0 else 0.0
     print(f"{study.name}: {run.done} chunks solved, {run.skipped} skipped, "
           f"{len(run.failed)} failed; {run.rows_solved:,} pose-solves in {run.seconds:.1f} s "
-          f"({rate:,.0f}/s); results in {run.out_dir / RESULTS}", file=sys.stderr)
+          f"({rate:,.0f}/s); results in "
+          f"{run.out_dir / (RESULTS if study.store == 'poses' else DESIGNS_TABLE)}",
+          file=sys.stderr)
     if run.complete:
         from .reporting import build_report
 

@@ -136,6 +136,9 @@ def _worst_by_design(results_dir, m):
     never ok), read in the same pass (small columns).
     """
     lengths = [f"length_{i}" for i in range(1, m + 1)]
+    if not Path(results_dir).exists():          # a summary study that did not finish
+        return (pd.DataFrame(columns=["design_id", "model", "worst", "rows", "ok"]),
+                pd.DataFrame(columns=_FAILURE_KEYS + ["count"]), np.full(m, -np.inf))
     cols = ["design_id", "model", "status", "limit", "limit_cable"] \
         + [f"tension_exit_{i}" for i in range(1, m + 1)] \
         + [f"tension_platform_{i}" for i in range(1, m + 1)] + lengths
@@ -158,6 +161,51 @@ def _worst_by_design(results_dir, m):
                                                       "ok": "sum"})
     failures = pd.concat(fails).groupby(_FAILURE_KEYS)["count"].sum().reset_index()
     return agg.reset_index(), failures, longest
+
+
+def _from_designs(path, m):
+    """:func:`_worst_by_design`'s three answers from DIR/designs.parquet, no pose row read.
+
+    ``worst``'s rows are the workspace poses; the worst tension is over the study's own ok
+    rows, poses and samples.
+    """
+    frame = pd.read_parquet(path)
+    worst = pd.DataFrame({"design_id": frame["design_id"].to_numpy(),
+                          "model": frame["model"].astype(str).to_numpy(),
+                          "worst": frame["worst_tension"].to_numpy(dtype=float),
+                          "rows": frame["poses"].to_numpy(),
+                          "ok": np.rint(frame["feasible_fraction"].fillna(0).to_numpy()
+                                        * frame["poses"].to_numpy()).astype(int)})
+    records = []
+    for design, model, text in zip(frame["design_id"], frame["model"].astype(str),
+                                   frame["failures"]):
+        for key, n in json.loads(text).items():
+            status, limit, cable = key.split("/")
+            records.append((str(design), model, status, limit, int(cable), int(n)))
+    failures = pd.DataFrame(records, columns=_FAILURE_KEYS + ["count"])
+    failures["design_id"] = failures["design_id"].astype(int)
+    longest = frame[[f"longest_{i}" for i in range(1, m + 1)]].max(axis=0).to_numpy(float)
+    return worst, failures, np.where(np.isfinite(longest), longest, -np.inf)
+
+
+def _design_rows(out_dir, study, design, model, cols):
+    """The stored rows of one design and model (``store: poses``), or, for a ``summary``
+    study, that design re-solved here from the study file the folder records."""
+    results = out_dir / layout.RESULTS
+    if study.get("store", "poses") == "poses" and results.exists():
+        dataset = ds.dataset(results, format="parquet")
+        f = dataset.to_table(columns=cols + ["model"],
+                             filter=(ds.field("design_id") == design)).to_pandas()
+        return f[f["model"].astype(str) == model]
+    from ..runner.paths import solve_required
+    from ..storage.parquet import result_table
+    from ..study.spec import load_study
+
+    spec = load_study(study["study_file"])
+    robot = spec.design_robot(design)
+    result, _ = solve_required(robot, spec.workspace.poses(robot), spec.workspace.acceleration,
+                               model=model, objective=spec.objective, method=spec.method)
+    return result_table(result).select(cols).to_pandas()
 
 
 def _why_sentence(design, model, rows, bad, poses_text):
@@ -441,7 +489,11 @@ def build_report(out_dir) -> Path:
     ]
     traj_path = out_dir / layout.TRAJECTORY_TABLE
     traj = pd.read_parquet(traj_path) if traj_path.exists() else None
-    worst, failures, longest = _worst_by_design(out_dir / layout.RESULTS, m)
+    designs_path = out_dir / layout.DESIGNS_TABLE
+    if designs_path.exists():
+        worst, failures, longest = _from_designs(designs_path, m)
+    else:                               # a run that did not finish: read what is stored
+        worst, failures, longest = _worst_by_design(out_dir / layout.RESULTS, m)
     summary.insert(1, _cable_mass(study, longest, m, traj))
     sections.append(("Summary", "".join(summary)))
 
@@ -477,16 +529,13 @@ def build_report(out_dir) -> Path:
     # -- workspace maps --------------------------------------------------------------------
     cat_worst = worst[worst.model == "catenary"] if "catenary" in set(worst.model) else worst
     governing = int(cat_worst.sort_values("worst", ascending=False)["design_id"].iloc[0]) \
-        if cat_worst["worst"].notna().any() else base
+        if len(cat_worst) and cat_worst["worst"].notna().any() else base
     model = "catenary" if "catenary" in study["models"] else study["models"][0]
-    dataset = ds.dataset(out_dir / layout.RESULTS, format="parquet")
     cols = ["x", "y", "z", "status", "limit", "limit_cable"] \
         + [f"tension_exit_{i}" for i in range(1, m + 1)] \
         + [f"tension_platform_{i}" for i in range(1, m + 1)] \
         + [f"lowest_z_{i}" for i in range(1, m + 1)]
-    f = dataset.to_table(columns=cols + ["model"],
-                         filter=(ds.field("design_id") == governing)).to_pandas()
-    f = f[f["model"].astype(str) == model]
+    f = _design_rows(out_dir, study, governing, model, cols)
     zs = np.unique(f["z"])
     slices = [zs[0], zs[len(zs) // 2], zs[-1]] if len(zs) >= 3 else list(zs)
     x, y, z = f["x"].to_numpy(), f["y"].to_numpy(), f["z"].to_numpy()

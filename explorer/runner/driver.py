@@ -19,6 +19,7 @@ from ..storage.layout import (
     MANIFEST,
     RESULTS,
     STUDY_JSON,
+    SUMMARY_CHUNKS,
     TEMPORARY_GLOB,
     TRAJECTORY_CHUNKS,
 )
@@ -27,12 +28,29 @@ from ..study.spec import Study
 from .cluster import connect
 from .lock import RunLock
 from .manifest import manifest, prepare_output
-from .outputs import assemble_trajectories, study_description, write_sizing
+from .outputs import assemble_trajectories, study_description, write_designs, write_sizing
 from .plan import plan_chunks, scan_finished, tasks_left, trajectory_parts
 from .progress import Progress
+from .summaries import merge
 from .tasks import solve_chunk, solve_trajectory, warm_up
 
-__all__ = ["RunSummary", "run_study"]
+__all__ = ["RunSummary", "merged_designs", "run_study"]
+
+
+def merged_designs(summaries) -> dict:
+    """Merge the tasks' per-design figures.
+
+    Returns ``(design_id, model, part)`` -> summary, ``part`` ``"workspace"`` for the
+    workspace chunks' figures and ``"trajectories"`` for the trajectory parts'.
+    """
+    out = {}
+    for s in summaries:
+        part = "trajectories" if "trajectory" in s else "workspace"
+        for key, figures in s.get("designs", {}).items():
+            design, model = key.split("/", 1)
+            k = (int(design), model, part)
+            out[k] = merge(out.get(k), figures)
+    return out
 
 
 @dataclass
@@ -122,7 +140,7 @@ def _run_locked(study, out_dir, hashes, scheduler, workers, stream, in_flight_pe
     """Run the body of :func:`run_study`, the folder's lock held and its checks passed."""
     from distributed import as_completed
 
-    results_dir = out_dir / RESULTS
+    results_dir = out_dir / (RESULTS if study.store == "poses" else SUMMARY_CHUNKS)
     traj_dir = out_dir / TRAJECTORY_CHUNKS
     summaries, traj_summaries = scan_finished(study, results_dir, traj_dir)
     results_dir.mkdir(parents=True, exist_ok=True)
@@ -191,8 +209,12 @@ def _run_locked(study, out_dir, hashes, scheduler, workers, stream, in_flight_pe
             run.solve_seconds = time.perf_counter() - t_solve
         if study.trajectories and len(traj_summaries) == n_parts:
             run.trajectory_channels = assemble_trajectories(study, out_dir, hashes)
-        if study.sizing is not None and not run.failed:
-            write_sizing(study, out_dir, client)
+        if not run.failed and len(summaries) == n_chunks and len(traj_summaries) == n_parts:
+            designs = merged_designs([*summaries.values(), *traj_summaries.values()])
+            if study.sizing is not None:
+                write_sizing(study, out_dir, designs, client)
+            else:
+                write_designs(study, out_dir, designs)
         state = "complete" if not run.failed else "failed"
     except KeyboardInterrupt:
         run.interrupted = True

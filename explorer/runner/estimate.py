@@ -32,10 +32,12 @@ LONG_RUN = 86400.0
 PROCESS_START = 1.0
 CLUSTER_START = 1.5
 REPORT_FIXED = 2.5
-#: The report reads every stored row today (about 1 us per row here) [s].
+#: The report reads the summaries and one design's rows to map it (about 1 us per row) [s].
 REPORT_PER_ROW = 1e-6
 #: Parallel efficiency of the solve phase on the embedded cluster (70 % measured, README).
 EFFICIENCY = 0.7
+#: designs.parquet and designs.csv per design x model, about [B].
+DESIGN_ROW_BYTES = 2000.0
 #: Scheduling and writing overhead per task [s].
 PER_TASK = 3e-3
 
@@ -82,7 +84,8 @@ def estimate_cost(study: Study, out_dir=None, workers: int | None = None,
         start = time.perf_counter()
         result, case = solve_required(robot, poses, study.workspace.acceleration, **kw)
         per_pose += (time.perf_counter() - start) / len(poses) / len(study.models)
-        table = study_chunk_table(result, 0, study.design_values(0), study.grid_units, case)
+        table = study_chunk_table(result, 0, study.design_values(0), study.grid_units, case,
+                                  precision=study.precision)
         buffer = io.BytesIO()
         pq.write_table(table, buffer, compression="snappy")
         nbytes += buffer.tell() / len(poses) / len(study.models)
@@ -104,9 +107,12 @@ def estimate_cost(study: Study, out_dir=None, workers: int | None = None,
     while not probe.exists() and probe != probe.parent:
         probe = probe.parent
     free = float(shutil.disk_usage(probe if probe.exists() else ".").free)
-    fixed = PROCESS_START + CLUSTER_START + REPORT_FIXED + REPORT_PER_ROW * rows
+    mapped = study.workspace.size * len(study.models) + samples / max(1, study.n_designs)
+    fixed = PROCESS_START + CLUSTER_START + REPORT_FIXED + REPORT_PER_ROW * mapped
     return Estimate(seconds=seconds, sizing_seconds=sizing, fixed_seconds=fixed,
-                    bytes=nbytes * rows, free_bytes=free, workers=workers, per_pose=per_pose)
+                    bytes=nbytes * (rows if study.store == "poses" else samples)
+                    + DESIGN_ROW_BYTES * study.n_designs * len(study.models),
+                    free_bytes=free, workers=workers, per_pose=per_pose)
 
 
 def _human_seconds(s: float) -> str:

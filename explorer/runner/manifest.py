@@ -20,8 +20,11 @@ from ..solvers import STATUS_NAMES
 from ..solvers.status import LIMIT_NAMES
 from ..storage.layout import (
     FORMAT_VERSION,
+    DESIGNS_CSV,
+    DESIGNS_TABLE,
     MANIFEST,
     RESULTS,
+    SUMMARY_CHUNKS,
     TRAJECTORY_CHUNKS,
     TRAJECTORY_MCAP,
     TRAJECTORY_TABLE,
@@ -42,9 +45,9 @@ def prepare_output(study: Study, out_dir: Path, fresh: bool) -> dict:
     hashes = study.hashes()
     manifest_path = out_dir / MANIFEST
     if fresh:
-        shutil.rmtree(out_dir / RESULTS, ignore_errors=True)
-        shutil.rmtree(out_dir / TRAJECTORY_CHUNKS, ignore_errors=True)
-        for name in (TRAJECTORY_TABLE, TRAJECTORY_MCAP, MANIFEST):
+        for folder in (RESULTS, SUMMARY_CHUNKS, TRAJECTORY_CHUNKS):
+            shutil.rmtree(out_dir / folder, ignore_errors=True)
+        for name in (TRAJECTORY_TABLE, TRAJECTORY_MCAP, MANIFEST, DESIGNS_TABLE, DESIGNS_CSV):
             (out_dir / name).unlink(missing_ok=True)
     elif manifest_path.exists():
         try:
@@ -124,6 +127,8 @@ def manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_
         "rows_total": study.n_rows,
         "rows_done": total_rows,
         "chunk_size": study.chunk_size,
+        "store": study.store,
+        "precision": study.precision,
         "chunks_total": n_chunks,
         "chunks_done": sorted(summaries),
         "chunks_failed": {str(k): failed[k] for k in sorted(failed, key=chunk_order)},

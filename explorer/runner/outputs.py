@@ -8,6 +8,8 @@ from pathlib import Path
 
 from ..provenance import versions
 from ..storage.layout import (
+    DESIGNS_CSV,
+    DESIGNS_TABLE,
     SIZING_CSV,
     SIZING_PER_TRAJECTORY_CSV,
     SIZING_TABLE,
@@ -53,7 +55,8 @@ def assemble_trajectories(study: Study, out_dir: Path, hashes: dict) -> int:
 def study_description(study: Study) -> dict:
     """Describe the resolved study, as the report reads it (no paths needed to rebuild it)."""
     r = study.robot
-    out = {"name": study.name, "study_file": str(study.path),
+    out = {"name": study.name, "study_file": str(study.path), "store": study.store,
+           "precision": study.precision,
            "robot": {"name": r.name, "exits": r.exit_points.tolist(),
                      "mass": r.platform_mass, "density": float(r.cable_density.max()),
                      "min_tension": float(r.min_tension.max()),
@@ -93,18 +96,36 @@ def study_description(study: Study) -> dict:
     return out
 
 
-def write_sizing(study: Study, out_dir: Path, client=None) -> None:
+def write_designs(study: Study, out_dir: Path, designs: dict, sizing=None) -> None:
+    """Write DIR/designs.parquet and designs.csv from the merged per-design summaries.
+
+    ``designs`` maps ``(design_id, model)`` to a merged summary (:mod:`.summaries`); the
+    sizing table's own columns are merged with the prefix ``sizing_``.
+    """
+    from ..storage.parquet import atomic_write_table
+    from .summaries import designs_table
+
+    table = designs_table(study, designs, sizing)
+    atomic_write_table(table, out_dir / DESIGNS_TABLE)
+    tmp = temporary_path(out_dir / DESIGNS_CSV)
+    table.to_pandas().to_csv(tmp, index=False)
+    os.replace(tmp, out_dir / DESIGNS_CSV)
+
+
+def write_sizing(study: Study, out_dir: Path, designs: dict, client=None) -> None:
     """Size the study (re-solving per candidate cable where asked) and write its tables.
 
     DIR/sizing.parquet and sizing.csv (one row per design x model), sizing_per_trajectory.csv
-    and sizing_trajectories.parquet (the samples, gathered here from the rows' tasks); each
-    through a dot-prefixed temporary and ``os.replace``.
+    and sizing_trajectories.parquet (the samples, gathered here from the rows' tasks), and
+    designs.parquet with the sizing's columns merged; each through a dot-prefixed temporary
+    and ``os.replace``.
     """
     from ..storage.parquet import atomic_write_table
     from .sizing import size_study
 
     sized = size_study(study, client)
     atomic_write_table(sized.table, out_dir / SIZING_TABLE)
+    write_designs(study, out_dir, designs, sized.table)
     atomic_write_table(sized.series, out_dir / SIZING_TRAJECTORIES)
     for table, name in ((sized.table, SIZING_CSV),
                         (sized.per_trajectory, SIZING_PER_TRAJECTORY_CSV)):

@@ -10,6 +10,7 @@ worst tension and the cables' extremes, the trajectories' samples too.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -20,8 +21,8 @@ from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 
 __all__ = ["COLUMNS", "designs_table", "merge", "reduce_rows"]
 
-_MAX = ("worst_tension", "worst_platform_tension", "longest_cable")
-_MIN = ("min_clearance", "min_lowest_z", "shortest_cable")
+_MAX = ("worst_tension", "worst_platform_tension")
+_MIN = ("min_clearance", "min_lowest_z")
 
 #: designs.parquet's figure columns -> (unit, description)
 COLUMNS = {
@@ -68,6 +69,13 @@ def reduce_rows(result, weights=None, workspace=True) -> dict:
            "volume": (float(np.sum(weights[ok])) if weights is not None else None)
            if workspace else 0.0,
            "has_volume": weights is not None or not workspace}
+    bad = ~ok
+    if np.any(bad):
+        keys, n = np.unique(np.column_stack([status[bad], result.limit[bad],
+                                             result.limit_cable[bad]]), axis=0,
+                            return_counts=True)
+        out["failures"] = {f"{STATUS_NAMES[s]}/{LIMIT_NAMES[lim]}/{c}": int(k)
+                           for (s, lim, c), k in zip(keys, n)}
     if not np.any(ok):
         return out
     upper = np.maximum(result.tension_platform[ok], result.tension_exit[ok])
@@ -76,8 +84,8 @@ def reduce_rows(result, weights=None, workspace=True) -> dict:
     out["worst_cable"] = int(i) + 1
     out["worst_pose"] = [float(v) for v in result.poses[ok][k, :3]]
     out["worst_platform_tension"] = float(np.max(result.tension_platform[ok]))
-    out["longest_cable"] = float(np.max(result.length[ok]))
-    out["shortest_cable"] = float(np.min(result.length[ok]))
+    out["longest"] = [float(v) for v in np.max(result.length[ok], axis=0)]
+    out["shortest"] = [float(v) for v in np.min(result.length[ok], axis=0)]
     out["min_lowest_z"] = float(np.min(result.lowest_z[ok]))
     clear = result.clearance[ok]
     if np.any(np.isfinite(clear)):
@@ -98,6 +106,15 @@ def merge(a: dict | None, b: dict) -> dict:
         values = [s[key] for s in (a, b) if key in s]
         if values:
             out[key] = max(values) if key in _MAX else min(values)
+    for key, pick in (("longest", max), ("shortest", min)):
+        values = [s[key] for s in (a, b) if key in s]
+        if values:
+            out[key] = [pick(v) for v in zip(*values)]
+    failures = dict(a.get("failures", {}))
+    for k, n in b.get("failures", {}).items():
+        failures[k] = failures.get(k, 0) + n
+    if failures:
+        out["failures"] = failures
     worst = [s for s in (a, b) if "worst_tension" in s]
     if worst:
         top = max(worst, key=lambda s: s["worst_tension"])
@@ -108,16 +125,21 @@ def merge(a: dict | None, b: dict) -> dict:
 def designs_table(study, summaries: dict, sizing=None) -> pa.Table:
     """designs.parquet: one row per design x model from merged summaries.
 
-    ``summaries`` maps ``(design_id, model)`` to a merged summary; ``sizing`` (a pyarrow
-    table, one row per design x model) is merged with the prefix ``sizing_`` on its own
-    columns (its objective's and its rope's figures).
+    ``summaries`` maps ``(design_id, model, part)`` to a merged summary, ``part``
+    ``"workspace"`` or ``"trajectories"`` (:func:`explorer.runner.driver.merged_designs`):
+    counts, limits and the worst figures are over both, the feasible fraction and volume and
+    ``failures`` over the workspace, ``trajectory_failures`` over the samples. ``sizing`` (a
+    pyarrow table, one row per design x model) is merged with the prefix ``sizing_`` on its
+    own columns (its objective's and its rope's figures).
     """
+    empty = {"counts": [0] * len(STATUS_NAMES), "limits": [0] * len(LIMIT_NAMES),
+             "poses": 0, "feasible": 0, "volume": None, "has_volume": False}
     rows = []
     for design in range(study.n_designs):
         for model in study.models:
-            s = summaries.get((design, model)) or {
-                "counts": [0] * len(STATUS_NAMES), "limits": [0] * len(LIMIT_NAMES),
-                "poses": 0, "feasible": 0, "volume": None, "has_volume": False}
+            ws = summaries.get((design, model, "workspace")) or empty
+            tr = summaries.get((design, model, "trajectories"))
+            s = merge(ws, tr) if tr is not None else ws
             row = {"design_id": design, **study.design_values(design), "model": model}
             for code, name in enumerate(STATUS_NAMES):
                 row[f"count_{name.replace('-', '_')}"] = s["counts"][code]
@@ -133,9 +155,19 @@ def designs_table(study, summaries: dict, sizing=None) -> pa.Table:
             row.update(worst_tension=s.get("worst_tension", math.nan),
                        worst_cable=s.get("worst_cable"), worst_x=pose[0], worst_y=pose[1],
                        worst_z=pose[2])
-            for key in ("worst_platform_tension", "min_clearance", "min_lowest_z",
-                        "longest_cable", "shortest_cable"):
+            for key in ("worst_platform_tension", "min_clearance", "min_lowest_z"):
                 row[key] = s.get(key, math.nan)
+            m = study.robot.n_cables
+            longest = s.get("longest", [math.nan] * m)
+            shortest = s.get("shortest", [math.nan] * m)
+            row["longest_cable"] = max(longest) if "longest" in s else math.nan
+            row["shortest_cable"] = min(shortest) if "shortest" in s else math.nan
+            for i in range(m):
+                row[f"longest_{i + 1}"] = longest[i]
+                row[f"shortest_{i + 1}"] = shortest[i]
+            row["failures"] = json.dumps(ws.get("failures", {}), sort_keys=True)
+            row["trajectory_failures"] = json.dumps((tr or {}).get("failures", {}),
+                                                    sort_keys=True)
             rows.append(row)
     fields = [pa.field("design_id", pa.int32(), metadata={"unit": "", "description":
                                                           "index of the design point"})]
@@ -149,6 +181,18 @@ def designs_table(study, summaries: dict, sizing=None) -> pa.Table:
             types[name] = pa.int64()
     fields += [pa.field(k, types.get(k, pa.float64()), metadata={"unit": u, "description": d})
                for k, (u, d) in COLUMNS.items()]
+    for i in range(study.robot.n_cables):
+        fields += [pa.field(f"longest_{i + 1}", pa.float64(), metadata={
+                       "unit": "m", "description": f"cable {i + 1}: longest unstretched length"}),
+                   pa.field(f"shortest_{i + 1}", pa.float64(), metadata={
+                       "unit": "m", "description": f"cable {i + 1}: shortest unstretched "
+                       "length"})]
+    fields.append(pa.field("failures", pa.string(), metadata={
+        "unit": "", "description": "the not-ok workspace poses counted by "
+        "status/limit/cable (JSON)"}))
+    fields.append(pa.field("trajectory_failures", pa.string(), metadata={
+        "unit": "", "description": "the not-ok trajectory samples counted by "
+        "status/limit/cable (JSON)"}))
     table = pa.Table.from_pylist(rows, schema=pa.schema(fields))
     if sizing is not None:
         table = _merge_sizing(table, sizing, study)

@@ -15,6 +15,7 @@ from ..study.spec import Study
 from . import faults
 from .paths import solve_path, solve_required
 from .plan import chunk_segments, trajectory_chunk_id
+from .summaries import merge, reduce_rows
 
 __all__ = ["solve_chunk", "solve_trajectory", "warm_up"]
 
@@ -26,26 +27,36 @@ def _add_counts(total: dict, counts: dict) -> None:
 
 
 def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
-    """Solve one chunk and write its file; returns the chunk's summary (runs on a worker)."""
+    """Solve one chunk and write its file; returns the chunk's summary (runs on a worker).
+
+    The summary holds, per design and model, the figures of :func:`.summaries.reduce_rows`
+    (``designs``, keyed ``"<design_id>/<model>"``). With ``store: summary`` the file keeps
+    the summary and no rows.
+    """
     faults.inject(chunk)
     start = time.perf_counter()
     units = study.grid_units
     tables = []
     counts: dict[str, dict[str, int]] = {}
     limits: dict[str, dict[str, int]] = {}
+    designs: dict[str, dict] = {}
     rows = 0
     for design, model, p0, p1 in chunk_segments(study, chunk):
         robot = study.design_robot(design)
         poses = study.workspace.poses(robot, p0, p1)
         result, case = solve_required(robot, poses, study.workspace.acceleration, model=model,
                                       objective=study.objective, method=study.method)
-        tables.append(study_chunk_table(result, design, study.design_values(design), units,
-                                        case))
+        table = study_chunk_table(result, design, study.design_values(design), units, case,
+                                  precision=study.precision)
+        tables.append(table if study.store == "poses" else table.slice(0, 0))
         _add_counts(counts.setdefault(str(design), {}), result.counts())
         _add_counts(limits.setdefault(str(design), {}), result.limit_counts())
+        key = f"{design}/{model}"
+        designs[key] = merge(designs.get(key), reduce_rows(
+            result, study.workspace.cell_weights(robot, p0, p1)))
         rows += p1 - p0
     summary = {"chunk": chunk, "rows": rows, "counts": counts, "limits": limits,
-               "seconds": time.perf_counter() - start}
+               "designs": designs, "seconds": time.perf_counter() - start}
     write_chunk(tables, chunk_path(results_dir, chunk), summary)
     return summary
 
@@ -67,12 +78,14 @@ def solve_trajectory(study: Study, index: int, design: int, out_dir: str) -> dic
                              t, results, motion, traj.dynamics)
     counts = {}
     limits = {}
-    for res in results.values():
+    designs = {}
+    for model, res in results.items():
         _add_counts(counts, res.counts())
         _add_counts(limits, res.limit_counts())
+        designs[f"{design}/{model}"] = reduce_rows(res, workspace=False)
     summary = {"chunk": cid, "rows": table.num_rows, "counts": {str(design): counts},
-               "limits": {str(design): limits}, "trajectory": traj.name,
-               "seconds": time.perf_counter() - start}
+               "limits": {str(design): limits}, "designs": designs,
+               "trajectory": traj.name, "seconds": time.perf_counter() - start}
     write_chunk([table], chunk_path(out_dir, cid), summary)
     return summary
 

@@ -5,6 +5,8 @@ A study's folder ``DIR`` (default ``reports/<name>/``) holds::
     DIR/manifest.json              what ran: hashes, versions, chunks done and failed, counts
     DIR/study.json                 the resolved study, as the report reads it
     DIR/results/part-000000.parquet ...   one file per workspace chunk
+    DIR/summaries/part-000000.parquet ... the same chunks' summaries (``store: summary``)
+    DIR/designs.parquet, designs.csv     one row per design point x model (summaries)
     DIR/trajectories/part-t000-d000000.parquet ...   one file per trajectory x design
     DIR/trajectories.parquet       the trajectory parts joined
     DIR/trajectories.mcap          the same rows for Foxglove
@@ -24,9 +26,9 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["CASES", "CHUNK_GLOB", "FIGURES", "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX",
+__all__ = ["CASES", "CHUNK_GLOB", "DESIGNS_CSV", "DESIGNS_TABLE", "FIGURES", "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX",
            "RESULTS", "RUN_LOCK", "SIZING_CSV", "SIZING_PER_TRAJECTORY_CSV", "SIZING_TABLE",
-           "SIZING_TRAJECTORIES", "STUDY_JSON", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS",
+           "SIZING_TRAJECTORIES", "STUDY_JSON", "SUMMARY_CHUNKS", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS",
            "TRAJECTORY_MCAP", "TRAJECTORY_TABLE", "VERSION_KEY", "chunk_file", "temporary_path"]
 
 # The format of everything the explorer writes: parquet schema metadata (VERSION_KEY), the
@@ -48,6 +50,9 @@ MANIFEST = "manifest.json"
 RUN_LOCK = ".explorer-run.lock"              # the writing run's host and pid (runner.lock)
 STUDY_JSON = "study.json"
 RESULTS = "results"                          # workspace chunks
+SUMMARY_CHUNKS = "summaries"                 # workspace chunks of a `store: summary` study
+DESIGNS_TABLE = "designs.parquet"            # one row per design x model
+DESIGNS_CSV = "designs.csv"
 TRAJECTORY_CHUNKS = "trajectories"           # per (trajectory, design) parts
 TRAJECTORY_TABLE = "trajectories.parquet"
 TRAJECTORY_MCAP = "trajectories.mcap"

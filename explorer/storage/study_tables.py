@@ -31,13 +31,17 @@ def chunk_path(chunk_dir, chunk: int | str) -> Path:
 
 
 def study_chunk_table(result, design_id: int, values: dict, units: dict,
-                      case=None) -> pa.Table:
+                      case=None, precision: str = "float64") -> pa.Table:
     """Build the table of one (design, model) segment with the study's leading columns.
 
     ``case`` (N,) holds indices into :data:`~.layout.CASES` (default: every row ``static``):
-    which case of the acceleration requirement each row is (docs/physics.md §10).
+    which case of the acceleration requirement each row is (docs/physics.md §10). With
+    ``precision`` ``float32`` the result columns (every float column but the pose's
+    coordinates) are stored in single precision.
     """
     table = result_table(result)
+    if precision == "float32":
+        table = _single_precision(table)
     n = table.num_rows
     lead = [(pa.field("design_id", pa.int32(), metadata={"unit": "", "description":
                       "index of the design point in the grid's cartesian product"}),
@@ -61,6 +65,22 @@ def study_chunk_table(result, design_id: int, values: dict, units: dict,
     meta = {k: v for k, v in (table.schema.metadata or {}).items()
             if k in (VERSION_KEY, b"explorer.objective", b"explorer.method")}
     return pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=meta))
+
+
+_POSE_COLUMNS = {"x", "y", "z", "roll", "pitch", "yaw"}
+
+
+def _single_precision(table: pa.Table) -> pa.Table:
+    """Cast the float64 result columns (not the pose coordinates) to float32."""
+    fields, arrays = [], []
+    for field, column in zip(table.schema, table.columns):
+        if field.type == pa.float64() and field.name not in _POSE_COLUMNS:
+            field = field.with_type(pa.float32())
+            column = column.cast(pa.float32())
+        fields.append(field)
+        arrays.append(column)
+    return pa.Table.from_arrays(arrays, schema=pa.schema(fields,
+                                                         metadata=table.schema.metadata))
 
 
 def write_chunk(tables, path, summary: dict) -> None:

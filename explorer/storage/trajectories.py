@@ -30,6 +30,7 @@ PER_CABLE = {
     "tension_exit": ("N", "tension at the exit (pulley) end"),
     "length": ("m", "unstretched length"),
     "stretched_length": ("m", "length under load (equal to length for inextensible cables)"),
+    "lowest_z": ("m", "height of the cable's lowest point"),
     "speed": ("m/s", "cable speed dL/dt (of the unstretched length: what the winch reels)"),
     "acceleration": ("m/s^2", "cable acceleration d2L/dt2"),
     "epsilon": ("%", "Eq. (10): (T_platform catenary - straight) / straight, catenary rows"),
@@ -127,7 +128,8 @@ def trajectory_table(name, design_id, values, units, t, results, motion,
                "tension_platform": lambda b: b[2].tension_platform,
                "tension_exit": lambda b: b[2].tension_exit,
                "length": lambda b: b[2].length,
-               "stretched_length": lambda b: b[2].stretched_length, "speed": lambda b: b[3],
+               "stretched_length": lambda b: b[2].stretched_length,
+               "lowest_z": lambda b: b[2].lowest_z, "speed": lambda b: b[3],
                "acceleration": lambda b: b[4], "epsilon": lambda b: b[5],
                "omega": lambda b: b[6], "clearance": lambda b: b[2].clearance}
     for stem, (unit, description) in PER_CABLE.items():

@@ -194,6 +194,15 @@ SCHEMA = (
                     "`false`: quasi-static, for comparison"),
     Key("chunk_size", "integer", default=200_000, lower=1,
         description="pose-solves per task; tasks should run for about a second"),
+    Key("store", "str", default="poses", allowed=("poses", "summary"),
+        description="`poses`: every pose-solve as a row of `DIR/results/`; `summary`: no "
+                    "per-pose rows, only the per-design summaries (`DIR/designs.parquet`), "
+                    "trajectories, sizing and the report (whose maps re-solve the one design "
+                    "they show)"),
+    Key("precision", "str", default="float64", allowed=("float64", "float32"),
+        description="storage of the pose rows' result columns (tensions, lengths, "
+                    "clearances, residuals); `float32` halves the disk. Design parameters, "
+                    "pose coordinates and the summaries stay float64"),
     Key("sizing", "mapping",
         description="size cables and motors from the worst-case tension over the workspace "
                     "and trajectories (the required ones)"),

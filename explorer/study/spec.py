@@ -69,7 +69,7 @@ class Workspace:
             return self.points[start:stop]
         return with_orientation(robot, self._positions(robot, start, stop), self.orientation)
 
-    def _positions(self, robot, start, stop):
+    def _axis_values(self, robot):
         if self.relative:
             e = robot.exit_points
             base = [(e[:, 0].min(), e[:, 0].max()), (e[:, 1].min(), e[:, 1].max()),
@@ -80,8 +80,32 @@ class Workspace:
         for (a, b, n), (b0, b1) in zip(self.axes, base):
             v = np.linspace(a, b, n)
             values.append(b0 + v * (b1 - b0) if self.relative else v)
+        return values
+
+    def _positions(self, robot, start, stop):
+        values = self._axis_values(robot)
         index = np.unravel_index(np.arange(start, stop), [n for _, _, n in self.axes])
         return np.column_stack([v[i] for v, i in zip(values, index)])
+
+    def cell_weights(self, robot, start: int = 0, stop: int | None = None):
+        """Trapezoid cell volumes of poses ``start:stop`` of a grid [m^3], or None (points).
+
+        Per axis a point's weight is half its two neighbouring spacings (one at the ends;
+        zero for an axis of one value), and a pose's the product of its three: over a fully
+        feasible grid they sum to the box's volume.
+        """
+        if self.points is not None:
+            return None
+        stop = self.size if stop is None else stop
+        weights = []
+        for v in self._axis_values(robot):
+            h = np.diff(v)
+            w = np.zeros(len(v))
+            w[:-1] += h / 2
+            w[1:] += h / 2
+            weights.append(w)
+        index = np.unravel_index(np.arange(start, stop), [n for _, _, n in self.axes])
+        return weights[0][index[0]] * weights[1][index[1]] * weights[2][index[2]]
 
     @property
     def size(self) -> int:
@@ -205,6 +229,8 @@ class Study:
     trajectories: tuple = ()
     sizing: Sizing | None = None
     reference: Reference | None = None
+    store: str = "poses"          # poses | summary
+    precision: str = "float64"    # float64 | float32 (the pose rows' result columns)
 
     @property
     def grid_keys(self) -> tuple:
@@ -613,10 +639,14 @@ def load_study(path) -> Study:
     chunk = _within(src, "chunk_size",
                     _number(src, "chunk_size", data.get("chunk_size", default("chunk_size")),
                             integer=True), key("chunk_size"))
+    store = _choice(src, "store", data.get("store", default("store")), key("store").allowed)
+    precision = _choice(src, "precision", data.get("precision", default("precision")),
+                        key("precision").allowed)
     study = Study(name=name, path=path, robot_path=robot_path, robot=robot,
                   models=tuple(models), objective=objective, method=method, grid=grid,
                   workspace=workspace, chunk_size=chunk, files=files,
-                  trajectories=trajectories, sizing=sizing, reference=reference)
+                  trajectories=trajectories, sizing=sizing, reference=reference, store=store,
+                  precision=precision)
     # every design point must be a valid robot (e.g. max_tension above min_tension)
     for values in itertools.product(*[v for _, v in grid]):
         try:
