@@ -19,9 +19,9 @@ from ..provenance import versions
 from ..solvers import STATUS_NAMES
 from ..solvers.status import LIMIT_NAMES
 from ..storage.layout import (
-    FORMAT_VERSION,
     DESIGNS_CSV,
     DESIGNS_TABLE,
+    FORMAT_VERSION,
     MANIFEST,
     RESULTS,
     SUMMARY_CHUNKS,

@@ -26,10 +26,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["CASES", "CHUNK_GLOB", "DESIGNS_CSV", "DESIGNS_TABLE", "FIGURES", "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX",
-           "RESULTS", "RUN_LOCK", "SIZING_CSV", "SIZING_PER_TRAJECTORY_CSV", "SIZING_TABLE",
-           "SIZING_TRAJECTORIES", "STUDY_JSON", "SUMMARY_CHUNKS", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS",
-           "TRAJECTORY_MCAP", "TRAJECTORY_TABLE", "VERSION_KEY", "chunk_file", "temporary_path"]
+__all__ = ["CASES", "CHUNK_GLOB", "DESIGNS_CSV", "DESIGNS_TABLE", "FIGURES", "FORMAT_VERSION",
+           "MANIFEST", "REPORT_INDEX", "RESULTS", "RUN_LOCK", "SIZING_CSV",
+           "SIZING_PER_TRAJECTORY_CSV", "SIZING_TABLE", "SIZING_TRAJECTORIES", "STUDY_JSON",
+           "SUMMARY_CHUNKS", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS", "TRAJECTORY_MCAP",
+           "TRAJECTORY_TABLE", "VERSION_KEY", "chunk_file", "temporary_path"]
 
 # The format of everything the explorer writes: parquet schema metadata (VERSION_KEY), the
 # manifest's "format_version". Readers refuse, and reruns will not mix, another version.
