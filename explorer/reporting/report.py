@@ -189,8 +189,10 @@ def _from_designs(path, m):
 
 
 def _design_rows(out_dir, study, design, model, cols):
-    """The stored rows of one design and model (``store: poses``), or, for a ``summary``
-    study, that design re-solved here from the study file the folder records.
+    """Read the stored rows of one design and model, or re-solve them.
+
+    ``store: poses`` reads them from DIR/results; a ``summary`` study's design is re-solved
+    here from the study file the folder records.
     """
     results = out_dir / layout.RESULTS
     if study.get("store", "poses") == "poses" and results.exists():
