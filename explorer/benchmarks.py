@@ -217,8 +217,13 @@ def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1
     return "\n".join(lines)
 
 
-def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=100_000) -> str:
-    """Time a sweep on the embedded cluster against the kernel's one-core rate x workers."""
+def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=100_000,
+                        store="poses") -> str:
+    """Time a sweep on the embedded cluster against the kernel's one-core rate x workers.
+
+    ``store``: the sweep's ``store`` key (``summary``: no pose rows written). Also reports the
+    output folder's size and the ``explorer report`` time and peak memory in a new process.
+    """
     import json
 
     import yaml
@@ -241,7 +246,7 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
                  "workspace": {"x": {"min": 15, "max": 85, "num": nx},
                                "y": {"min": 15, "max": 75, "num": ny},
                                "z": {"min": 2, "max": 19, "num": nz}},
-                 "chunk_size": chunk_size}
+                 "chunk_size": chunk_size, "store": store}
         path = Path(tmp) / "bench.yaml"
         path.write_text(yaml.safe_dump(study, sort_keys=False))
         # the kernel's one-core rate on the same poses (first design), after warm-up
@@ -263,10 +268,19 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
         subprocess.run(cmd, check=True, capture_output=True)
         wall = time.perf_counter() - start
         manifest = json.loads((out / "manifest.json").read_text())
+        folder = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
+        start = time.perf_counter()
+        done = subprocess.run(
+            [sys.executable, "-c", "import sys; from explorer.reporting import build_report; "
+             "from explorer.runner.manifest import peak_rss_mib; build_report(sys.argv[1]); "
+             "print(peak_rss_mib())", str(out)], check=True, capture_output=True, text=True)
+        report_s = time.perf_counter() - start
+        report_rss = float(done.stdout.split()[-1])
     solve_phase = manifest["solve_s"]
     ideal = kernel_rate * workers
     lines = [f"# explorer bench --study: {rows:,} pose-solves ({len(masses)} designs x "
              f"{nx * ny * nz:,} poses, catenary, min-variance), chunks of {chunk_size:,}, "
+             f"store: {store}, "
              f"{workers} workers on {os.cpu_count()} cores", "",
              "| what | time [s] | pose-solves/s | parallel efficiency |",
              "|---|---:|---:|---:|",
@@ -277,5 +291,8 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
              f"| cluster start-up and worker warm-up | {manifest['startup_s']:.2f} | - | - |",
              f"| whole command (process start, cluster, manifest, HTML report) | {wall:.2f} | "
              f"{rows / wall:,.0f} | {rows / wall / ideal:.0%} |",
-             "", f"driver peak RSS: {manifest['driver_peak_rss_mib']:.0f} MiB"]
+             f"| the report, rebuilt from the folder (new process, imports included; peak RSS "
+             f"{report_rss:,.0f} MiB) | {report_s:.2f} | - | - |",
+             "", f"driver peak RSS: {manifest['driver_peak_rss_mib']:.0f} MiB; output folder "
+             f"{folder / 1e6:,.1f} MB"]
     return "\n".join(lines)

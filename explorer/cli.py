@@ -69,7 +69,7 @@ def _bench(args) -> int:
         from .benchmarks import run_study_benchmark
 
         print(run_study_benchmark(robot_path=args.robot, n_rows=args.study_poses,
-                                  workers=args.workers))
+                                  workers=args.workers, store=args.store))
         return 0
     from .benchmarks import run_benchmarks
 
@@ -241,6 +241,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--study-poses", type=int, default=2_400_000,
                    help="pose-solves of the --study sweep")
     p.add_argument("--workers", type=int, default=None, help="workers for --study")
+    p.add_argument("--store", choices=("poses", "summary"), default="poses",
+                   help="the --study sweep's store key")
     p.set_defaults(handler=_bench)
     return parser
 
