@@ -69,9 +69,11 @@ def test_summary_equals_the_pose_rows(both):
         assert d.feasible_fraction == pytest.approx((ws.status.astype(str) == "ok").mean())
         ok = both_rows[status == "ok"]
         upper = _upper(ok, m)
-        k, i = np.unravel_index(np.argmax(upper), upper.shape)
-        assert d.worst_tension == upper[k, i] and d.worst_cable == i + 1
-        assert [d.worst_x, d.worst_y, d.worst_z] == ok[["x", "y", "z"]].iloc[k].tolist()
+        assert d.worst_tension == upper.max()
+        # the named cable and pose carry it (symmetric cables may tie: any of them will do)
+        at = np.all(ok[["x", "y", "z"]].to_numpy() == [d.worst_x, d.worst_y, d.worst_z],
+                    axis=1)
+        assert np.any(upper[at, d.worst_cable - 1] == d.worst_tension)
         platform = ok[[f"tension_platform_{j}" for j in range(1, m + 1)]].to_numpy()
         assert d.worst_platform_tension == platform.max()
         assert d.min_lowest_z == ok[[f"lowest_z_{j}" for j in range(1, m + 1)]].to_numpy().min()
