@@ -453,3 +453,18 @@ def test_report_claims_from_the_stored_numbers(paper_like_run, tmp_path):
     section = (copy / "index.html").read_text().split(
         "Comparison with the published claims")[1].split("<h2>")[0]
     assert "agrees" in section and "differ" not in section
+
+
+def test_designs_carry_the_sizing_columns(paper_like_run):
+    """designs.parquet merges the sizing table's own columns with the prefix sizing_, row
+    for row on design_id and model (equal to sizing.parquet's values), beside the study's
+    own summaries."""
+    designs = pd.read_parquet(paper_like_run / "designs.parquet")
+    sizing = pd.read_parquet(paper_like_run / "sizing.parquet")
+    merged = designs.merge(sizing, on=["design_id", "model"], suffixes=("", "_s"))
+    assert len(merged) == len(designs) == len(sizing)
+    for col in ("worst_tension", "cable", "power", "motor_torque", "holding_torque"):
+        a, b = merged[f"sizing_{col}"], merged[col if col not in designs else f"{col}_s"]
+        pd.testing.assert_series_equal(a.reset_index(drop=True), b.reset_index(drop=True),
+                                       check_names=False)
+    assert "count_ok" in designs and "sizing_count_ok" not in designs

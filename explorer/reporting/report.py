@@ -188,7 +188,7 @@ def _from_designs(path, m):
     return worst, failures, np.where(np.isfinite(longest), longest, -np.inf)
 
 
-def _design_rows(out_dir, study, design, model, cols):
+def _design_rows(out_dir, study, manifest, design, model, cols):
     """Read the stored rows of one design and model, or re-solve them.
 
     ``store: poses`` reads them from DIR/results; a ``summary`` study's design is re-solved
@@ -196,7 +196,16 @@ def _design_rows(out_dir, study, design, model, cols):
     """
     results = out_dir / layout.RESULTS
     if study.get("store", "poses") == "poses" and results.exists():
-        dataset = ds.dataset(results, format="parquet")
+        # only the chunk files that hold this design and model: row r of the plan is pose
+        # r % P of model (r // P) % M of design r // (M P), chunk r // chunk_size
+        poses, size = manifest["poses_per_design"], manifest["chunk_size"]
+        first = (design * len(study["models"]) + study["models"].index(model)) * poses
+        files = [results / layout.chunk_file(c)
+                 for c in range(first // size, (first + poses - 1) // size + 1)]
+        files = [str(p) for p in files if p.exists()]
+        if not files:
+            return pd.DataFrame(columns=cols)
+        dataset = ds.dataset(files, format="parquet")
         f = dataset.to_table(columns=cols + ["model"],
                              filter=(ds.field("design_id") == design)).to_pandas()
         return f[f["model"].astype(str) == model]
@@ -206,8 +215,15 @@ def _design_rows(out_dir, study, design, model, cols):
 
     spec = load_study(study["study_file"])
     robot = spec.design_robot(design)
-    result, _ = solve_required(robot, spec.workspace.poses(robot), spec.workspace.acceleration,
-                               model=model, objective=spec.objective, method=spec.method)
+    ws = spec.workspace
+    if ws.points is None:
+        # only the three z layers the maps show (lowest, middle, highest)
+        nz = ws.axes[2][2]
+        poses = ws.slice_poses(robot, sorted({0, nz // 2, nz - 1}))
+    else:
+        poses = ws.poses(robot)
+    result, _ = solve_required(robot, poses, ws.acceleration, model=model,
+                               objective=spec.objective, method=spec.method)
     return result_table(result).select(cols).to_pandas()
 
 
@@ -538,7 +554,7 @@ def build_report(out_dir) -> Path:
         + [f"tension_exit_{i}" for i in range(1, m + 1)] \
         + [f"tension_platform_{i}" for i in range(1, m + 1)] \
         + [f"lowest_z_{i}" for i in range(1, m + 1)]
-    f = _design_rows(out_dir, study, governing, model, cols)
+    f = _design_rows(out_dir, study, manifest, governing, model, cols)
     zs = np.unique(f["z"])
     slices = [zs[0], zs[len(zs) // 2], zs[-1]] if len(zs) >= 3 else list(zs)
     x, y, z = f["x"].to_numpy(), f["y"].to_numpy(), f["z"].to_numpy()

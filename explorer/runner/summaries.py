@@ -66,7 +66,7 @@ def reduce_rows(result, weights=None, workspace=True) -> dict:
            "limits": [int(np.sum(result.limit == c)) for c in range(len(LIMIT_NAMES))],
            "poses": int(status.shape[0]) if workspace else 0,
            "feasible": int(np.sum(ok)) if workspace else 0,
-           "volume": (float(np.sum(weights[ok])) if weights is not None else None)
+           "volume": (float(np.dot(weights, ok)) if weights is not None else None)
            if workspace else 0.0,
            "has_volume": weights is not None or not workspace}
     bad = ~ok
@@ -78,16 +78,18 @@ def reduce_rows(result, weights=None, workspace=True) -> dict:
                            for (s, lim, c), k in zip(keys, n)}
     if not np.any(ok):
         return out
-    upper = np.maximum(result.tension_platform[ok], result.tension_exit[ok])
+    sel = slice(None) if np.all(ok) else ok        # views where every row is ok
+    upper = np.maximum(result.tension_platform[sel], result.tension_exit[sel])
     k, i = np.unravel_index(np.argmax(upper), upper.shape)
     out["worst_tension"] = float(upper[k, i])
     out["worst_cable"] = int(i) + 1
-    out["worst_pose"] = [float(v) for v in result.poses[ok][k, :3]]
-    out["worst_platform_tension"] = float(np.max(result.tension_platform[ok]))
-    out["longest"] = [float(v) for v in np.max(result.length[ok], axis=0)]
-    out["shortest"] = [float(v) for v in np.min(result.length[ok], axis=0)]
-    out["min_lowest_z"] = float(np.min(result.lowest_z[ok]))
-    clear = result.clearance[ok]
+    out["worst_pose"] = [float(v) for v in result.poses[sel][k, :3]]
+    out["worst_platform_tension"] = float(np.max(result.tension_platform[sel]))
+    length = result.length[sel]
+    out["longest"] = [float(v) for v in np.max(length, axis=0)]
+    out["shortest"] = [float(v) for v in np.min(length, axis=0)]
+    out["min_lowest_z"] = float(np.min(result.lowest_z[sel]))
+    clear = result.clearance[sel]
     if np.any(np.isfinite(clear)):
         out["min_clearance"] = float(np.nanmin(clear))
     return out

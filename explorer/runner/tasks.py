@@ -46,9 +46,9 @@ def solve_chunk(study: Study, chunk: int, results_dir: str) -> dict:
         poses = study.workspace.poses(robot, p0, p1)
         result, case = solve_required(robot, poses, study.workspace.acceleration, model=model,
                                       objective=study.objective, method=study.method)
-        table = study_chunk_table(result, design, study.design_values(design), units, case,
-                                  precision=study.precision)
-        tables.append(table if study.store == "poses" else table.slice(0, 0))
+        if study.store == "poses":
+            tables.append(study_chunk_table(result, design, study.design_values(design), units,
+                                            case, precision=study.precision))
         _add_counts(counts.setdefault(str(design), {}), result.counts())
         _add_counts(limits.setdefault(str(design), {}), result.limit_counts())
         key = f"{design}/{model}"

@@ -84,8 +84,12 @@ def _single_precision(table: pa.Table) -> pa.Table:
 
 
 def write_chunk(tables, path, summary: dict) -> None:
-    """Concatenate a chunk's segment tables and write them atomically with their summary."""
-    table = pa.concat_tables(tables)
+    """Concatenate a chunk's segment tables and write them atomically with their summary.
+
+    No tables (a ``store: summary`` chunk): the file holds the summary and no rows.
+    """
+    table = pa.concat_tables(tables) if tables else pa.table(
+        {"design_id": pa.array([], type=pa.int32())})
     meta = dict(table.schema.metadata or {})
     meta[VERSION_KEY] = FORMAT_VERSION.encode()
     meta[_SUMMARY_KEY] = json.dumps(summary, sort_keys=True).encode()

@@ -87,6 +87,12 @@ class Workspace:
         index = np.unravel_index(np.arange(start, stop), [n for _, _, n in self.axes])
         return np.column_stack([v[i] for v, i in zip(values, index)])
 
+    def slice_poses(self, robot, layers) -> np.ndarray:
+        """The grid's poses on the z layers of index ``layers`` (grids only), as poses()."""
+        x, y, z = self._axis_values(robot)
+        grid = np.stack(np.meshgrid(x, y, z[list(layers)], indexing="ij"), axis=-1)
+        return with_orientation(robot, grid.reshape(-1, 3), self.orientation)
+
     def cell_weights(self, robot, start: int = 0, stop: int | None = None):
         """Trapezoid cell volumes of poses ``start:stop`` of a grid [m^3], or None (points).
 
