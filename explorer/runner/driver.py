@@ -31,26 +31,10 @@ from .manifest import manifest, prepare_output
 from .outputs import assemble_trajectories, study_description, write_designs, write_sizing
 from .plan import plan_chunks, scan_finished, tasks_left, trajectory_parts
 from .progress import Progress
-from .summaries import merge
+from .summaries import Tally
 from .tasks import solve_chunk, solve_trajectory, warm_up
 
-__all__ = ["RunSummary", "merged_designs", "run_study"]
-
-
-def merged_designs(summaries) -> dict:
-    """Merge the tasks' per-design figures.
-
-    Returns ``(design_id, model, part)`` -> summary, ``part`` ``"workspace"`` for the
-    workspace chunks' figures and ``"trajectories"`` for the trajectory parts'.
-    """
-    out = {}
-    for s in summaries:
-        part = "trajectories" if "trajectory" in s else "workspace"
-        for key, figures in s.get("designs", {}).items():
-            design, model = key.split("/", 1)
-            k = (int(design), model, part)
-            out[k] = merge(out.get(k), figures)
-    return out
+__all__ = ["RunSummary", "run_study"]
 
 
 @dataclass
@@ -142,7 +126,8 @@ def _run_locked(study, out_dir, hashes, scheduler, workers, stream, in_flight_pe
 
     results_dir = out_dir / (RESULTS if study.store == "poses" else SUMMARY_CHUNKS)
     traj_dir = out_dir / TRAJECTORY_CHUNKS
-    summaries, traj_summaries = scan_finished(study, results_dir, traj_dir)
+    summaries, traj_summaries = (Tally(s) for s in scan_finished(study, results_dir,
+                                                                  traj_dir))
     results_dir.mkdir(parents=True, exist_ok=True)
     if study.trajectories:
         traj_dir.mkdir(parents=True, exist_ok=True)
@@ -162,12 +147,11 @@ def _run_locked(study, out_dir, hashes, scheduler, workers, stream, in_flight_pe
     where = scheduler or f"embedded local cluster ({workers or os.cpu_count()} workers)"
     write_json(study_description(study), out_dir / STUDY_JSON)
     write_json(manifest(study, hashes, n_chunks, summaries, {}, started, 0.0, 0, "running",
-                        where), out_dir / MANIFEST)
+                        where, trajectory_summaries=traj_summaries), out_dir / MANIFEST)
     t0 = time.perf_counter()
     traj_rows = sum(t.samples for t in study.trajectories) * study.n_designs * len(study.models)
     progress = Progress(study.n_rows + traj_rows, stream,
-                        already=sum(s["rows"] for s in summaries.values())
-                        + sum(s["rows"] for s in traj_summaries.values()))
+                        already=summaries.total_rows + traj_summaries.total_rows)
     cluster = None
     client = None
     state = "running"
@@ -196,7 +180,7 @@ def _run_locked(study, out_dir, hashes, scheduler, workers, stream, in_flight_pe
                 k = chunk_of.pop(fut.key)
                 if fut.status == "finished":
                     s = fut.result()
-                    (summaries if isinstance(k, int) else traj_summaries)[k] = s
+                    (summaries if isinstance(k, int) else traj_summaries).add(k, s)
                     run.done += 1
                     run.rows_solved += s["rows"]
                     progress.update(s["rows"])
@@ -210,7 +194,7 @@ def _run_locked(study, out_dir, hashes, scheduler, workers, stream, in_flight_pe
         if study.trajectories and len(traj_summaries) == n_parts:
             run.trajectory_channels = assemble_trajectories(study, out_dir, hashes)
         if not run.failed and len(summaries) == n_chunks and len(traj_summaries) == n_parts:
-            designs = merged_designs([*summaries.values(), *traj_summaries.values()])
+            designs = {**summaries.designs, **traj_summaries.designs}
             if study.sizing is not None:
                 write_sizing(study, out_dir, designs, client)
             else:

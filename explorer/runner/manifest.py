@@ -31,6 +31,7 @@ from ..storage.layout import (
 )
 from ..study.spec import Study
 from .plan import chunk_order
+from .summaries import Tally
 
 __all__ = ["manifest", "prepare_output"]
 
@@ -89,29 +90,17 @@ def peak_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def counts_per_design(summaries, key="counts", names=STATUS_NAMES) -> dict:
-    """Sum the chunk summaries' status counts per design id.
-
-    With ``key="limits"`` and ``names=LIMIT_NAMES``, their limit counts instead.
-    """
-    per_design = {}
-    for s in summaries.values():
-        for design, c in s.get(key, {}).items():
-            d = per_design.setdefault(design, {name: 0 for name in names})
-            for name, n in c.items():
-                d[name] += n
-    return per_design
-
-
 def manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_solved,
              state, scheduler, run=None, trajectory_summaries=None) -> dict:
     """Build the manifest (JSON-able) for the run's current state."""
-    trajectory_summaries = trajectory_summaries or {}
-    traj_counts = counts_per_design(trajectory_summaries)
-    per_design = counts_per_design(summaries)
-    limits = counts_per_design(summaries, "limits", LIMIT_NAMES)
-    traj_limits = counts_per_design(trajectory_summaries, "limits", LIMIT_NAMES)
-    total_rows = sum(s["rows"] for s in summaries.values())
+    summaries = summaries if isinstance(summaries, Tally) else Tally(summaries)
+    trajectory_summaries = (trajectory_summaries if isinstance(trajectory_summaries, Tally)
+                            else Tally(trajectory_summaries))
+    traj_counts = trajectory_summaries.per_design("counts", STATUS_NAMES)
+    per_design = summaries.per_design("counts", STATUS_NAMES)
+    limits = summaries.per_design("limits", LIMIT_NAMES)
+    traj_limits = trajectory_summaries.per_design("limits", LIMIT_NAMES)
+    total_rows = summaries.total_rows
     return {
         "format_version": FORMAT_VERSION,
         "state": state,

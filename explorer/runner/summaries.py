@@ -19,7 +19,7 @@ import pyarrow as pa
 from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
 from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 
-__all__ = ["COLUMNS", "designs_table", "merge", "reduce_rows"]
+__all__ = ["COLUMNS", "Tally", "designs_table", "merge", "reduce_rows"]
 
 _MAX = ("worst_tension", "worst_platform_tension")
 _MIN = ("min_clearance", "min_lowest_z")
@@ -219,3 +219,55 @@ def _merge_sizing(table, sizing, study):
                           type=field.type)
         table = table.append_column(field.with_name(f"sizing_{field.name}"), column)
     return table
+
+
+class Tally:
+    """The finished tasks' summaries, folded in as they arrive.
+
+    Keeps per chunk only its row count, and per design the status and limit counts and the
+    merged figures (:func:`merge`), so that the driver's memory follows the designs, not
+    the chunks' summaries. ``chunk in tally``, ``len(tally)`` and iteration are over the
+    finished chunk ids.
+    """
+
+    def __init__(self, summaries=None):
+        self.rows = {}          # chunk id -> rows
+        self.counts = {}        # design id (str) -> {status name: count}
+        self.limits = {}        # design id (str) -> {limit name: count}
+        self.designs = {}       # (design id, model, part) -> merged summary
+        for chunk, summary in (summaries or {}).items():
+            self.add(chunk, summary)
+
+    def add(self, chunk, summary: dict) -> None:
+        """Fold one task's summary in."""
+        self.rows[chunk] = summary["rows"]
+        for key, total in (("counts", self.counts), ("limits", self.limits)):
+            for design, counts in summary.get(key, {}).items():
+                d = total.setdefault(design, {})
+                for name, n in counts.items():
+                    d[name] = d.get(name, 0) + n
+        part = "trajectories" if "trajectory" in summary else "workspace"
+        for key, figures in summary.get("designs", {}).items():
+            design, model = key.split("/", 1)
+            k = (int(design), model, part)
+            self.designs[k] = merge(self.designs.get(k), figures)
+
+    def per_design(self, key: str, names) -> dict:
+        """Return the counts per design id, every name present (``key``: counts or limits)."""
+        source = self.counts if key == "counts" else self.limits
+        return {design: {name: c.get(name, 0) for name in names}
+                for design, c in source.items()}
+
+    @property
+    def total_rows(self) -> int:
+        """Rows of every finished chunk."""
+        return sum(self.rows.values())
+
+    def __contains__(self, chunk):
+        return chunk in self.rows
+
+    def __len__(self):
+        return len(self.rows)
+
+    def __iter__(self):
+        return iter(self.rows)

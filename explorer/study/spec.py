@@ -88,7 +88,7 @@ class Workspace:
         return np.column_stack([v[i] for v, i in zip(values, index)])
 
     def slice_poses(self, robot, layers) -> np.ndarray:
-        """The grid's poses on the z layers of index ``layers`` (grids only), as poses()."""
+        """Return the grid's poses on the z layers of index ``layers`` (grids only)."""
         x, y, z = self._axis_values(robot)
         grid = np.stack(np.meshgrid(x, y, z[list(layers)], indexing="ij"), axis=-1)
         return with_orientation(robot, grid.reshape(-1, 3), self.orientation)
