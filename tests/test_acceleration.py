@@ -217,3 +217,28 @@ def test_cable_speeds_along_smooth_paths(objective):
             assert peak["catenary"] > 3 * peak["straight"]     # the documented jump
         else:
             assert peak["catenary"] <= 1.2 * peak["straight"], name
+
+
+def test_sizing_uses_the_acceleration_box(tmp_path):
+    """The sizing pass solves the required poses for the box's corners: its worst tension is
+    the largest upper-end tension of solve_required's rows (each pose's worst case), above
+    the static worst case on the same poses (the +z corners pull harder)."""
+    from explorer.runner.sizing import size_design
+
+    box = [2.0, 2.0, 3.0]
+    path = _study(tmp_path, acceleration=box)
+    data = yaml.safe_load(path.read_text())
+    data["sizing"] = {"catalogue": str(ROOT / "configs" / "cables" / "hmpe_12_strand.yaml"),
+                      "drum_radius": 0.15}
+    data["models"] = ["catenary"]
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    study = load_study(path)
+    row = size_design(study, 0, "catenary").row
+    robot = study.design_robot(0)
+    poses = study.workspace.poses(robot)
+    rows, _ = solve_required(robot, poses, box, model="catenary", objective="min-variance")
+    static = solve_tensions(robot, poses)
+    assert np.all(rows.status == 0) and row["meets_workspace"]
+    upper = np.max(np.maximum(rows.tension_platform, rows.tension_exit))
+    assert row["worst_tension"] == pytest.approx(upper, rel=1e-12)
+    assert upper > 1.2 * np.max(np.maximum(static.tension_platform, static.tension_exit))
