@@ -144,21 +144,30 @@ class Trajectory:
     angles: tuple | None = None   # per waypoint (roll, pitch, yaw) [rad], or None
     dynamics: bool = True
 
-    def sample_motion(self, robot: Robot):
-        """Sample times (samples,) [s], poses (with orientation if rigid) and the Motion."""
+    def _interpolator(self):
+        """Return the sample times from the path's start [s] and an interpolator.
+
+        The interpolator takes per-waypoint values and gives them at the samples with the
+        time law, with their first and second time derivatives.
+        """
         times = np.asarray(self.times, float)
-        points = np.asarray(self.points, float)
         t = np.linspace(times[0], times[-1], self.samples)
         k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
         span = times[k + 1] - times[k]
         s, ds, dds = time_law(self.profile, (t - times[k]) / span)
 
         def interpolate(values):
+            values = np.asarray(values, float)
             step = values[k + 1] - values[k]
             return (values[k] + s[:, None] * step, step * (ds / span)[:, None],
                     step * (dds / span**2)[:, None])
 
-        positions, velocity, acceleration = interpolate(points)
+        return t - times[0], interpolate
+
+    def sample_motion(self, robot: Robot):
+        """Sample times (samples,) [s], poses (with orientation if rigid) and the Motion."""
+        t, interpolate = self._interpolator()
+        positions, velocity, acceleration = interpolate(self.points)
         zero = np.zeros_like(positions)
         omega = alpha = zero
         poses = positions
@@ -166,10 +175,10 @@ class Trajectory:
             if self.angles is None:
                 poses = with_orientation(robot, positions, self.orientation)
             else:
-                angles, rates, accelerations = interpolate(np.asarray(self.angles, float))
+                angles, rates, accelerations = interpolate(self.angles)
                 poses = np.column_stack([positions, angles])
                 omega, alpha = angular_rates(angles, rates, accelerations)
-        return t - times[0], poses, Motion(velocity, acceleration, omega, alpha)
+        return t, poses, Motion(velocity, acceleration, omega, alpha)
 
     def sample_poses(self, robot: Robot):
         """Sample times (samples,) [s] and the robot's poses (with orientation if rigid)."""
@@ -178,12 +187,8 @@ class Trajectory:
 
     def sample(self):
         """Sample times from the path's start (samples,) [s] and positions (samples, 3) [m]."""
-        times = np.asarray(self.times, float)
-        points = np.asarray(self.points, float)
-        t = np.linspace(times[0], times[-1], self.samples)
-        k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
-        s, _, _ = time_law(self.profile, (t - times[k]) / (times[k + 1] - times[k]))
-        return t - times[0], points[k] + s[:, None] * (points[k + 1] - points[k])
+        t, interpolate = self._interpolator()
+        return t, interpolate(self.points)[0]
 
 
 @dataclass(frozen=True)
