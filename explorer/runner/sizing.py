@@ -31,6 +31,7 @@ import numpy as np
 import pyarrow as pa
 
 from ..solvers.status import LIMIT_NAMES
+from ..storage.design_columns import MOTOR_TORQUE, SIZING_COLUMNS, SIZING_TYPES
 from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 from ..study.spec import Study
 from .paths import solve_path, solve_required
@@ -39,56 +40,8 @@ from .winch import drum_winding, series_figures, winch_series
 __all__ = ["COLUMNS", "PER_TRAJECTORY", "SERIES", "DesignSizing", "StudySizing", "size_design",
            "size_study"]
 
-_MOTOR = "the torque the motor supplies: τ/η motoring or holding, τη generating (§8)"
-# column -> (unit, description)
-COLUMNS = {
-    "meets_workspace": ("", "every required pose and sample is ok"),
-    "infeasible_count": ("", "required poses and samples that are not ok"),
-    "cable": ("", "the rope chosen (select_cable) or named"),
-    "cable_density": ("kg/m", "its linear density"),
-    "density_ok": ("", "the rope is no heavier than the density the design was solved with"),
-    "worst_tension": ("N", "largest tension along any cable over the required poses and "
-                      "samples"),
-    "worst_cable": ("", "the cable it is on (1-based)"),
-    "worst_x": ("m", "where it occurs, x"), "worst_y": ("m", "where it occurs, y"),
-    "worst_z": ("m", "where it occurs, z"),
-    "required_breaking_load": ("N", "safety_factor x worst_tension"),
-    "breaking_load": ("N", "the rope's minimum breaking force"),
-    "shortfall": ("N", "required_breaking_load - the strongest rope's, when none suffices"),
-    "min_lowest_z": ("m", "lowest point of any cable"),
-    "min_clearance": ("m", "smallest signed clearance to the floor and the obstacles"),
-    "min_cable_gap": ("m", "smallest distance between two cables"),
-    **{f"count_limit_{name}": ("", f"required poses and samples whose limit is {name}")
-       for name in LIMIT_NAMES},
-    "min_drum_radius": ("m", "drum_ratio x d / 2"),
-    "drum_radius_ok": ("", "drum_radius >= min_drum_radius"),
-    "drum_capacity": ("m", "the longest unstretched length of any cable met"),
-    "drum_torque": ("N m", "worst_tension x r"),
-    "holding_torque": ("N m", "motor torque holding the worst tension: worst_tension r / (i η)"),
-    "motor_torque": ("N m", "peak |motor torque|: the larger of holding_torque and the "
-                     "trajectory samples' peak"),
-    "motor_torque_motoring": ("N m", "peak |motor torque| over the samples where the motor "
-                              "motors or holds (P >= 0)"),
-    "motor_torque_braking": ("N m", "peak |motor torque| over the samples where it generates "
-                             "(P < 0, paying out under tension)"),
-    "motor_torque_rms": ("N m", "per cable sqrt(∫ τ_motor² dt / ∫ dt) over every trajectory "
-                         "(trapezoid in t), the largest over cables"),
-    "motor_speed": ("rad/s", "peak |ω_m|, ω_m = −i (dL/dt) / r (positive reeling in)"),
-    "motor_speed_rpm": ("rpm", "motor_speed x 60 / 2π"),
-    "power": ("W", "peak motoring power, P = τ_motor ω_m > 0"),
-    "power_regenerative": ("W", "peak regenerated power, the magnitude of P < 0"),
-    "energy_motoring": ("J", "∫ max(P, 0) dt, summed over the trajectories and the cables"),
-    "energy_regenerated": ("J", "∫ max(−P, 0) dt (a positive magnitude), summed over the "
-                           "trajectories and the cables"),
-    "stroke": ("m", "working stroke: longest minus shortest unstretched length over the "
-               "required poses and samples, the largest over cables"),
-    "drum_turns": ("", "turns on the drum: stroke / (2π r) + dead_wraps"),
-    "drum_length_required": ("m", "single-layer drum length: drum_turns x 1.1 d (winding "
-                             "pitch 1.1 x the rope's diameter)"),
-    "drum_layers": ("", "layers needed on sizing.drum_length: ceil(drum_turns / "
-                    "(drum_length / (1.1 d)))"),
-    "drum_layers_ok": ("", "drum_layers <= sizing.max_layers"),
-}
+COLUMNS = SIZING_COLUMNS
+_MOTOR = MOTOR_TORQUE
 # the trajectory figures (winch.series_figures), per design x model x trajectory
 PER_TRAJECTORY = ("motor_torque", "motor_torque_motoring", "motor_torque_braking",
                   "motor_torque_rms", "motor_speed", "motor_speed_rpm", "power",
@@ -103,10 +56,7 @@ SERIES = {
     "motor_speed": ("motor_speed", "rad/s", "ω_m = −i (dL/dt) / r, positive reeling in"),
     "power": ("power", "W", "τ_motor ω_m; negative where the motor generates"),
 }
-_TYPES = {"meets_workspace": pa.bool_(), "infeasible_count": pa.int64(),
-          **{f"count_limit_{name}": pa.int64() for name in LIMIT_NAMES},
-          "cable": pa.string(), "worst_cable": pa.int32(), "drum_radius_ok": pa.bool_(),
-          "density_ok": pa.bool_(), "drum_layers": pa.int64(), "drum_layers_ok": pa.bool_()}
+_TYPES = SIZING_TYPES
 
 
 @dataclass(frozen=True)

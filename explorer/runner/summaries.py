@@ -17,6 +17,7 @@ import numpy as np
 import pyarrow as pa
 
 from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
+from ..storage.design_columns import DESIGN_COLUMNS, DESIGN_TYPES
 from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 
 __all__ = ["COLUMNS", "Tally", "designs_table", "merge", "reduce_rows"]
@@ -24,29 +25,7 @@ __all__ = ["COLUMNS", "Tally", "designs_table", "merge", "reduce_rows"]
 _MAX = ("worst_tension", "worst_platform_tension")
 _MIN = ("min_clearance", "min_lowest_z")
 
-#: designs.parquet's figure columns -> (unit, description)
-COLUMNS = {
-    **{f"count_{name.replace('-', '_')}": ("", f"required poses and samples {name}")
-       for name in STATUS_NAMES},
-    **{f"count_limit_{name}": ("", f"required poses and samples whose limit is {name}")
-       for name in LIMIT_NAMES},
-    "meets_workspace": ("", "every required pose and trajectory sample ok"),
-    "poses": ("", "workspace poses solved"),
-    "feasible_fraction": ("", "fraction of the workspace poses that are ok"),
-    "feasible_volume": ("m^3", "volume of the ok part of a regular workspace grid (trapezoid "
-                        "cell weights; a fully feasible grid gives the box's volume); NaN "
-                        "for a workspace of points"),
-    "worst_tension": ("N", "largest upper-end tension over the ok rows"),
-    "worst_cable": ("", "its cable, 1-based"),
-    "worst_x": ("m", "its pose, x"), "worst_y": ("m", "its pose, y"),
-    "worst_z": ("m", "its pose, z"),
-    "worst_platform_tension": ("N", "largest platform-end tension over the ok rows"),
-    "min_clearance": ("m", "smallest signed clearance to the floor and obstacles (NaN "
-                      "without environment)"),
-    "min_lowest_z": ("m", "lowest point of any cable"),
-    "longest_cable": ("m", "longest unstretched cable length"),
-    "shortest_cable": ("m", "shortest unstretched cable length"),
-}
+COLUMNS = DESIGN_COLUMNS
 
 
 def _finite_or(value, default):
@@ -177,11 +156,8 @@ def designs_table(study, summaries: dict, sizing=None) -> pa.Table:
                for k, u in study.grid_units.items()]
     fields.append(pa.field("model", pa.string(), metadata={"unit": "", "description":
                                                            "cable model"}))
-    types = {"meets_workspace": pa.bool_(), "worst_cable": pa.int32(), "poses": pa.int64()}
-    for name in COLUMNS:
-        if name.startswith("count_"):
-            types[name] = pa.int64()
-    fields += [pa.field(k, types.get(k, pa.float64()), metadata={"unit": u, "description": d})
+    fields += [pa.field(k, DESIGN_TYPES.get(k, pa.float64()),
+                        metadata={"unit": u, "description": d})
                for k, (u, d) in COLUMNS.items()]
     for i in range(study.robot.n_cables):
         fields += [pa.field(f"longest_{i + 1}", pa.float64(), metadata={
