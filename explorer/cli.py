@@ -91,7 +91,16 @@ def _check(args) -> int:
     kind = "rigid platform, 6 DOF" if r.rigid else "point mass, 3 DOF"
     print(f"  robot:      {study.robot_path} ({r.n_cables} cables, {kind}"
           f"{', elastic' if r.elastic else ''})")
-    print(f"  grid:       {grid} -> {study.n_designs} design points")
+    if study.design_space is not None:
+        ds = study.design_space
+        ranges = ", ".join(f"{k} [{lo:g}, {hi:g}]" for k, lo, hi in ds.parameters)
+        print(f"  designs:    {ds.sampling} sample (seed {ds.seed}) of {ranges} -> "
+              f"{study.n_designs} design points")
+    else:
+        print(f"  grid:       {grid} -> {study.n_designs} design points")
+    d = study.decision
+    print("  decision:   require " + "; ".join(t.text() for t in d.require)
+          + "; minimise " + ", ".join(d.minimise))
     print(f"  models:     {', '.join(study.models)}; objective {study.objective}; "
           f"method {study.method}")
     print(f"  workspace:  {study.workspace.size} poses per design")

@@ -7,7 +7,8 @@ import platform
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-_PACKAGES = ("cdpr-explorer", "numpy", "numba", "scipy", "pandas", "pyarrow", "piqp", "pyyaml")
+_PACKAGES = ("cdpr-explorer", "numpy", "numba", "scipy", "salib", "pandas", "pyarrow", "piqp",
+             "pyyaml")
 
 
 def sha256_file(path) -> str:

@@ -188,3 +188,67 @@ def winch_duty(segments, title):
                  fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def pareto(x, y, meets, front, best, labels, title):
+    """Two minimised design outcomes against each other, the Pareto front marked.
+
+    ``x``, ``y``: (designs,) values of the first two ``decision.minimise`` columns;
+    ``meets``, ``front``: (designs,) bool, the designs that meet the requirements and those
+    on the front; ``best``: index of the rank-1 design (or None); ``labels``: the two axis
+    labels with units.
+    """
+    fig = Figure(figsize=(7.5, 5.2))
+    ax = fig.subplots()
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    shown = np.isfinite(x) & np.isfinite(y)
+    rejected = shown & ~meets
+    if np.any(rejected):
+        ax.scatter(x[rejected], y[rejected], marker="x", s=18, color="#bbbbbb",
+                   label="fails the requirements")
+    kept = shown & meets & ~front
+    if np.any(kept):
+        ax.scatter(x[kept], y[kept], s=16, color="#7f9fbf", label="meets them, dominated")
+    on = shown & front
+    if np.any(on):
+        order = np.argsort(x[on])
+        ax.plot(x[on][order], y[on][order], "-o", color="#d62728", ms=5, lw=1.2,
+                label="Pareto front")
+    if best is not None and shown[best]:
+        ax.scatter([x[best]], [y[best]], marker="*", s=220, color="#f0b400",
+                   edgecolor="k", zorder=5, label="recommended (rank 1)")
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def sensitivity_indices(panels, title):
+    """Bar charts of global sensitivity indices, one panel per outcome.
+
+    ``panels``: list of ``(outcome label, parameters, {index name: (values, conf)})``, with
+    up to two indices per panel (S1 and delta, or S1 and ST), each (parameters,) with its
+    95 % interval half-widths drawn as error bars.
+    """
+    n = max(1, len(panels))
+    fig = Figure(figsize=(8, 2.6 * n + 0.6))
+    axes = np.atleast_1d(fig.subplots(n, 1, squeeze=False)[:, 0])
+    for ax, (label, parameters, indices) in zip(axes, panels):
+        pos = np.arange(len(parameters))
+        width = 0.8 / max(1, len(indices))
+        for k, (name, (values, conf)) in enumerate(indices.items()):
+            ax.bar(pos + (k - (len(indices) - 1) / 2) * width, values, width, yerr=conf,
+                   capsize=3, label=name, color=("#1f77b4", "#ff7f0e")[k % 2])
+        ax.set_xticks(pos, parameters, fontsize=8)
+        ax.set_ylabel("index [-]")
+        ax.set_ylim(min(0.0, ax.get_ylim()[0]), max(1.05, ax.get_ylim()[1]))
+        ax.axhline(0.0, color="#444", lw=0.8)
+        ax.set_title(label, fontsize=9)
+        ax.grid(alpha=0.3, axis="y")
+        ax.legend(fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig

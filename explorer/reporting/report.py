@@ -25,7 +25,7 @@ import pyarrow.dataset as ds
 from ..errors import InputError
 from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
 from ..storage import layout
-from . import claims, figures
+from . import claims, figures, recommendation, tables
 
 STATUS_COLOURS = {"ok": "#2ca02c", "infeasible-reach": "#7f7f7f",
                   "infeasible-bounds": "#d62728", "not-converged": "#ff7f0e",
@@ -51,24 +51,17 @@ LIMIT_EXPLANATIONS = {
 _CSS = """
 body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; margin: 2em auto;
        max-width: 1300px; color: #222; line-height: 1.45; padding: 0 1em; }
-.scroll { overflow-x: auto; }
 h1 { border-bottom: 2px solid #444; padding-bottom: .2em; }
 h2 { margin-top: 2em; border-bottom: 1px solid #bbb; }
 table { border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }
 th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: right; white-space: nowrap; }
-th { white-space: normal; }
+th, td.l { white-space: normal; }
+@media print { body { max-width: none; margin: 0; font-size: 10pt; } img { max-width: 17cm; } }
 th { background: #f0f0f0; } td.l, th.l { text-align: left; }
 img { max-width: 100%; border: 1px solid #ddd; margin: .5em 0; }
 .note { background: #fff8e1; border-left: 4px solid #f0b400; padding: .6em 1em; }
 .bad { color: #b00; font-weight: bold; } code { background: #f4f4f4; padding: 0 .2em; }
 """
-
-
-# number formats by unit
-_UNIT_FORMATS = {"N": "{:,.0f}", "m": "{:,.3f}", "N m": "{:,.2f}", "rpm": "{:,.0f}",
-                 "W": "{:,.0f}", "J": "{:,.0f}", "rad/s": "{:,.1f}", "kg": "{:g}",
-                 "kg/m": "{:g}",
-                 "m/s^2": "{:g}", "-": "{:g}"}
 
 
 def _read_json(path):
@@ -78,29 +71,20 @@ def _read_json(path):
         raise InputError(f"{path}: missing; is this a study output folder?") from None
 
 
-def _table(frame: pd.DataFrame, units: dict | None = None, fmt=None) -> str:
-    units = units or {}
-    fmt = fmt or {}
-    head = "".join(f"<th>{html.escape(str(c))}" + (f" [{units[c]}]" if units.get(c) else "")
-                   + "</th>" for c in frame.columns)
-    rows = []
-    for _, r in frame.iterrows():
-        cells = []
-        for c in frame.columns:
-            v = r[c]
-            if isinstance(v, (float, np.floating)):
-                text = "-" if not np.isfinite(v) else fmt.get(c, "{:,.4g}").format(v)
-                cells.append(f"<td>{text}</td>")
-            elif v is None or (isinstance(v, float) and np.isnan(v)):
-                cells.append("<td>-</td>")
-            else:
-                cells.append(f"<td class='l'>{html.escape(str(v))}</td>")
-        rows.append("<tr>" + "".join(cells) + "</tr>")
-    return f"<div class='scroll'><table><tr>{head}</tr>{''.join(rows)}</table></div>"
+def _base_design(study, designs=None):
+    """Find the design whose grid values are the robot file's own (else design 0).
 
-
-def _base_design(study):
-    """Find the design whose grid values are the robot file's own (else design 0)."""
+    A sampled design space holds no such design: its recommended one (rank 1 of the
+    report's model) is shown instead, else design 0.
+    """
+    if study.get("design_space"):
+        if designs is not None and "rank" in designs:
+            model = "catenary" if "catenary" in study["models"] else study["models"][0]
+            best = designs[(designs["model"].astype(str) == model)
+                           & (designs["rank"].to_numpy(dtype=float) == 1)]
+            if len(best):
+                return int(best["design_id"].iloc[0])
+        return 0
     robot = study["robot"]
     base = {"cable.density": robot["density"], "cable.min_tension": robot["min_tension"],
             "cable.max_tension": robot["max_tension"], "platform.mass": robot["mass"],
@@ -118,6 +102,8 @@ def _base_design(study):
 
 
 _FAILURE_KEYS = ["design_id", "model", "status", "limit", "limit_cable"]
+ROW_NAMES = ["design_id", "model"]      # the columns that name a design/model row
+SIZING_ROWS = 20                         # more design/model rows: the best ranked shown
 
 
 def _failures(frame):
@@ -163,13 +149,12 @@ def _worst_by_design(results_dir, m):
     return agg.reset_index(), failures, longest
 
 
-def _from_designs(path, m):
+def _from_designs(frame, m):
     """:func:`_worst_by_design`'s three answers from DIR/designs.parquet, no pose row read.
 
-    ``worst``'s rows are the workspace poses; the worst tension is over the study's own ok
-    rows, poses and samples.
+    ``frame``: the designs table. ``worst``'s rows are the workspace poses; the worst
+    tension is over the study's own ok rows, poses and samples.
     """
-    frame = pd.read_parquet(path)
     worst = pd.DataFrame({"design_id": frame["design_id"].to_numpy(),
                           "model": frame["model"].astype(str).to_numpy(),
                           "worst": frame["worst_tension"].to_numpy(dtype=float),
@@ -355,6 +340,52 @@ def _limit_categories(limit, ok):
     return codes, categories
 
 
+def _indices_section(out_dir, study, figure) -> str:
+    """Show a sampled design space's sensitivity indices (DIR/sensitivity.csv) for one model."""
+    from ..runner.sensitivity import OUTCOMES
+
+    path = out_dir / layout.SENSITIVITY_CSV
+    if not path.exists():
+        return "<p>No sensitivity indices: the run did not finish.</p>"
+    frame = pd.read_csv(path, keep_default_na=True)
+    frame["note"] = frame["note"].fillna("")
+    model = "catenary" if "catenary" in study["models"] else study["models"][0]
+    rows = frame[frame["model"] == model]
+    second = "ST" if "ST" in frame else "delta"
+    panels, notes = [], []
+    for outcome, group in rows.groupby("outcome", sort=False):
+        note = group["note"].iloc[0]
+        if note:
+            notes.append(f"<li><code>{html.escape(outcome)}</code>: {html.escape(note)}</li>")
+        if group["S1"].notna().any():
+            indices = {"S1 (first order)": (group["S1"].to_numpy(), group["S1_conf"].to_numpy())}
+            if group[second].notna().any():
+                name = "ST (total)" if second == "ST" else "delta (moment-independent)"
+                indices[name] = (group[second].to_numpy(), group[f"{second}_conf"].to_numpy())
+            panels.append((OUTCOMES.get(outcome, outcome), list(group["parameter"]), indices))
+    space = study["design_space"]
+    how = ("Sobol' indices from Saltelli's sample (SALib <code>sobol</code>): S1 the share "
+           "of the outcome's variance each parameter explains alone, ST with its "
+           "interactions" if second == "ST" else
+           "SALib's <code>delta</code> estimator on the designs as sampled: S1 the share of "
+           "the outcome's variance each parameter explains alone, delta (Borgonovo's "
+           "moment-independent measure, 0 to 1) how much fixing it shifts the outcome's "
+           "whole distribution")
+    text = (f"<p>Global sensitivity of the design outcomes to the {len(space['parameters'])} "
+            f"parameters over the {space['designs']} sampled designs, {model} model: {how}. "
+            "Error bars and <code>*_conf</code>: 95 % bootstrap half-widths; the indices of "
+            "every model are in <code>sensitivity.csv</code>.</p>")
+    if panels:
+        text += figure(figures.sensitivity_indices(panels, f"Sensitivity indices ({model})"),
+                       "sensitivity-indices.png")
+    shown = rows.drop(columns=["model", "note"])
+    text += tables.narrow_tables(shown, ["outcome", "parameter"], fmt={
+        c: "{:.3f}" for c in shown.columns if c not in ("outcome", "parameter")})
+    if notes:
+        text += "<p>Outcomes not estimated:</p><ul>" + "".join(notes) + "</ul>"
+    return text
+
+
 def _claims_section(study, ref, traj, base, m) -> str:
     """Set the claims beside the computed values along the reference trajectory, with a note.
 
@@ -389,7 +420,7 @@ def _claims_section(study, ref, traj, base, m) -> str:
     return (f"<p>Source: {html.escape(ref['source'])}; trajectory "
             f"<code>{html.escape(ref['trajectory'])}</code>, design {base}. A claim agrees "
             f"when the computed value is within {100 * claims.TOLERANCE:g} % of it.</p>"
-            + _table(table) + claims.note_html(comparisons, omega, estimate))
+            + tables.table(table) + claims.note_html(comparisons, omega, estimate))
 
 
 def _cable_mass(study, longest, m, traj) -> str:
@@ -462,8 +493,17 @@ def build_report(out_dir) -> Path:
     fig_dir = out_dir / layout.FIGURES
     fig_dir.mkdir(exist_ok=True)
     m = len(study["robot"]["exits"])
-    grid_keys = [k for k, _ in study["grid"]]
-    base = _base_design(study)
+    grid_keys = list(study.get("design_keys") or [k for k, _ in study["grid"]])
+    designs_path = out_dir / layout.DESIGNS_TABLE
+    designs = designs_units = None
+    if designs_path.exists():
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(designs_path)
+        designs_units = {f.name: (f.metadata or {}).get(b"unit", b"").decode()
+                         for f in table.schema}
+        designs = table.to_pandas()
+    base = _base_design(study, designs)
     sections = []
     images = []
 
@@ -478,7 +518,13 @@ def build_report(out_dir) -> Path:
         for name, n in c.items():
             counts[name] += n
     robot = study["robot"]
-    grid_text = ", ".join(f"{k} = {v}" for k, v in study["grid"]) or "none"
+    space = study.get("design_space")
+    if space:
+        grid_text = (f"{space['sampling']} sample (seed {space['seed']}) of "
+                     + ", ".join(f"{k} in [{lo:g}, {hi:g}] {study['grid_units'][k]}"
+                                 for k, lo, hi in space["parameters"]))
+    else:
+        grid_text = "Grid: " + (", ".join(f"{k} = {v}" for k, v in study["grid"]) or "none")
     per = robot.get("per_cable") or {}
     if per and len(set(per["density"])) + len(set(per["min_tension"])) \
             + len(set(per["max_tension"])) > 3:
@@ -497,30 +543,34 @@ def build_report(out_dir) -> Path:
         f"{robot['mass']:g} kg, {ropes}, g = {robot['gravity']:g} "
         f"m/s². Models: {', '.join(study['models'])}; objective <code>{study['objective']}"
         f"</code>; method <code>{study['method']}</code>.</p>",
-        f"<p>Grid: {html.escape(grid_text)} → {manifest['n_designs']} design points × "
+        f"<p>{html.escape(grid_text)} → {manifest['n_designs']} design points × "
         f"{manifest['poses_per_design']:,} workspace poses; {manifest['rows_total']:,} "
         f"pose-solves in {manifest['chunks_total']} chunks. Run state: "
         f"<b>{manifest['state']}</b>, wall time {manifest['wall_time_s']:.1f} s this run.</p>",
-        _table(pd.DataFrame([counts]), fmt={}),
+        tables.table(pd.DataFrame([counts])),
         "<p>Provenance: " + ", ".join(f"{html.escape(k)} <code>{v['sha256'][:12]}</code>"
                                       for k, v in manifest["hashes"].items())
         + "; " + ", ".join(f"{k} {v}" for k, v in manifest["versions"].items()) + ".</p>",
     ]
     traj_path = out_dir / layout.TRAJECTORY_TABLE
     traj = pd.read_parquet(traj_path) if traj_path.exists() else None
-    designs_path = out_dir / layout.DESIGNS_TABLE
-    if designs_path.exists():
-        worst, failures, longest = _from_designs(designs_path, m)
+    if designs is not None:
+        worst, failures, longest = _from_designs(designs, m)
     else:                               # a run that did not finish: read what is stored
         worst, failures, longest = _worst_by_design(out_dir / layout.RESULTS, m)
     summary.insert(1, _cable_mass(study, longest, m, traj))
+    if designs is not None and "rank" in designs:
+        sections.append(("Recommendation", recommendation.recommendation_section(
+            study, designs, designs_units, figure)))
     sections.append(("Summary", "".join(summary)))
 
     # -- trajectories ----------------------------------------------------------------------
     if traj is not None:
         traj["model"] = traj["model"].astype(str)
-        parts = [f"<p>Design point {base} (the robot file's own parameters where the grid has "
-                 "them). Tensions are NaN (gaps) where a sample is not ok.</p>"]
+        shown = ("the recommended design" if study.get("design_space") else
+                 "the robot file's own parameters where the grid has them")
+        parts = [f"<p>Design point {base} ({shown}). Tensions are NaN (gaps) where a sample "
+                 "is not ok.</p>"]
         for name in traj["trajectory"].unique():
             rows = traj[(traj.trajectory == name) & (traj.design_id == base)]
             cat = rows[rows.model == "catenary"]
@@ -591,7 +641,9 @@ def build_report(out_dir) -> Path:
     sections.append(("Workspace", "".join(parts)))
 
     # -- sensitivity -----------------------------------------------------------------------
-    if grid_keys:
+    if study.get("design_space"):
+        sections.append(("Sensitivity", _indices_section(out_dir, study, figure)))
+    elif grid_keys:
         sizes = [len(v) for _, v in study["grid"]]
         per_key = {}
         for j, (key, options) in enumerate(study["grid"]):
@@ -617,6 +669,17 @@ def build_report(out_dir) -> Path:
         table = pq.read_table(sizing_path)
         units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in table.schema}
         frame = table.to_pandas()
+        omitted = ""
+        if len(frame) > SIZING_ROWS and designs is not None and "rank" in designs:
+            ranks = designs.set_index(["design_id", "model"])["rank"]
+            frame["rank"] = [ranks.get((d, str(mo))) for d, mo in
+                             zip(frame["design_id"], frame["model"].astype(str))]
+            kept = frame[frame["rank"].notna()].sort_values(["model", "rank"])
+            kept = kept.groupby("model", sort=False).head(SIZING_ROWS // 2)
+            omitted = (f"<p>{len(frame)} design/model rows: the tables show the "
+                       f"{len(kept)} best ranked ({SIZING_ROWS // 2} per model at most); "
+                       "every row is in <code>sizing.csv</code>.</p>")
+            frame = kept.drop(columns=["rank"])
         sz = study["sizing"]
         lead = ["design_id"] + grid_keys + ["model"]
         frame["limits"] = [_limits_text({n: int(r[f"count_limit_{n}"]) for n in LIMIT_NAMES})
@@ -636,7 +699,7 @@ def build_report(out_dir) -> Path:
                                     "motor_speed_rpm", "power", "power_regenerative",
                                     "energy_motoring", "energy_regenerated")
                         if c in frame]
-        fmt = {c: _UNIT_FORMATS.get(u, "{:,.4g}") for c, u in units.items()}
+        fmt = tables.formats(units)
         objective = sz.get("objective") or study["objective"]
         sources = sz.get("sources") or {}
 
@@ -664,8 +727,8 @@ def build_report(out_dir) -> Path:
                    " checked at its 8 corners: exact for straight cables, an approximation "
                    "of the box's worst tension for sagging ones (docs/physics.md §10)."
                    if study.get("acceleration") else "")
-                + "</p><h3>Rope</h3>"
-                + _table(frame[rope], units, fmt)
+                + "</p>" + omitted + "<h3>Rope</h3>"
+                + tables.narrow_tables(frame[rope], ROW_NAMES, units, fmt)
                 + "<h3>Drum</h3><p>Each cable's working stroke (its longest minus shortest "
                 "unstretched length over the required poses and samples) plus "
                 f"{sz.get('dead_wraps', 3):g} dead wraps, wound at a pitch of 1.1 × the "
@@ -673,7 +736,8 @@ def build_report(out_dir) -> Path:
                 "<code>sizing.drum_length</code>"
                 + (f" ({sz['drum_length']:g} m, at most {sz['max_layers']} layers)"
                    if sz.get("drum_length") else "") + ".</p>"
-                + _table(frame[[c for c in drum if c in frame]], units, fmt)
+                + tables.narrow_tables(frame[[c for c in drum if c in frame]], ROW_NAMES, units,
+                                       fmt)
                 + "<h3>Motor</h3><p>Four quadrants (docs/physics.md §8): drum speed positive "
                 "reeling in; the motor supplies τ/η where it motors or holds and τη where it "
                 "generates (paying out under tension); <code>power</code> is the peak "
@@ -682,7 +746,7 @@ def build_report(out_dir) -> Path:
                 "energies summed over the trajectories and the cables; "
                 "<code>motor_torque</code> the larger of the holding torque and the "
                 "trajectories' peak. Blank trajectory figures: no trajectories.</p>"
-                + _table(frame[motor], units, fmt)
+                + tables.narrow_tables(frame[motor], ROW_NAMES, units, fmt)
                 + _winch_figures(out_dir, frame, figure))
         not_met = frame[~frame["meets_workspace"]]
         if len(not_met):

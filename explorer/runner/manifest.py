@@ -69,6 +69,11 @@ def prepare_output(study: Study, out_dir: Path, fresh: bool) -> dict:
                              if old_hashes.get(k) != new_hashes.get(k)) or ["chunk_size"]
             raise InputError(f"{out_dir}: holds results of a different version of this study "
                              f"({', '.join(changed)} changed); rerun with --fresh to start over")
+        new_space = None if study.design_space is None else study.design_space.describe()
+        if old.get("design_space") != new_space:
+            raise InputError(f"{out_dir}: holds results of other sampled designs (the design "
+                             "space's sample differs, e.g. drawn by another scipy or SALib "
+                             "version); rerun with --fresh to start over")
     elif (out_dir / RESULTS).exists() and any((out_dir / RESULTS).iterdir()):
         raise InputError(f"{out_dir / RESULTS}: not empty and no manifest; use --fresh or "
                          "another --out")
@@ -111,6 +116,7 @@ def manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_
         "objective": study.objective,
         "method": study.method,
         "grid": [[k, list(v)] for k, v in study.grid],      # in file order: design_id order
+        "design_space": None if study.design_space is None else study.design_space.describe(),
         "n_designs": study.n_designs,
         "poses_per_design": study.workspace.size,
         "rows_total": study.n_rows,

@@ -10,6 +10,7 @@ from ..provenance import versions
 from ..storage.layout import (
     DESIGNS_CSV,
     DESIGNS_TABLE,
+    SENSITIVITY_CSV,
     SIZING_CSV,
     SIZING_PER_TRAJECTORY_CSV,
     SIZING_TABLE,
@@ -45,6 +46,8 @@ def assemble_trajectories(study: Study, out_dir: Path, hashes: dict) -> int:
     provenance = {"study": study.name, "explorer": versions()["cdpr-explorer"],
                   "objective": study.objective, "method": study.method,
                   "grid": json.dumps([[k, list(v)] for k, v in study.grid])}
+    if study.design_space is not None:
+        provenance["design_space"] = json.dumps(study.design_space.describe())
     for role, h in hashes.items():
         provenance[f"sha256.{role}"] = h["sha256"]
     attachments = [(study.path.name, "application/yaml", study.path.read_bytes())]
@@ -74,6 +77,10 @@ def study_description(study: Study) -> dict:
            "models": list(study.models), "objective": study.objective, "method": study.method,
            "grid": [[k, list(v)] for k, v in study.grid],
            "grid_units": study.grid_units,
+           "design_keys": list(study.grid_keys),
+           "design_space": (None if study.design_space is None
+                            else study.design_space.describe()),
+           "decision": study.decision.describe(),
            "trajectories": [t.name for t in study.trajectories],
            "acceleration": (None if study.workspace.acceleration is None
                             else list(study.workspace.acceleration)),
@@ -105,11 +112,40 @@ def write_designs(study: Study, out_dir: Path, designs: dict, sizing=None) -> No
     from ..storage.parquet import atomic_write_table
     from .summaries import designs_table
 
-    table = designs_table(study, designs, sizing)
+    table = with_decision(designs_table(study, designs, sizing), study.decision)
     atomic_write_table(table, out_dir / DESIGNS_TABLE)
     tmp = temporary_path(out_dir / DESIGNS_CSV)
     table.to_pandas().to_csv(tmp, index=False)
     os.replace(tmp, out_dir / DESIGNS_CSV)
+    if study.design_space is not None:
+        from .sensitivity import write_sensitivity
+
+        write_sensitivity(study, table.to_pandas(), out_dir / SENSITIVITY_CSV)
+
+
+def with_decision(table, decision):
+    """Append the decision's columns (:func:`explorer.study.decision.decide`) to ``table``."""
+    import pyarrow as pa
+
+    from ..study.decision import decide
+
+    decided = decide(table.select(["design_id", "model", *decision.minimise,
+                                   *{t.column for t in decision.require}]).to_pandas(),
+                     decision)
+    rules = "; ".join(t.text() for t in decision.require)
+    described = {
+        "meets_requirements": (pa.bool_(), f"meets the decision's requirements ({rules}) "
+                               "and has a value of every minimised column"),
+        "pareto": (pa.bool_(), "meets them and no design of its model is better in one of "
+                   f"{', '.join(decision.minimise)} and no worse in the others"),
+        "rank": (pa.int32(), f"1 = best of its model by {', '.join(decision.minimise)} (in "
+                 "that order), among the designs that meet the requirements"),
+    }
+    for name, (typ, description) in described.items():
+        column = pa.array(decided[name], type=typ, from_pandas=True)
+        table = table.append_column(pa.field(name, typ, metadata={
+            "unit": "", "description": description}), column)
+    return table
 
 
 def write_sizing(study: Study, out_dir: Path, designs: dict, client=None) -> None:

@@ -27,7 +27,7 @@ import os
 from pathlib import Path
 
 __all__ = ["CASES", "CHUNK_GLOB", "DESIGNS_CSV", "DESIGNS_TABLE", "FIGURES", "FORMAT_VERSION",
-           "MANIFEST", "REPORT_INDEX", "RESULTS", "RUN_LOCK", "SIZING_CSV",
+           "MANIFEST", "REPORT_INDEX", "RESULTS", "RUN_LOCK", "SENSITIVITY_CSV", "SIZING_CSV",
            "SIZING_PER_TRAJECTORY_CSV", "SIZING_TABLE", "SIZING_TRAJECTORIES", "STUDY_JSON",
            "SUMMARY_CHUNKS", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS", "TRAJECTORY_MCAP",
            "TRAJECTORY_TABLE", "VERSION_KEY", "chunk_file", "temporary_path"]
@@ -37,8 +37,9 @@ __all__ = ["CASES", "CHUNK_GLOB", "DESIGNS_CSV", "DESIGNS_TABLE", "FIGURES", "FO
 # 1: the first; 2: the columns limit, limit_cable and clearance_i, the status
 # infeasible-clearance, and the sizing table's min_lowest_z (the old min_clearance); 3: the
 # trajectories' motion columns (ax ... alpha_z, dynamics, horizontal_i, vertical_i), the
-# sizing pass's time series and its four-quadrant motor columns.
-FORMAT_VERSION = "3"
+# sizing pass's time series and its four-quadrant motor columns; 4: designs.parquet's decision
+# columns (meets_requirements, pareto, rank) and sensitivity.csv.
+FORMAT_VERSION = "4"
 VERSION_KEY = b"explorer.format_version"
 
 #: The cases of an acceleration requirement (``workspace.acceleration``), in the order a
@@ -54,6 +55,7 @@ RESULTS = "results"                          # workspace chunks
 SUMMARY_CHUNKS = "summaries"                 # workspace chunks of a `store: summary` study
 DESIGNS_TABLE = "designs.parquet"            # one row per design x model
 DESIGNS_CSV = "designs.csv"
+SENSITIVITY_CSV = "sensitivity.csv"          # a sampled design space's sensitivity indices
 TRAJECTORY_CHUNKS = "trajectories"           # per (trajectory, design) parts
 TRAJECTORY_TABLE = "trajectories.parquet"
 TRAJECTORY_MCAP = "trajectories.mcap"

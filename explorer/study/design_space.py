@@ -20,6 +20,7 @@ Every scheme draws points on the unit cube and scales them to ``[min, max]`` per
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,9 +76,11 @@ class DesignSpace:
 
     def describe(self) -> dict:
         """JSON-able description (manifest, study.json)."""
+        digest = hashlib.sha256(np.ascontiguousarray(self.values, dtype="<f8").tobytes())
         return {"sampling": self.sampling, "samples": self.samples, "seed": self.seed,
                 "designs": len(self),
-                "parameters": [[k, lo, hi] for k, lo, hi in self.parameters]}
+                "parameters": [[k, lo, hi] for k, lo, hi in self.parameters],
+                "values_sha256": digest.hexdigest()}
 
 
 def unit_sample(sampling: str, samples: int, seed: int, dimensions: int) -> np.ndarray:

@@ -8,8 +8,8 @@ so that the documentation and the checks cannot drift apart.
 
 Paths: ``a.b`` is key ``b`` of the mapping ``a``; ``a[].b`` is key ``b`` of every item of the
 list ``a``; ``workspace.*.min`` is key ``min`` of each of ``workspace.x``, ``y`` and ``z``. The
-keys of ``grid`` are dotted names themselves (``grid.cable.density``); their rows are generated
-from :data:`GRID_KEYS`.
+keys of ``grid`` and ``design_space.parameters`` are dotted names themselves
+(``grid.cable.density``); their rows are generated from :data:`GRID_KEYS`.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from types import MappingProxyType
 from typing import NamedTuple
 
 from ..solvers.tension import METHODS, MODELS, OBJECTIVE_DESCRIPTIONS, OBJECTIVES
+from .design_space import SAMPLINGS
 
 __all__ = ["GRID_KEYS", "SCHEMA", "GridKey", "Key", "children", "default", "form_children",
            "key", "limits", "required", "schema_markdown"]
@@ -133,6 +134,37 @@ SCHEMA = (
     *(Key(f"grid.{k}", "list of number", unit=g.unit, lower=g.lower, strict=g.strict,
           description=g.description)
       for k, g in GRID_KEYS.items()),
+    Key("design_space", "mapping",
+        description="instead of `grid`: a sample of designs over ranges of the same keys "
+                    "(space-filling, for many parameters); keys below"),
+    Key("design_space.sampling", "str", required=True, allowed=SAMPLINGS,
+        description="`sobol`: scrambled Sobol' points (scipy.stats.qmc); `lhs`: a Latin "
+                    "hypercube; `random`: independent uniform points; `saltelli`: Saltelli's "
+                    "sample (SALib), from which Sobol' first-order and total indices follow"),
+    Key("design_space.samples", "integer", required=True, lower=1,
+        description="the number of designs (`design_id` 0 ... samples - 1); for `saltelli` "
+                    "Saltelli's base N, and the study solves N (2 D + 2) designs for D "
+                    "parameters; a power of 2 for `sobol` and `saltelli`"),
+    Key("design_space.seed", "integer", default=0, lower=0,
+        description="seed of the sample: the same file and seed give the same designs"),
+    Key("design_space.parameters", "mapping", required=True,
+        description="the parameters varied, each `{min, max}` with min < max, any of the "
+                    "grid's keys (below)"),
+    *(Key(f"design_space.parameters.{k}", "mapping", unit=g.unit, lower=g.lower,
+          strict=g.strict, description=f"`{{min, max}}`: {g.description}")
+      for k, g in GRID_KEYS.items()),
+    Key("decision", "mapping",
+        description="which designs are acceptable and which is best (columns of "
+                    "`DIR/designs.parquet`); gives its columns `meets_requirements`, `pareto` "
+                    "and `rank`"),
+    Key("decision.require", "mapping", default=MappingProxyType({"meets_workspace": True}),
+        description="thresholds: a flag column `true`/`false`, a numeric one `{min, max}` "
+                    "(either or both); a design meets the requirements when all hold and "
+                    "every `minimise` column has a value"),
+    Key("decision.minimise", "list of str", default=("worst_tension",),
+        description="numeric columns to minimise, in priority order: `rank` orders by the "
+                    "first, then the next; `pareto` marks the designs no other beats on all "
+                    "of them"),
     Key("workspace", "mapping", required=True,
         description="the poses: a regular grid (`x`, `y`, `z`, optional `relative`) or a "
                     "file (`points`)"),
@@ -253,7 +285,8 @@ SCHEMA = (
 )
 
 _BY_PATH = {k.path: k for k in SCHEMA}
-_DOTTED_CHILDREN = ("grid",)      # mappings whose child keys are dotted names themselves
+# mappings whose child keys are dotted names themselves
+_DOTTED_CHILDREN = ("grid", "design_space.parameters")
 
 
 def key(path: str) -> Key:
@@ -344,7 +377,8 @@ def schema_markdown() -> str:
         lines.append(f"| `{k.path}` | {k.kind} | {k.unit} | {_shown_default(k)} | {allowed} | "
                      f"{limits(k)} | {k.description} |")
     lines += ["", "`design_id` is a design point's index in the grid's cartesian product "
-              "(from 0, keys in the order the study writes them, the last varying fastest).",
+              "(from 0, keys in the order the study writes them, the last varying fastest), "
+              "or its row in a `design_space`'s sample.",
               "", "## Results", "",
               "`DIR/results/` (default `reports/<name>/results/`) is a parquet dataset, one row "
               "per (design point, model, pose): every grid key under its exact name, "

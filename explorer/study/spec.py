@@ -22,6 +22,9 @@ from ..errors import InputError
 from ..physics.motion import Motion, angular_rates, time_law
 from ..physics.robot import Robot
 from ..solvers.tension import method_refusal
+from ..storage.design_columns import design_columns
+from .decision import Decision, parse_decision
+from .design_space import DesignSpace, design_count
 from .poses import read_poses
 from .robot_file import load_robot, read_yaml
 from .schema import (
@@ -242,10 +245,14 @@ class Study:
     reference: Reference | None = None
     store: str = "poses"          # poses | summary
     precision: str = "float64"    # float64 | float32 (the pose rows' result columns)
+    design_space: DesignSpace | None = None   # a sampled design space instead of the grid
+    decision: Decision = field(default_factory=Decision)
 
     @property
     def grid_keys(self) -> tuple:
-        """Grid keys in file order."""
+        """The design parameters (grid keys or the design space's), in file order."""
+        if self.design_space is not None:
+            return self.design_space.keys
         return tuple(k for k, _ in self.grid)
 
     @property
@@ -256,10 +263,15 @@ class Study:
     @property
     def n_designs(self) -> int:
         """Number of design points."""
+        if self.design_space is not None:
+            return len(self.design_space)
         return int(np.prod([len(v) for _, v in self.grid])) if self.grid else 1
 
     def design_values(self, design_id: int) -> dict:
-        """Grid values of a design point (last key fastest)."""
+        """Parameter values of a design point: a grid's (last key fastest) or a sample's row."""
+        if self.design_space is not None:
+            row = self.design_space.values[int(design_id)]
+            return {k: float(v) for k, v in zip(self.design_space.keys, row)}
         values = {}
         rest = int(design_id)
         for name, options in reversed(self.grid):
@@ -551,6 +563,47 @@ def _grid(src, raw) -> tuple:
     return tuple(grid)
 
 
+def _design_space(src, raw) -> DesignSpace:
+    """Validate ``design_space`` and draw its designs (:mod:`.design_space`)."""
+    where = "design_space"
+    _mapping(src, where, raw, children(where))
+    _require(src, where, raw, where)
+    sampling = _choice(src, f"{where}.sampling", raw["sampling"],
+                       key(f"{where}.sampling").allowed)
+    samples = _within(src, f"{where}.samples",
+                      _number(src, f"{where}.samples", raw["samples"], integer=True),
+                      key(f"{where}.samples"))
+    if sampling in ("sobol", "saltelli") and samples & (samples - 1):
+        _fail(src, f"{where}.samples must be a power of 2 for {sampling} (the Sobol' "
+                   f"sequence keeps its balance only then), got {samples}: try "
+                   f"{1 << (samples.bit_length() - 1)} or {1 << samples.bit_length()}")
+    seed = _within(src, f"{where}.seed",
+                   _number(src, f"{where}.seed", raw.get("seed", default(f"{where}.seed")),
+                           integer=True), key(f"{where}.seed"))
+    parameters = []
+    given = _mapping(src, f"{where}.parameters", raw["parameters"],
+                     children(f"{where}.parameters"))
+    if not given:
+        _fail(src, f"{where}.parameters must name at least one parameter")
+    for name, spec in given.items():
+        path = f"{where}.parameters.{name}"
+        row = key(path)
+        _mapping(src, path, spec, ("min", "max"))
+        for side in ("min", "max"):
+            if side not in spec:
+                _fail(src, f"missing key '{path}.{side}'")
+        lo = _within(src, f"{path}.min", _number(src, f"{path}.min", spec["min"]), row)
+        hi = _within(src, f"{path}.max", _number(src, f"{path}.max", spec["max"]), row)
+        if not lo < hi:
+            _fail(src, f"{path}: min ({lo:g}) must be below max ({hi:g}); a value that does "
+                       "not vary belongs in the robot file")
+        parameters.append((name, lo, hi))
+    if design_count(sampling, samples, len(parameters)) > 10_000_000:
+        _fail(src, f"{where}: {design_count(sampling, samples, len(parameters)):,} designs; "
+                   "at most 10,000,000")
+    return DesignSpace.draw(sampling, samples, seed, parameters)
+
+
 def _acceleration(src, ws):
     if "acceleration" not in ws:
         return None
@@ -625,6 +678,13 @@ def load_study(path) -> Study:
     if refusal:
         _fail(src, refusal)
     grid = _grid(src, data.get("grid") or default("grid"))
+    design_space = None
+    if data.get("design_space") is not None:
+        if grid:
+            _fail(src, "grid and design_space cannot be combined: give the parameters' "
+                       "values (grid) or their ranges (design_space)")
+        design_space = _design_space(src, data["design_space"])
+    design_keys = design_space.keys if design_space is not None else tuple(dict(grid))
     files = {"study": path, "robot": robot_path}
     workspace = _workspace(src, path, data["workspace"], robot, files)
     trajectories = _trajectories(src, data.get("trajectories") or default("trajectories"))
@@ -641,9 +701,10 @@ def load_study(path) -> Study:
     sizing = None
     if data.get("sizing") is not None:
         sizing = _sizing(src, path, data["sizing"], files)
-        if sizing.select_cable and "cable.density" in dict(grid):
+        if sizing.select_cable and "cable.density" in design_keys:
+            varied = "design_space.parameters" if design_space is not None else "a grid"
             _fail(src, "sizing.select_cable chooses the cable's density: it cannot be combined "
-                       "with a grid over cable.density")
+                       f"with {varied} over cable.density")
     reference = None
     if data.get("reference") is not None:
         reference = _reference(src, data["reference"], trajectories, models)
@@ -653,17 +714,23 @@ def load_study(path) -> Study:
     store = _choice(src, "store", data.get("store", default("store")), key("store").allowed)
     precision = _choice(src, "precision", data.get("precision", default("precision")),
                         key("precision").allowed)
+    columns = design_columns(design_keys, robot.n_cables, sizing is not None)
+    decision = parse_decision(data["decision"], columns, lambda message: _fail(src, message)) \
+        if data.get("decision") is not None else Decision()
     study = Study(name=name, path=path, robot_path=robot_path, robot=robot,
                   models=tuple(models), objective=objective, method=method, grid=grid,
                   workspace=workspace, chunk_size=chunk, files=files,
                   trajectories=trajectories, sizing=sizing, reference=reference, store=store,
-                  precision=precision)
+                  precision=precision, design_space=design_space, decision=decision)
     # every design point must be a valid robot (e.g. max_tension above min_tension)
-    for values in itertools.product(*[v for _, v in grid]):
+    designs = (itertools.product(*[v for _, v in grid]) if design_space is None
+               else design_space.values)
+    for design, values in enumerate(designs):
         try:
-            apply_design(robot, dict(zip(study.grid_keys, values)))
+            apply_design(robot, dict(zip(design_keys, (float(v) for v in values))))
         except ValueError as exc:
-            _fail(src, f"grid {dict(zip(study.grid_keys, values))}: {exc}")
+            where = "grid" if design_space is None else f"design_space design {design}"
+            _fail(src, f"{where} {dict(zip(design_keys, (float(v) for v in values)))}: {exc}")
     if workspace.size == 0:
         _fail(src, "workspace has no poses")
     return study

@@ -1,0 +1,111 @@
+"""Global sensitivity of a sampled design space's outcomes to its parameters (SALib).
+
+For every model and outcome (a designs.parquet column, :data:`OUTCOMES`), one row per
+parameter of ``DIR/sensitivity.csv``:
+
+- on any sample (``sobol``, ``lhs``, ``random``), SALib's moment-independent ``delta``
+  estimator on the designs as sampled: ``S1`` (first-order Sobol' index) with ``S1_conf``,
+  and Borgonovo's ``delta`` with ``delta_conf`` (SALib's ``delta_raw``: bootstrapped on the
+  sample as drawn);
+- on Saltelli's sample, Sobol' indices from SALib's ``sobol`` analysis: ``S1``, ``S1_conf``,
+  ``ST`` (total) and ``ST_conf``.
+
+``*_conf`` are half-widths of 95 % bootstrap intervals. An outcome is skipped, with its
+reason in ``note`` and blank indices, when some design has no value of it (a design with no
+ok pose has no worst tension; one that was not sized has no motor torque) or when it does
+not vary over the designs: the estimators need a value per design and a spread.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import warnings
+
+import numpy as np
+import pandas as pd
+
+from ..storage.layout import temporary_path
+
+__all__ = ["OUTCOMES", "sensitivity_table", "write_sensitivity"]
+
+#: outcome column of designs.parquet -> what it is (unit)
+OUTCOMES = {
+    "worst_tension": "worst-case tension [N]",
+    "feasible_fraction": "feasible fraction of the workspace [-]",
+    "sizing_motor_torque": "peak motor torque [N m]",
+    "sizing_power": "peak motor power [W]",
+}
+CONFIDENCE = 0.95
+RESAMPLES = 100
+
+
+def _indices(space, x, y, seed) -> dict:
+    """Return the sensitivity indices of one outcome ``y`` (designs,) to every parameter."""
+    problem = space.problem
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")           # SALib's notes on small samples
+        if space.sampling == "saltelli":
+            from SALib.analyze import sobol
+
+            r = sobol.analyze(problem, y, calc_second_order=True, num_resamples=RESAMPLES,
+                              conf_level=CONFIDENCE, seed=seed)
+            return {k: np.asarray(r[k], float) for k in ("S1", "S1_conf", "ST", "ST_conf")}
+        from SALib.analyze import delta
+
+        # SALib prints (rather than raises) what it cannot estimate on a small sample; its
+        # NaN is kept and said in the row's note
+        with contextlib.redirect_stdout(io.StringIO()):
+            first = delta.analyze(problem, x, y, num_resamples=RESAMPLES,
+                                  conf_level=CONFIDENCE, seed=seed, method="sobol")
+            moment = delta.analyze(problem, x, y, num_resamples=RESAMPLES,
+                                   conf_level=CONFIDENCE, seed=seed, method="delta")
+    return {"S1": np.asarray(first["S1"], float), "S1_conf": np.asarray(first["S1_conf"], float),
+            "delta": np.asarray(moment["delta_raw"], float),
+            "delta_conf": np.asarray(moment["delta_raw_conf"], float)}
+
+
+def sensitivity_table(study, designs: pd.DataFrame) -> pd.DataFrame:
+    """Return the sensitivity rows of a sampled study from its designs table (see the module)."""
+    space = study.design_space
+    index_columns = (["S1", "S1_conf", "ST", "ST_conf"] if space.sampling == "saltelli"
+                     else ["S1", "S1_conf", "delta", "delta_conf"])
+    rows = []
+    models = designs["model"].astype(str)
+    for model in study.models:
+        frame = designs[models == model].sort_values("design_id")
+        x = space.values[frame["design_id"].to_numpy()]
+        for outcome in OUTCOMES:
+            if outcome not in frame:
+                continue
+            y = frame[outcome].to_numpy(dtype=float)
+            missing = int(np.sum(~np.isfinite(y)))
+            note, values = "", None
+            if missing:
+                note = (f"skipped: {missing} of {len(y)} designs have no {outcome} (not ok "
+                        "anywhere, or not sized)")
+            elif np.ptp(y) <= 1e-12 * max(1.0, float(np.max(np.abs(y)))):
+                note = f"skipped: {outcome} is {y[0]:g} for every design"
+            else:
+                values = _indices(space, x, y, space.seed)
+                if not np.all(np.isfinite(values[index_columns[2]])):
+                    note = (f"{index_columns[2]} not estimated where blank: {len(y)} designs "
+                            "are too few for SALib's estimator")
+            for j, parameter in enumerate(space.keys):
+                row = {"outcome": outcome, "parameter": parameter, "model": model}
+                for c in index_columns:
+                    row[c] = float(values[c][j]) if values is not None else np.nan
+                row["note"] = note
+                rows.append(row)
+    return pd.DataFrame(rows, columns=["outcome", "parameter", "model", *index_columns,
+                                       "note"])
+
+
+def write_sensitivity(study, designs: pd.DataFrame, path) -> pd.DataFrame:
+    """Compute the study's sensitivity rows and write them to ``path`` (CSV, atomically)."""
+    table = sensitivity_table(study, designs)
+    tmp = temporary_path(path)
+    table.to_csv(tmp, index=False)
+    os.replace(tmp, path)
+    return table
