@@ -28,7 +28,7 @@ import pandas as pd
 
 from ..storage.layout import temporary_path
 
-__all__ = ["OUTCOMES", "sensitivity_table", "write_sensitivity"]
+__all__ = ["OUTCOMES", "estimate_indices", "sensitivity_table", "write_sensitivity"]
 
 #: outcome column of designs.parquet -> what it is (unit)
 OUTCOMES = {
@@ -41,8 +41,12 @@ CONFIDENCE = 0.95
 RESAMPLES = 100
 
 
-def _indices(space, x, y, seed) -> dict:
-    """Return the sensitivity indices of one outcome ``y`` (designs,) to every parameter."""
+def estimate_indices(space, x, y, seed) -> dict:
+    """Return the sensitivity indices of one outcome ``y`` (designs,) to every parameter.
+
+    ``x``: the designs (designs, parameters) of ``space``, in its sample's order (Saltelli's
+    analysis reads ``y`` alone, in that order); ``seed`` seeds the bootstrap.
+    """
     problem = space.problem
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")           # SALib's notes on small samples
@@ -88,7 +92,7 @@ def sensitivity_table(study, designs: pd.DataFrame) -> pd.DataFrame:
             elif np.ptp(y) <= 1e-12 * max(1.0, float(np.max(np.abs(y)))):
                 note = f"skipped: {outcome} is {y[0]:g} for every design"
             else:
-                values = _indices(space, x, y, space.seed)
+                values = estimate_indices(space, x, y, space.seed)
                 if not np.all(np.isfinite(values[index_columns[2]])):
                     note = (f"{index_columns[2]} not estimated where blank: {len(y)} designs "
                             "are too few for SALib's estimator")
