@@ -185,7 +185,9 @@ def test_report_says_why_a_design_misses_its_workspace(tmp_path):
         where = "spread over cables " + ", ".join(f"{int(c)} ({int(n)})"
                                                   for c, n in order.items())
     page = (out / "index.html").read_text()
-    assert (f"design 0 (catenary): infeasible at {share:.0f} % of the workspace poses, mostly "
+    n_bad = sum(counts.values()) - counts["ok"]
+    assert (f"design 0 (catenary): infeasible at {share:.0f} % ({n_bad:,}) of the workspace "
+            "poses, mostly "
             f"max_tension {where}: holding the platform there needs more than a "
             "cable's T_max") in page
     assert "design 1 (catenary)" not in page

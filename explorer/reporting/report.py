@@ -104,6 +104,7 @@ def _base_design(study, designs=None):
 _FAILURE_KEYS = ["design_id", "model", "status", "limit", "limit_cable"]
 ROW_NAMES = ["design_id", "model"]      # the columns that name a design/model row
 SIZING_ROWS = 20                         # more design/model rows: the best ranked shown
+WHY_LINES = 12                           # designs said in words in the Why list, at most
 
 
 def _failures(frame):
@@ -218,7 +219,10 @@ def _why_sentence(design, model, rows, bad, poses_text):
     ``bad``: the not-ok rows of this design and model counted by status, limit and cable.
     """
     share = 100.0 * int(bad["count"].sum()) / rows
-    text = f"design {design} ({html.escape(model)}): infeasible at {share:.0f} % of {poses_text}"
+    text = (f"design {design} ({html.escape(model)}): infeasible at "
+            f"{share:.0f} % " if share >= 1 else
+            f"design {design} ({html.escape(model)}): infeasible at {share:.2g} % ") \
+        + f"({int(bad['count'].sum()):,}) of {poses_text}"
     named = bad[bad["limit"] != "none"]
     if len(named):
         by_limit = named.groupby("limit")["count"].sum()
@@ -283,9 +287,17 @@ def _why_section(worst, failures, traj, sizing):
                              "infeasible (limits: " + _limits_text(counts) + ")")
     if not lines:
         return ""
-    return ("<p>Why the designs that miss their workspace fail (the limit most of their "
-            "not-ok rows name, docs/physics.md §9):</p><ul>"
-            + "".join(f"<li>{t}.</li>" for t in lines) + "</ul>")
+    head = ("Why the designs that miss their workspace fail (the limit most of their not-ok "
+            "rows name, docs/physics.md §9")
+    more = ""
+    if len(lines) > WHY_LINES:
+        head += f"; the first {WHY_LINES}"
+        more = (f"<p>... and {len(lines) - WHY_LINES} more design/model rows: their counts per "
+                "status, limit and cable are in designs.csv (<code>failures</code>, "
+                "<code>trajectory_failures</code>).</p>")
+        lines = lines[:WHY_LINES]
+    return (f"<p>{head}):</p><ul>" + "".join(f"<li>{t}.</li>" for t in lines) + "</ul>"
+            + more)
 
 
 def _limits_text(counts):
@@ -541,7 +553,9 @@ def build_report(out_dir) -> Path:
     summary = [
         f"<p>Robot <b>{html.escape(robot['name'])}</b>: {m} cables, {platform} "
         f"{robot['mass']:g} kg, {ropes}, g = {robot['gravity']:g} "
-        f"m/s². Models: {', '.join(study['models'])}; objective <code>{study['objective']}"
+        f"m/s²" + (f" (the robot file's values; the designs vary {', '.join(grid_keys)})"
+                    if grid_keys else "")
+        + f". Models: {', '.join(study['models'])}; objective <code>{study['objective']}"
         f"</code>; method <code>{study['method']}</code>.</p>",
         f"<p>{html.escape(grid_text)} → {manifest['n_designs']} design points × "
         f"{manifest['poses_per_design']:,} workspace poses; {manifest['rows_total']:,} "

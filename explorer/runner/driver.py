@@ -196,7 +196,8 @@ def _run_locked(study, out_dir, hashes, scheduler, workers, stream, in_flight_pe
         if not run.failed and len(summaries) == n_chunks and len(traj_summaries) == n_parts:
             designs = {**summaries.designs, **traj_summaries.designs}
             if study.sizing is not None:
-                write_sizing(study, out_dir, designs, client)
+                progress.close()
+                write_sizing(study, out_dir, designs, client, stream)
             else:
                 write_designs(study, out_dir, designs)
         state = "complete" if not run.failed else "failed"

@@ -148,18 +148,18 @@ def with_decision(table, decision):
     return table
 
 
-def write_sizing(study: Study, out_dir: Path, designs: dict, client=None) -> None:
+def write_sizing(study: Study, out_dir: Path, designs: dict, client=None, stream=None) -> None:
     """Size the study (re-solving per candidate cable where asked) and write its tables.
 
     DIR/sizing.parquet and sizing.csv (one row per design x model), sizing_per_trajectory.csv
     and sizing_trajectories.parquet (the samples, gathered here from the rows' tasks), and
     designs.parquet with the sizing's columns merged; each through a dot-prefixed temporary
-    and ``os.replace``.
+    and ``os.replace``. ``stream``: where the sizing's progress is reported (None: nowhere).
     """
     from ..storage.parquet import atomic_write_table
     from .sizing import size_study
 
-    sized = size_study(study, client)
+    sized = size_study(study, client, stream)
     atomic_write_table(sized.table, out_dir / SIZING_TABLE)
     write_designs(study, out_dir, designs, sized.table)
     atomic_write_table(sized.series, out_dir / SIZING_TRAJECTORIES)

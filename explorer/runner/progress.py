@@ -13,10 +13,13 @@ def _si(n: float) -> str:
 
 
 class Progress:
-    """Report pose-solves done out of ``total`` to ``stream`` (the CLI's stderr)."""
+    """Report pose-solves (or other ``unit``) done out of ``total`` to ``stream`` (stderr)."""
 
-    def __init__(self, total: int, stream, already: int = 0, every: float = 10.0):
+    def __init__(self, total: int, stream, already: int = 0, every: float = 10.0,
+                 unit: str = "pose-solves", label: str = "progress"):
         self.total = total
+        self.unit = unit
+        self.label = label
         self.stream = stream
         self.start = time.perf_counter()
         self.base = already
@@ -25,6 +28,7 @@ class Progress:
         self.every = 0.2 if self.tty else every
         self.last = 0.0
         self.printed = None
+        self.closed = False
 
     def update(self, rows: int, force: bool = False) -> None:
         """Add ``rows`` finished pose-solves and print when due."""
@@ -41,17 +45,20 @@ class Progress:
         left = (self.total - self.done) / rate if rate > 0 else float("inf")
         frac = self.done / self.total if self.total else 1.0
         eta = f"{left:.0f} s" if left != float("inf") else "?"
-        text = (f"{100 * frac:5.1f}% {_si(self.done)}/{_si(self.total)} pose-solves, "
+        text = (f"{100 * frac:5.1f}% {_si(self.done)}/{_si(self.total)} {self.unit}, "
                 f"{_si(rate)}/s, ETA {eta}")
         if self.tty:
             bar = "#" * int(30 * frac)
             self.stream.write(f"\r[{bar:<30}] {text}   ")
         else:
-            self.stream.write(f"progress: {text}\n")
+            self.stream.write(f"{self.label}: {text}\n")
         self.stream.flush()
 
     def close(self) -> None:
-        """Print the final state (and end the live line)."""
+        """Print the final state (and end the live line); once, however often called."""
+        if self.closed:
+            return
+        self.closed = True
         self.update(0, force=True)
         if self.tty:
             self.stream.write("\n")

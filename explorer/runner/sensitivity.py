@@ -13,7 +13,8 @@ parameter of ``DIR/sensitivity.csv``:
 ``*_conf`` are half-widths of 95 % bootstrap intervals. An outcome is skipped, with its
 reason in ``note`` and blank indices, when some design has no value of it (a design with no
 ok pose has no worst tension; one that was not sized has no motor torque) or when it does
-not vary over the designs: the estimators need a value per design and a spread.
+not vary over the designs: the estimators need a value per design and a spread. The
+indices and their estimators: docs/physics.md §11.
 """
 
 from __future__ import annotations
@@ -41,33 +42,45 @@ CONFIDENCE = 0.95
 RESAMPLES = 100
 
 
+def _quiet(analyse, *args, **kwargs):
+    """Call a SALib analysis with its printed notes and warnings silenced."""
+    with warnings.catch_warnings(), contextlib.redirect_stdout(io.StringIO()), \
+            contextlib.redirect_stderr(io.StringIO()):
+        warnings.simplefilter("ignore")
+        return analyse(*args, **kwargs)
+
+
 def estimate_indices(space, x, y, seed) -> dict:
     """Return the sensitivity indices of one outcome ``y`` (designs,) to every parameter.
 
     ``x``: the designs (designs, parameters) of ``space``, in its sample's order (Saltelli's
-    analysis reads ``y`` alone, in that order); ``seed`` seeds the bootstrap.
+    analysis reads ``y`` alone, in that order); ``seed`` seeds the bootstrap. An index SALib
+    cannot estimate on this sample (its kernel density estimate fails on a resample whose
+    values all agree, e.g. an outcome equal for most designs) is NaN, and the reason is
+    under the key ``failed``.
     """
     problem = space.problem
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")           # SALib's notes on small samples
-        if space.sampling == "saltelli":
-            from SALib.analyze import sobol
+    if space.sampling == "saltelli":
+        from SALib.analyze import sobol
 
-            r = sobol.analyze(problem, y, calc_second_order=True, num_resamples=RESAMPLES,
-                              conf_level=CONFIDENCE, seed=seed)
-            return {k: np.asarray(r[k], float) for k in ("S1", "S1_conf", "ST", "ST_conf")}
-        from SALib.analyze import delta
+        r = _quiet(sobol.analyze, problem, y, calc_second_order=True,
+                   num_resamples=RESAMPLES, conf_level=CONFIDENCE, seed=seed)
+        return {k: np.asarray(r[k], float) for k in ("S1", "S1_conf", "ST", "ST_conf")}
+    from SALib.analyze import delta
 
-        # SALib prints (rather than raises) what it cannot estimate on a small sample; its
-        # NaN is kept and said in the row's note
-        with contextlib.redirect_stdout(io.StringIO()):
-            first = delta.analyze(problem, x, y, num_resamples=RESAMPLES,
-                                  conf_level=CONFIDENCE, seed=seed, method="sobol")
-            moment = delta.analyze(problem, x, y, num_resamples=RESAMPLES,
-                                   conf_level=CONFIDENCE, seed=seed, method="delta")
-    return {"S1": np.asarray(first["S1"], float), "S1_conf": np.asarray(first["S1_conf"], float),
-            "delta": np.asarray(moment["delta_raw"], float),
-            "delta_conf": np.asarray(moment["delta_raw_conf"], float)}
+    d = len(space.keys)
+    out = {}
+    for method, names in (("sobol", (("S1", "S1"), ("S1_conf", "S1_conf"))),
+                          ("delta", (("delta", "delta_raw"), ("delta_conf", "delta_raw_conf")))):
+        try:
+            r = _quiet(delta.analyze, problem, x, y, num_resamples=RESAMPLES,
+                       conf_level=CONFIDENCE, seed=seed, method=method)
+            out.update({ours: np.asarray(r[theirs], float) for ours, theirs in names})
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            out.update({ours: np.full(d, np.nan) for ours, _ in names})
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+            out["failed"] = f"{names[0][0]}: SALib could not estimate it ({first[:120]})"
+    return out
 
 
 def sensitivity_table(study, designs: pd.DataFrame) -> pd.DataFrame:
@@ -87,13 +100,16 @@ def sensitivity_table(study, designs: pd.DataFrame) -> pd.DataFrame:
             missing = int(np.sum(~np.isfinite(y)))
             note, values = "", None
             if missing:
-                note = (f"skipped: {missing} of {len(y)} designs have no {outcome} (not ok "
-                        "anywhere, or not sized)")
+                why = ("a design that misses its workspace is not sized" if
+                       outcome.startswith("sizing_") else "a design with no ok pose has none")
+                note = f"skipped: {missing} of {len(y)} designs have no {outcome} ({why})"
             elif np.ptp(y) <= 1e-12 * max(1.0, float(np.max(np.abs(y)))):
                 note = f"skipped: {outcome} is {y[0]:g} for every design"
             else:
                 values = estimate_indices(space, x, y, space.seed)
-                if not np.all(np.isfinite(values[index_columns[2]])):
+                if "failed" in values:
+                    note = values["failed"]
+                elif not np.all(np.isfinite(values[index_columns[2]])):
                     note = (f"{index_columns[2]} not estimated where blank: {len(y)} designs "
                             "are too few for SALib's estimator")
             for j, parameter in enumerate(space.keys):

@@ -294,20 +294,38 @@ def size_design(study: Study, design: int, model: str) -> DesignSizing:
     return _sized(study, design, model, _solve_all(study, robot, model), None)
 
 
-def size_study(study: Study, client=None) -> StudySizing:
+def size_study(study: Study, client=None, stream=None) -> StudySizing:
     """Size a study: one row per design point x model, its trajectories' figures and samples.
 
     With a dask ``client`` each row is one task on the workers (a row re-solves the workspace
     and trajectories once per candidate rope) and returns its own samples only; without one,
-    they run here, in order.
+    they run here, in order. With a ``stream`` (the CLI's stderr) the rows sized are reported
+    as they finish.
     """
+    from .progress import Progress
+
     cases = [(d, m) for d in range(study.n_designs) for m in study.models]
+    progress = Progress(len(cases), stream, unit="designs x models sized",
+                        label="sizing") if stream is not None else None
     if client is not None:
+        from distributed import as_completed
+
         futures = client.map(size_design, [study] * len(cases), [d for d, _ in cases],
                              [m for _, m in cases], pure=False)
-        sized = client.gather(futures)
+        index = {f.key: i for i, f in enumerate(futures)}
+        sized = [None] * len(cases)
+        for fut in as_completed(futures):
+            sized[index[fut.key]] = fut.result()
+            if progress is not None:
+                progress.update(1)
     else:
-        sized = [size_design(study, d, m) for d, m in cases]
+        sized = []
+        for d, m in cases:
+            sized.append(size_design(study, d, m))
+            if progress is not None:
+                progress.update(1)
+    if progress is not None:
+        progress.close()
     series = [s.series for s in sized if s.series is not None]
     return StudySizing(
         table=sizing_table(study, [s.row for s in sized]),

@@ -12,7 +12,8 @@ requirement is ``meets_workspace`` and the designs are ranked by ``worst_tension
   over the ``minimise`` columns (design j dominates k when it is no worse in every column
   and better in one);
 - ``rank``: within each model, the designs that meet the requirements ordered by the first
-  ``minimise`` column, then the next (then by ``design_id``), from 1; the others get none.
+  ``minimise`` column, then the next (then by ``design_id``), from 1; the others get none
+  (docs/physics.md §11).
 """
 
 from __future__ import annotations

@@ -15,7 +15,8 @@ manifest records both):
   which Sobol' first-order and total indices can be estimated; ``samples`` is Saltelli's base
   N and the study solves N (2 D + 2) designs (second-order terms included).
 
-Every scheme draws points on the unit cube and scales them to ``[min, max]`` per parameter.
+Every scheme draws points on the unit cube and scales them to ``[min, max]`` per parameter
+(docs/physics.md §11).
 """
 
 from __future__ import annotations

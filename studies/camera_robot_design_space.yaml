@@ -1,0 +1,43 @@
+# A design-space exploration of the paper's camera robot: 1,024 Sobol' designs over platform
+# mass, pulley height and the cables' lower tension bound, both cable models, a workspace
+# grid and the paper's path; every design is sized (rope chosen with density feedback, drum,
+# motor), ranked by peak motor power and then worst tension, and the report opens with the
+# recommended design. 1,024 designs x 2 models x 2,295 poses = 4.7 M pose-solves.
+name: camera-robot-design-space
+robot: ../configs/liu_qiu_2015_camera_robot.yaml
+models: [catenary, straight]
+objective: min-variance
+design_space:
+  sampling: sobol                  # scrambled Sobol' points (scipy.stats.qmc)
+  samples: 1024                    # a power of 2
+  seed: 2015
+  parameters:
+    platform.mass: {min: 25, max: 100}       # kg
+    exits.height: {min: 20, max: 35}         # m, the highest pulley
+    cable.min_tension: {min: 5, max: 50}     # N, every cable's lower bound
+decision:
+  require:
+    meets_workspace: true          # every workspace pose and trajectory sample ok
+    sizing_meets_workspace: true   # ... and with the rope the sizing chose
+    sizing_density_ok: true        # the chosen rope is no heavier than the design assumed
+  minimise: [sizing_power, worst_tension]    # in priority order
+workspace:                         # m
+  x: {min: 10, max: 90, num: 17}
+  y: {min: 10, max: 80, num: 15}
+  z: {min: 2, max: 18, num: 9}
+trajectories:
+  - name: sloping-line             # the paper's path, at constant speed
+    from: [25, 25, 5]
+    to: [65, 53, 18]
+    duration: 10.0
+    samples: 101
+sizing:
+  safety_factor: 5
+  catalogue: ../configs/cables/steel_6x19_iwrc_1960.yaml
+  select_cable: true               # choose the lightest rope that holds, density feedback
+  drum_radius: 0.1                 # m
+  drum_ratio: 18
+  gear_ratio: 10
+  efficiency: 0.9
+  motor_inertia: 2.0e-4            # kg m^2
+  drum_inertia: 2.0e-3             # kg m^2
