@@ -221,3 +221,25 @@ def test_sampled_study_end_to_end(tmp_path):
     assert page.index("<h2>Recommendation</h2>") < page.index("<h2>Summary</h2>")
     assert f"Recommended: design {int(best.design_id.iloc[0])}</b>" in page
     assert (tmp_path / "out" / "figures" / "pareto.png").exists()
+
+
+@pytest.mark.slow
+def test_saltelli_study_writes_sobol_indices(tmp_path):
+    """A Saltelli study (N = 4, D = 2: 4 (2 2 + 2) = 24 designs) solves every design of the
+    sample and writes Sobol' first-order and total indices with their intervals (SALib's
+    sobol analysis), one row per outcome x parameter x model."""
+    data = _space("saltelli", 4, parameters={"platform.mass": {"min": 25, "max": 100},
+                                             "exits.height": {"min": 20, "max": 40}})
+    data.update(models=["catenary"], chunk_size=10_000,
+                workspace={"x": {"min": 30, "max": 70, "num": 2},
+                           "y": {"min": 30, "max": 60, "num": 2},
+                           "z": {"min": 5, "max": 15, "num": 2}})
+    study = load_study(write_study(tmp_path, data))
+    run_study(study, tmp_path / "out", workers=1)
+    designs = pd.read_parquet(tmp_path / "out" / "designs.parquet")
+    assert len(designs) == 24 and sorted(designs.design_id) == list(range(24))
+    sens = pd.read_csv(tmp_path / "out" / "sensitivity.csv")
+    assert list(sens.columns) == ["outcome", "parameter", "model", "S1", "S1_conf", "ST",
+                                  "ST_conf", "note"]
+    tension = sens[sens.outcome == "worst_tension"]
+    assert len(tension) == 2 and tension[["S1", "ST"]].notna().all().all()

@@ -210,7 +210,7 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
             frame[x].to_numpy(dtype=float), frame[y].to_numpy(dtype=float),
             frame["meets_requirements"].to_numpy(dtype=bool),
             frame["pareto"].to_numpy(dtype=bool), best_index, label,
-            f"{x} against {y} ({model} model): the Pareto front of the designs that meet "
+            f"{y} against {x} ({model} model)\nthe Pareto front among the designs that meet "
             "the requirements"), "pareto.png"))
     else:
         parts.append("<p>One minimised column: no Pareto plot (the front is the best "
