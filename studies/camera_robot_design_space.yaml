@@ -20,7 +20,7 @@ decision:
     meets_workspace: true          # every workspace pose and trajectory sample ok
     sizing_meets_workspace: true   # ... and with the rope the sizing chose
     sizing_density_ok: true        # the chosen rope is no heavier than the design assumed
-  minimise: [sizing_power, worst_tension]    # in priority order
+  minimise: [sizing_power, sizing_worst_tension]   # in priority order, with the rope chosen
 workspace:                         # m
   x: {min: 10, max: 90, num: 17}
   y: {min: 10, max: 80, num: 15}

@@ -243,3 +243,57 @@ def test_saltelli_study_writes_sobol_indices(tmp_path):
                                   "ST_conf", "note"]
     tension = sens[sens.outcome == "worst_tension"]
     assert len(tension) == 2 and tension[["S1", "ST"]].notna().all().all()
+
+
+def test_a_column_both_required_and_minimised():
+    """with_decision selects each column once: a column that is both a threshold and a
+    minimised column (sizing_power here) is decided as either alone would be."""
+    import pyarrow as pa
+
+    from explorer.runner.outputs import with_decision
+
+    table = pa.table({"design_id": pa.array([0, 1, 2], pa.int32()),
+                      "model": ["catenary"] * 3, "sizing_power": [900.0, 1100.0, 800.0],
+                      "sizing_cable": ["a", "b", "c"]})
+    decision = Decision(require=(Threshold("sizing_power", upper=1000.0),),
+                        minimise=("sizing_power",))
+    out = with_decision(table, decision).to_pandas()
+    assert out["meets_requirements"].tolist() == [True, False, True]
+    assert out["rank"].tolist()[0] == 2 and out["rank"].tolist()[2] == 1
+
+
+def test_a_design_without_a_rope_is_never_recommended():
+    """In a sized study a design whose sizing found no catalogue rope (sizing_cable empty)
+    fails the requirements, whatever its other columns, and the reason says so."""
+    from explorer.study.decision import rejection
+
+    frame = pd.DataFrame({"design_id": [0, 1], "model": ["catenary"] * 2,
+                          "meets_workspace": [True, True], "worst_tension": [100.0, 50.0],
+                          "sizing_cable": ["steel 4 mm", None]})
+    out = decide(frame, Decision())
+    assert out["meets_requirements"].tolist() == [True, False]
+    assert out["rank"].tolist() == [1, pd.NA]
+    assert rejection(frame, Decision())["column"].tolist() == ["", "sizing_cable"]
+
+
+def test_sensitivity_reproducible_with_seed_zero():
+    """SALib 1.6 seeds its bootstrap only with a non-zero seed; the explorer passes seed + 1,
+    so the default seed 0 gives the same indices and intervals twice."""
+    space = DesignSpace.draw("sobol", 256, 0, [("a", 0, 1), ("b", 0, 1), ("c", 0, 1)])
+    y = _synthetic(space.values)
+    a = estimate_indices(space, space.values, y, 0)
+    b = estimate_indices(space, space.values, y, 0)
+    for key in ("S1", "S1_conf", "delta", "delta_conf"):
+        np.testing.assert_array_equal(a[key], b[key])
+
+
+@pytest.mark.parametrize("decision, words", [
+    ({"require": {"min_clearance": {"min": 2.0}}}, "no environment section"),
+    ({"minimise": ["min_clearance"]}, "decision.minimise[0]"),
+])
+def test_a_decision_on_a_column_without_value_is_refused(tmp_path, capsys, decision, words):
+    """min_clearance is NaN for every design of a robot without an environment: a decision
+    on it would reject every design, so it is refused (exit 2, key and reason named)."""
+    data = _space("sobol", 16)
+    data["decision"] = decision
+    assert words in _cli_error(tmp_path, capsys, data)

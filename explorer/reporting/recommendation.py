@@ -23,19 +23,25 @@ __all__ = ["RUNNERS_UP", "recommendation_section"]
 #: runners-up said in words; the ranked table shows this many more
 RUNNERS_UP = 4
 RANKED_ROWS = 10
-#: the best design's figures shown, by group: (designs.parquet column, label)
+NEAR_BEST = 0.05          # designs within this fraction of the best's first column
+EDGE = 0.03               # a parameter this close (fraction of its range) to a bound
+#: the best design's figures shown, by group: (designs.parquet column, label); "as solved"
+#: is with the study's own cables, "sized" with the rope the sizing pass chose
 _FIGURES = {
-    "workspace": [("worst_tension", "worst-case tension"), ("worst_cable", "on cable"),
+    "as solved": [("worst_tension", "worst-case tension"), ("worst_cable", "on cable"),
                   ("feasible_fraction", "feasible fraction of the workspace"),
                   ("feasible_volume", "feasible volume"),
                   ("min_clearance", "smallest clearance to floor and obstacles"),
                   ("min_lowest_z", "lowest cable point"),
                   ("longest_cable", "longest cable")],
-    "rope": [("sizing_cable", "rope"), ("sizing_cable_density", "its density"),
-             ("sizing_worst_tension", "worst-case tension (sizing pass)"),
+    "rope": [("sizing_cable", "rope chosen"), ("sizing_cable_density", "its density"),
+             ("sizing_worst_tension", "worst-case tension with it"),
              ("sizing_required_breaking_load", "required breaking load"),
-             ("sizing_breaking_load", "the rope's breaking load")],
+             ("sizing_breaking_load", "the rope's breaking load"),
+             ("sizing_min_lowest_z", "lowest cable point with it"),
+             ("sizing_min_clearance", "smallest clearance with it")],
     "drum": [("sizing_min_drum_radius", "smallest drum radius (D/d)"),
+             ("sizing_drum_capacity", "rope length to store"),
              ("sizing_drum_torque", "drum torque"),
              ("sizing_stroke", "working stroke"), ("sizing_drum_turns", "turns on the drum"),
              ("sizing_drum_layers", "layers")],
@@ -47,15 +53,25 @@ _FIGURES = {
 }
 
 
+def report_model(study: dict) -> str:
+    """Return the model the report recommends from: catenary when solved, else the first."""
+    return "catenary" if "catenary" in study["models"] else study["models"][0]
+
+
 def _value(v, unit) -> str:
+    """Format a value with its unit, as plain text (escape it for HTML)."""
     if isinstance(v, (bool, np.bool_)):
         return str(bool(v)).lower()
     if isinstance(v, str):
-        return html.escape(v)
+        return v
     if v is None or v is pd.NA or (isinstance(v, float) and not np.isfinite(v)):
         return "-"
     text = tables.UNIT_FORMATS.get(unit, "{:,.4g}").format(v)
-    return f"{text} {html.escape(unit)}" if unit and unit != "-" else text
+    return f"{text} {unit}" if unit and unit != "-" else text
+
+
+def _v(v, unit) -> str:
+    return html.escape(_value(v, unit))
 
 
 def _pct(a, b) -> str:
@@ -67,8 +83,8 @@ def _runner_up(row, best, minimise, units) -> str:
     for c in minimise:
         a, b = float(row[c]), float(best[c])
         if a != b:
-            text = (f"{html.escape(c)} {_value(a, units.get(c, ''))} against "
-                    f"{_value(b, units.get(c, ''))} ({_pct(a, b)})")
+            text = (f"{html.escape(c)} {_v(a, units.get(c, ''))} against "
+                    f"{_v(b, units.get(c, ''))} ({_pct(a, b)})")
             break
     else:
         text = "ties with the best in every minimised column (ranked after it by design_id)"
@@ -76,18 +92,21 @@ def _runner_up(row, best, minimise, units) -> str:
         better = [c for c in minimise if float(row[c]) < float(best[c])]
         if better:
             text += ("; on the Pareto front: better in " + ", ".join(
-                f"{html.escape(c)} ({_value(float(row[c]), units.get(c, ''))})" for c in better))
+                f"{html.escape(c)} ({_v(float(row[c]), units.get(c, ''))})" for c in better))
     return text
+
+
+def _density(study, row) -> float:
+    """Return the cable density [kg/m] a design was solved with (its parameter or the robot's)."""
+    return float(row["cable.density"]) if "cable.density" in row.index \
+        else float(study["robot"]["density"])
 
 
 def _rejected(frame, study, units) -> str:
     """Group the designs that fail the requirements by the first requirement they miss."""
-    from ..study.decision import Decision, Threshold, rejection
+    from ..study.decision import Decision, rejection
 
-    decision = Decision(
-        require=tuple(Threshold(t["column"], value=t["value"], lower=t["min"], upper=t["max"])
-                      for t in study["decision"]["require"]),
-        minimise=tuple(study["decision"]["minimise"]))
+    decision = Decision.from_description(study["decision"])
     failing = frame[~frame["meets_requirements"].astype(bool)]
     if not len(failing):
         return "<p>Every design meets the requirements.</p>"
@@ -107,20 +126,77 @@ def _rejected(frame, study, units) -> str:
         bad = sum(named.values())
         if column == "meets_workspace" and bad:
             top = max(named, key=named.get)
-            text += (f": {bad:,} required poses and samples not ok, most of them limited by "
-                     f"{top} (" + ", ".join(f"{n} {c:,}" for n, c in
-                                            sorted(named.items(), key=lambda kv: -kv[1]))
-                     + ")")
+            text += (f": {bad:,} of their required poses and samples are not ok, most of them "
+                     f"limited by {top} (counted by limit over these designs: " + ", ".join(
+                         f"{c:,} at {n}" for n, c in sorted(named.items(),
+                                                            key=lambda kv: -kv[1])) + ")")
+        elif column.startswith("sizing_") and "sizing_cable" in group:
+            none = group["sizing_cable"].isna().to_numpy()
+            said = []
+            if np.any(none):
+                said.append(f"{int(none.sum())} have no catalogue rope that holds every "
+                            "required pose and sample at the safety factor (the strongest is "
+                            "too weak, or its own weight's sag needs more than max_tension)")
+            need = group["sizing_cable_density"].to_numpy(dtype=float)[~none]
+            have = np.array([_density(study, r) for _, r in group[~none].iterrows()])
+            if column == "sizing_density_ok" and len(need) and np.any(np.isfinite(need)):
+                said.append(f"{len(need)} need a rope of {np.nanmin(need):g} to "
+                            f"{np.nanmax(need):g} kg/m, heavier than the {np.min(have):g}"
+                            + (f" to {np.max(have):g}" if np.ptp(have) else "")
+                            + " kg/m their workspace was solved with (solve them with that "
+                            "density to size them)")
+            if said:
+                text += ": " + "; ".join(said)
         elif column in group and pd.api.types.is_numeric_dtype(group[column]) \
                 and not pd.api.types.is_bool_dtype(group[column]):
             values = group[column].to_numpy(dtype=float)
             if np.any(np.isfinite(values)):
                 text += (f": {html.escape(column)} from "
-                         f"{_value(float(np.nanmin(values)), units.get(column, ''))} to "
-                         f"{_value(float(np.nanmax(values)), units.get(column, ''))}")
+                         f"{_v(float(np.nanmin(values)), units.get(column, ''))} to "
+                         f"{_v(float(np.nanmax(values)), units.get(column, ''))}")
         items.append(f"<li>{text}.</li>")
     return ("<p>Designs that fail the requirements (grouped by the first they miss; "
             "the Workspace section says why poses fail):</p><ul>" + "".join(items) + "</ul>")
+
+
+def _ranges(study) -> dict:
+    """Each design parameter's range: (low, high) of a design space or a grid's values."""
+    space = study.get("design_space")
+    if space:
+        return {k: (lo, hi) for k, lo, hi in space["parameters"]}
+    return {k: (min(v), max(v)) for k, v in study["grid"] if len(v) > 1}
+
+
+def _edges(study, best, units) -> str:
+    """Say which of the best design's parameters sit at an end of their range."""
+    notes = []
+    for k, (lo, hi) in _ranges(study).items():
+        v, span = float(best[k]), hi - lo
+        unit = units.get(k, "")
+        for end, bound, near in (("low", lo, v - lo <= EDGE * span),
+                                 ("high", hi, hi - v <= EDGE * span)):
+            if near:
+                notes.append(f"{html.escape(k)} = {_v(v, unit)} is at the {end} end of its "
+                             f"range [{lo:g}, {hi:g}]{(' ' + html.escape(unit)) if unit else ''}")
+    if not notes:
+        return ""
+    return ("<p>" + "; ".join(notes) + ": the best design of a wider range may lie beyond "
+            "it (widen the range to find out, where the design allows it).</p>")
+
+
+def _near_best(study, ranked, best, minimise, units) -> str:
+    """Say how the parameters spread over the designs nearly as good as the best."""
+    first = minimise[0]
+    b = float(best[first])
+    near = ranked[ranked[first].to_numpy(dtype=float) <= b + NEAR_BEST * abs(b)]
+    keys = study["design_keys"]
+    if len(near) < 2 or not keys:
+        return ""
+    spans = ", ".join(f"{html.escape(k)} {near[k].min():.4g} to {near[k].max():.4g}"
+                      + (f" {html.escape(units[k])}" if units.get(k) else "") for k in keys)
+    return (f"<p>{len(near)} designs are within {100 * NEAR_BEST:g} % of the best's "
+            f"<code>{html.escape(first)}</code>; over them {spans}. A parameter that spans "
+            "most of its range there matters little near the optimum.</p>")
 
 
 def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figure) -> str:
@@ -129,67 +205,69 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
     ``designs``: DIR/designs.parquet as a frame; ``units``: its columns' units;
     ``figure(fig, name)`` saves a figure and returns its ``<img>``.
     """
-    model = "catenary" if "catenary" in study["models"] else study["models"][0]
+    model = report_model(study)
     decision = study["decision"]
     minimise = decision["minimise"]
     keys = study["design_keys"]
     frame = designs[designs["model"].astype(str) == model].copy()
     rules = "; ".join(html.escape(t["text"]) for t in decision["require"])
+    n_front = int(frame["pareto"].sum())
     parts = [f"<p>From the <b>{html.escape(model)}</b> model (the straight model is for "
              f"comparison). Requirements: {rules}; minimised, in priority order: "
              + ", ".join(f"<code>{html.escape(c)}</code>" for c in minimise)
              + f" (study key <code>decision</code>). {int(frame['meets_requirements'].sum())} "
-             f"of {len(frame)} designs meet the requirements, "
-             f"{int(frame['pareto'].sum())} of them on the Pareto front.</p>"]
+             f"of {len(frame)} designs meet the requirements, {n_front} of them on the "
+             "Pareto front.</p>"]
     ranked = frame[frame["rank"].notna()].sort_values("rank")
     if not len(ranked):
         parts.append("<p class='bad'>No design meets the requirements: none is "
                      "recommended.</p>")
     else:
         best = ranked.iloc[0]
-        params = ", ".join(f"{html.escape(k)} = {_value(float(best[k]), units.get(k, ''))}"
+        params = ", ".join(f"{html.escape(k)} = {_v(float(best[k]), units.get(k, ''))}"
                            for k in keys) or "the robot file's own parameters"
         parts.append(f"<p><b>Recommended: design {int(best['design_id'])}</b> ({params}).</p>")
+        sized = "sizing_cable" in best.index
+        density = _density(study, best)
         rows = []
         for group, items in _FIGURES.items():
-            for column, label in items:
+            label = (f"as solved ({density:g} kg/m cables)" if group == "as solved" and sized
+                     else group)
+            for column, name in items:
                 if column in best.index and not (
                         isinstance(best[column], float) and np.isnan(best[column])):
-                    rows.append({"group": group, "quantity": label,
+                    rows.append({"": label, "quantity": name,
                                  "value": _value(best[column], units.get(column, "")),
-                                 "column": column})
-        if "sizing_cable" not in best.index:
+                                 "designs.csv column": column})
+        if not sized:
             parts.append("<p>The study has no <code>sizing</code> key: no rope, drum or "
                          "motor is chosen.</p>")
-        parts.append(tables.table(pd.DataFrame(rows).rename(
-            columns={"column": "designs.csv column"})))
-        lowest = float(best.get("min_lowest_z", np.nan))
-        floor = (study["robot"].get("environment") or {}).get("floor")
-        if floor is None and np.isfinite(lowest) and lowest < 0:
-            parts.append(f"<p class='bad'>Its cables sag to z = {lowest:,.1f} m, below "
-                         "z = 0: the robot file has no <code>environment</code> section, so "
-                         "no floor bounds them. Give <code>environment.floor</code> and "
+        elif best.get("sizing_cable_density") is not None and \
+                float(best["sizing_cable_density"]) != density:
+            parts.append(f"<p>The workspace was solved with {density:g} kg/m cables; the rope "
+                         f"chosen weighs {float(best['sizing_cable_density']):g} kg/m, and the "
+                         "rope, drum and motor rows are from the sizing pass's re-solve with "
+                         "it (the ranking uses the columns named above).</p>")
+        parts.append(tables.table(pd.DataFrame(rows)))
+        lowest, which = float(best.get("min_lowest_z", np.nan)), "its cables"
+        if sized and np.isfinite(float(best.get("sizing_min_lowest_z", np.nan))):
+            lowest, which = float(best["sizing_min_lowest_z"]), "with the rope chosen, its cables"
+        if not (study["robot"].get("environment") or {}) and np.isfinite(lowest) and lowest < 0:
+            parts.append(f"<p class='bad'>{which.capitalize()} sag to z = {lowest:,.1f} m, "
+                         "below z = 0: the robot file has no <code>environment</code> section, "
+                         "so no floor bounds them. Give <code>environment.floor</code> and "
                          "<code>clearance</code> to make clearance part of feasibility "
                          "(docs/physics.md §9).</p>")
+        parts.append(_edges(study, best, units))
         others = ranked.iloc[1:1 + RUNNERS_UP]
         if len(others):
             parts.append("<p>Why the runners-up lost:</p><ul>" + "".join(
                 f"<li>rank {int(r['rank'])}, design {int(r['design_id'])}: "
                 f"{_runner_up(r, best, minimise, units)}.</li>" for _, r in others.iterrows())
                 + "</ul>")
+        parts.append(_near_best(study, ranked, best, minimise, units))
         if model != "straight" and "straight" in study["models"]:
-            st = designs[(designs["model"].astype(str) == "straight") & designs["rank"].notna()]
-            if len(st):
-                pick = st.sort_values("rank").iloc[0]
-                same = int(pick["design_id"]) == int(best["design_id"])
-                parts.append(
-                    f"<p>The straight (massless) model would pick design "
-                    f"{int(pick['design_id'])}" + (" too" if same else
-                                                   f" instead of {int(best['design_id'])}")
-                    + f", at {html.escape(minimise[0])} "
-                    f"{_value(float(pick[minimise[0]]), units.get(minimise[0], ''))} against "
-                    f"the catenary model's {_value(float(best[minimise[0]]), units.get(minimise[0], ''))}"  # noqa: E501
-                    " for its own pick.</p>")
+            parts.append(_straight(designs, best, minimise[0], units))
         lead = ["rank", "design_id", *keys, *minimise, "pareto"]
         top = ranked.head(RANKED_ROWS)[[c for c in dict.fromkeys(lead) if c in ranked]]
         top = top.astype({"rank": int})
@@ -205,6 +283,10 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
         best_index = None
         if len(ranked):
             best_index = int(np.flatnonzero(frame["rank"].to_numpy(dtype=float) == 1)[0])
+        if n_front == 1:
+            parts.append("<p>One design is on the Pareto front: it is the best in every "
+                         "minimised column at once, so over this design space they do not "
+                         "conflict.</p>")
         label = [f"{c} [{units[c]}]" if units.get(c) else c for c in (x, y)]
         parts.append(figure(figures.pareto(
             frame[x].to_numpy(dtype=float), frame[y].to_numpy(dtype=float),
@@ -217,3 +299,23 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
                      "design and its ties). Give two or more in "
                      "<code>decision.minimise</code> to trade them off.</p>")
     return "".join(parts)
+
+
+def _straight(designs, best, column, units) -> str:
+    """Set the straight model's figure for the recommended design, and its own pick, beside."""
+    straight = designs[designs["model"].astype(str) == "straight"]
+    same = straight[straight["design_id"] == best["design_id"]]
+    text = ""
+    a, b = float(best[column]), float(same[column].iloc[0]) if len(same) else np.nan
+    unit = units.get(column, "")
+    if np.isfinite(a) and np.isfinite(b):
+        side = "below" if b < a else "above"
+        text = (f"The straight (massless) model gives this design {html.escape(column)} "
+                f"{_v(b, unit)}, {abs(100 * (b - a) / a) if a else 0:.1f} % {side} the "
+                f"catenary model's {_v(a, unit)}")
+    ranked = straight[straight["rank"].notna()]
+    if len(ranked):
+        pick = int(ranked.sort_values("rank")["design_id"].iloc[0])
+        text += ("; it would recommend " + ("the same design" if pick == int(best["design_id"])
+                                              else f"design {pick} instead"))
+    return f"<p>{text}.</p>" if text else ""

@@ -79,7 +79,7 @@ def _base_design(study, designs=None):
     """
     if study.get("design_space"):
         if designs is not None and "rank" in designs:
-            model = "catenary" if "catenary" in study["models"] else study["models"][0]
+            model = recommendation.report_model(study)
             best = designs[(designs["model"].astype(str) == model)
                            & (designs["rank"].to_numpy(dtype=float) == 1)]
             if len(best):
@@ -361,7 +361,7 @@ def _indices_section(out_dir, study, figure) -> str:
         return "<p>No sensitivity indices: the run did not finish.</p>"
     frame = pd.read_csv(path, keep_default_na=True)
     frame["note"] = frame["note"].fillna("")
-    model = "catenary" if "catenary" in study["models"] else study["models"][0]
+    model = recommendation.report_model(study)
     rows = frame[frame["model"] == model]
     second = "ST" if "ST" in frame else "delta"
     panels, notes = [], []
@@ -613,7 +613,7 @@ def build_report(out_dir) -> Path:
     cat_worst = worst[worst.model == "catenary"] if "catenary" in set(worst.model) else worst
     governing = int(cat_worst.sort_values("worst", ascending=False)["design_id"].iloc[0]) \
         if len(cat_worst) and cat_worst["worst"].notna().any() else base
-    model = "catenary" if "catenary" in study["models"] else study["models"][0]
+    model = recommendation.report_model(study)
     cols = ["x", "y", "z", "status", "limit", "limit_cable"] \
         + [f"tension_exit_{i}" for i in range(1, m + 1)] \
         + [f"tension_platform_{i}" for i in range(1, m + 1)] \

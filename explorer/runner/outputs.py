@@ -129,13 +129,15 @@ def with_decision(table, decision):
 
     from ..study.decision import decide
 
-    decided = decide(table.select(["design_id", "model", *decision.minimise,
-                                   *{t.column for t in decision.require}]).to_pandas(),
-                     decision)
+    rope = ["sizing_cable"] if "sizing_cable" in table.column_names else []
+    columns = dict.fromkeys(["design_id", "model", *decision.minimise,
+                             *(t.column for t in decision.require), *rope])
+    decided = decide(table.select(list(columns)).to_pandas(), decision)
     rules = "; ".join(t.text() for t in decision.require)
     described = {
-        "meets_requirements": (pa.bool_(), f"meets the decision's requirements ({rules}) "
-                               "and has a value of every minimised column"),
+        "meets_requirements": (pa.bool_(), f"meets the decision's requirements ({rules}), "
+                               "has a value of every minimised column and, when sized, a "
+                               "catalogue rope that holds it"),
         "pareto": (pa.bool_(), "meets them and no design of its model is better in one of "
                    f"{', '.join(decision.minimise)} and no worse in the others"),
         "rank": (pa.int32(), f"1 = best of its model by {', '.join(decision.minimise)} (in "

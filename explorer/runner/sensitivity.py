@@ -43,44 +43,70 @@ RESAMPLES = 100
 
 
 def _quiet(analyse, *args, **kwargs):
-    """Call a SALib analysis with its printed notes and warnings silenced."""
-    with warnings.catch_warnings(), contextlib.redirect_stdout(io.StringIO()), \
-            contextlib.redirect_stderr(io.StringIO()):
-        warnings.simplefilter("ignore")
-        return analyse(*args, **kwargs)
+    """Call a SALib analysis with its printed notes and warnings silenced.
+
+    SALib seeds numpy's global generator (``np.random.seed``); its state is restored, so a
+    caller's own random stream is left alone.
+    """
+    state = np.random.get_state()
+    try:
+        with warnings.catch_warnings(), contextlib.redirect_stdout(io.StringIO()), \
+                contextlib.redirect_stderr(io.StringIO()):
+            warnings.simplefilter("ignore")
+            return analyse(*args, **kwargs)
+    finally:
+        np.random.set_state(state)
 
 
 def estimate_indices(space, x, y, seed) -> dict:
     """Return the sensitivity indices of one outcome ``y`` (designs,) to every parameter.
 
     ``x``: the designs (designs, parameters) of ``space``, in its sample's order (Saltelli's
-    analysis reads ``y`` alone, in that order); ``seed`` seeds the bootstrap. An index SALib
-    cannot estimate on this sample (its kernel density estimate fails on a resample whose
-    values all agree, e.g. an outcome equal for most designs) is NaN, and the reason is
-    under the key ``failed``.
+    analysis reads ``y`` alone, in that order); ``seed`` seeds the bootstrap (SALib 1.6 seeds
+    only with a non-zero seed, so ``seed + 1`` is passed: seed 0 is reproducible too). An
+    index SALib cannot estimate on this sample (its kernel density estimate fails on a
+    resample whose values all agree, e.g. an outcome equal for most designs) is NaN, and
+    SALib's reason is under the key ``failed``.
     """
     problem = space.problem
+    d = len(space.keys)
+    salib_seed = int(seed) + 1
     if space.sampling == "saltelli":
         from SALib.analyze import sobol
 
-        r = _quiet(sobol.analyze, problem, y, calc_second_order=True,
-                   num_resamples=RESAMPLES, conf_level=CONFIDENCE, seed=seed)
-        return {k: np.asarray(r[k], float) for k in ("S1", "S1_conf", "ST", "ST_conf")}
-    from SALib.analyze import delta
+        calls = (("sobol", sobol.analyze, (problem, y),
+                  {"calc_second_order": True},
+                  (("S1", "S1"), ("S1_conf", "S1_conf"), ("ST", "ST"), ("ST_conf", "ST_conf"))),)
+    else:
+        from SALib.analyze import delta
 
-    d = len(space.keys)
-    out = {}
-    for method, names in (("sobol", (("S1", "S1"), ("S1_conf", "S1_conf"))),
-                          ("delta", (("delta", "delta_raw"), ("delta_conf", "delta_raw_conf")))):
+        calls = (("S1", delta.analyze, (problem, x, y), {"method": "sobol"},
+                  (("S1", "S1"), ("S1_conf", "S1_conf"))),
+                 ("delta", delta.analyze, (problem, x, y), {"method": "delta"},
+                  (("delta", "delta_raw"), ("delta_conf", "delta_raw_conf"))))
+    out, failed = {}, []
+    for label, analyse, args, kwargs, names in calls:
         try:
-            r = _quiet(delta.analyze, problem, x, y, num_resamples=RESAMPLES,
-                       conf_level=CONFIDENCE, seed=seed, method=method)
+            r = _quiet(analyse, *args, num_resamples=RESAMPLES, conf_level=CONFIDENCE,
+                       seed=salib_seed, **kwargs)
             out.update({ours: np.asarray(r[theirs], float) for ours, theirs in names})
-        except (ValueError, np.linalg.LinAlgError) as exc:
+            notes = [n for n in r.get("notes", []) if n]
+            if notes and not all(np.all(np.isfinite(out[ours])) for ours, _ in names):
+                failed.append(f"{label}: {notes[0][:160]}")
+        except Exception as exc:          # SALib's estimators raise several kinds
             out.update({ours: np.full(d, np.nan) for ours, _ in names})
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
-            out["failed"] = f"{names[0][0]}: SALib could not estimate it ({first[:120]})"
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            failed.append(f"{label}: SALib could not estimate it ({first[:160]})")
+    if failed:
+        out["failed"] = "; ".join(failed)
     return out
+
+
+def _mode(y):
+    """Return the most frequent value of ``y`` and how many designs have it."""
+    values, counts = np.unique(y, return_counts=True)
+    k = int(np.argmax(counts))
+    return float(values[k]), int(counts[k])
 
 
 def sensitivity_table(study, designs: pd.DataFrame) -> pd.DataFrame:
@@ -107,11 +133,12 @@ def sensitivity_table(study, designs: pd.DataFrame) -> pd.DataFrame:
                 note = f"skipped: {outcome} is {y[0]:g} for every design"
             else:
                 values = estimate_indices(space, x, y, space.seed)
-                if "failed" in values:
-                    note = values["failed"]
-                elif not np.all(np.isfinite(values[index_columns[2]])):
-                    note = (f"{index_columns[2]} not estimated where blank: {len(y)} designs "
-                            "are too few for SALib's estimator")
+                notes = [values["failed"]] if "failed" in values else []
+                common, count = _mode(y)
+                if count > 0.9 * len(y):
+                    notes.append(f"{count} of {len(y)} designs have {outcome} = {common:g}: "
+                                 "the indices rest on the few others")
+                note = "; ".join(notes)
             for j, parameter in enumerate(space.keys):
                 row = {"outcome": outcome, "parameter": parameter, "model": model}
                 for c in index_columns:

@@ -41,7 +41,6 @@ __all__ = ["COLUMNS", "PER_TRAJECTORY", "SERIES", "DesignSizing", "StudySizing",
            "size_study"]
 
 COLUMNS = SIZING_COLUMNS
-_MOTOR = MOTOR_TORQUE
 # the trajectory figures (winch.series_figures), per design x model x trajectory
 PER_TRAJECTORY = ("motor_torque", "motor_torque_motoring", "motor_torque_braking",
                   "motor_torque_rms", "motor_speed", "motor_speed_rpm", "power",
@@ -52,11 +51,10 @@ SERIES = {
     "speed": ("speed", "m/s", "dL/dt of the unstretched length (negative reeling in)"),
     "acceleration": ("acceleration", "m/s^2", "d2L/dt2 of the unstretched length"),
     "drum_torque": ("drum_torque", "N m", "T r"),
-    "motor_torque": ("motor_torque", "N m", "signed, positive reeling in: " + _MOTOR),
+    "motor_torque": ("motor_torque", "N m", "signed, positive reeling in: " + MOTOR_TORQUE),
     "motor_speed": ("motor_speed", "rad/s", "ω_m = −i (dL/dt) / r, positive reeling in"),
     "power": ("power", "W", "τ_motor ω_m; negative where the motor generates"),
 }
-_TYPES = SIZING_TYPES
 
 
 @dataclass(frozen=True)
@@ -160,7 +158,7 @@ def _winch(sizing, trajectories):
     return [(t, winch_series(t, res.length, res.tension_exit, **kw)) for t, res in trajectories]
 
 
-_NOT_SIZED = {k: None if _TYPES.get(k) in (pa.bool_(), pa.string(), pa.int32(), pa.int64())
+_NOT_SIZED = {k: None if SIZING_TYPES.get(k) in (pa.bool_(), pa.string(), pa.int32(), pa.int64())
               else np.nan for k in COLUMNS}
 
 
@@ -343,7 +341,7 @@ def _lead(study):
 def sizing_table(study: Study, rows) -> pa.Table:
     """Arrow table of sizing rows, with units and descriptions in the field metadata."""
     fields = _lead(study) + [pa.field("objective", pa.string(), metadata={"unit": ""})]
-    fields += [pa.field(k, _TYPES.get(k, pa.float64()),
+    fields += [pa.field(k, SIZING_TYPES.get(k, pa.float64()),
                         metadata={"unit": u, "description": d})
                for k, (u, d) in COLUMNS.items()]
     schema = pa.schema(fields, metadata={VERSION_KEY: FORMAT_VERSION.encode()})

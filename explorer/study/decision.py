@@ -5,9 +5,11 @@ The study key ``decision`` holds thresholds on the columns of ``DIR/designs.parq
 requirement is ``meets_workspace`` and the designs are ranked by ``worst_tension``.
 :func:`decide` adds to the designs table:
 
-- ``meets_requirements``: every threshold holds and every ``minimise`` column has a value
+- ``meets_requirements``: every threshold holds, every ``minimise`` column has a value
   (a column without one, NaN, fails its threshold: a design that was never sized has no
-  ``sizing_power`` and cannot be recommended on it);
+  ``sizing_power`` and cannot be recommended on it) and, in a sized study, a catalogue rope
+  was found that holds it (``sizing_cable``): a design no rope can carry is never
+  recommended;
 - ``pareto``: among the designs of the same model that meet the requirements, not dominated
   over the ``minimise`` columns (design j dominates k when it is no worse in every column
   and better in one);
@@ -74,10 +76,17 @@ class Decision:
     minimise: tuple = DEFAULT_MINIMISE
 
     def describe(self) -> dict:
-        """JSON-able description (study.json)."""
+        """JSON-able description (study.json); :meth:`from_description` reads it back."""
         return {"require": [{"column": t.column, "value": t.value, "min": t.lower,
                              "max": t.upper, "text": t.text()} for t in self.require],
                 "minimise": list(self.minimise)}
+
+    @classmethod
+    def from_description(cls, description: dict) -> Decision:
+        """Rebuild a decision from :meth:`describe`'s output."""
+        return cls(require=tuple(Threshold(t["column"], value=t["value"], lower=t["min"],
+                                           upper=t["max"]) for t in description["require"]),
+                   minimise=tuple(description["minimise"]))
 
 
 def _kind(arrow_type) -> str:
@@ -166,6 +175,9 @@ def rejection(frame: pd.DataFrame, decision: Decision) -> pd.DataFrame:
     for t in decision.require:
         miss = ~t.holds(frame[t.column].to_numpy()) & (reason == "")
         reason[miss], column[miss] = t.text(), t.column
+    if "sizing_cable" in frame:
+        miss = frame["sizing_cable"].isna().to_numpy() & (reason == "")
+        reason[miss], column[miss] = "a catalogue rope holds it", "sizing_cable"
     for name in decision.minimise:
         miss = ~np.isfinite(frame[name].to_numpy(dtype=float)) & (reason == "")
         reason[miss], column[miss] = f"no value of {name}", name

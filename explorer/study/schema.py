@@ -145,7 +145,7 @@ SCHEMA = (
         description="the number of designs (`design_id` 0 ... samples - 1); for `saltelli` "
                     "Saltelli's base N, and the study solves N (2 D + 2) designs for D "
                     "parameters; a power of 2 for `sobol` and `saltelli`"),
-    Key("design_space.seed", "integer", default=0, lower=0,
+    Key("design_space.seed", "integer", default=0, lower=0, upper=2**32 - 2,
         description="seed of the sample: the same file and seed give the same designs"),
     Key("design_space.parameters", "mapping", required=True,
         description="the parameters varied, each `{min, max}` with min < max, any of the "

@@ -647,6 +647,39 @@ def _workspace(src, path, raw, robot, files) -> Workspace:
                      acceleration=acceleration)
 
 
+# trajectory figures of the sizing table: NaN for a study without trajectories
+_MOTION_COLUMNS = ("motor_torque_motoring", "motor_torque_braking", "motor_torque_rms",
+                   "motor_speed", "motor_speed_rpm", "power", "power_regenerative",
+                   "energy_motoring", "energy_regenerated")
+
+
+def _defined(src, decision, robot, workspace, trajectories):
+    """Refuse a decision on a designs.parquet column that has no value in this study.
+
+    Such a column is NaN for every design, so a threshold on it or a minimised column would
+    reject them all.
+    """
+    undefined = {}
+    if robot.environment is None:
+        for c in ("min_clearance", "sizing_min_clearance", "sizing_min_cable_gap"):
+            undefined[c] = (f"the robot file {robot.name!r} has no environment section, so "
+                            f"{c} has no value")
+    elif robot.environment.cable_gap is None:
+        undefined["sizing_min_cable_gap"] = ("the robot file's environment sets no "
+                                             "cable_gap, so sizing_min_cable_gap has no value")
+    if workspace.points is not None:
+        undefined["feasible_volume"] = "a workspace of points has no feasible_volume"
+    if not trajectories:
+        for c in _MOTION_COLUMNS:
+            undefined[f"sizing_{c}"] = f"the study has no trajectories, so sizing_{c} has no value"
+    for t in decision.require:
+        if t.column in undefined:
+            _fail(src, f"decision.require.{t.column}: {undefined[t.column]}")
+    for i, c in enumerate(decision.minimise):
+        if c in undefined:
+            _fail(src, f"decision.minimise[{i}]: {undefined[c]}")
+
+
 def load_study(path) -> Study:
     """Read and validate a study file and everything it uses; raises InputError."""
     path = Path(path)
@@ -717,6 +750,7 @@ def load_study(path) -> Study:
     columns = design_columns(design_keys, robot.n_cables, sizing is not None)
     decision = parse_decision(data["decision"], columns, lambda message: _fail(src, message)) \
         if data.get("decision") is not None else Decision()
+    _defined(src, decision, robot, workspace, trajectories)
     study = Study(name=name, path=path, robot_path=robot_path, robot=robot,
                   models=tuple(models), objective=objective, method=method, grid=grid,
                   workspace=workspace, chunk_size=chunk, files=files,
