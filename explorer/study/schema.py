@@ -23,7 +23,7 @@ from ..solvers.tension import METHODS, MODELS, OBJECTIVE_DESCRIPTIONS, OBJECTIVE
 from .design_space import SAMPLINGS
 
 __all__ = ["GRID_KEYS", "SCHEMA", "GridKey", "Key", "children", "default", "form_children",
-           "key", "limits", "required", "schema_markdown"]
+           "key", "limits", "number_text", "required", "schema_markdown"]
 
 
 @dataclass(frozen=True)
@@ -342,13 +342,20 @@ def form_children(parent: str) -> dict:
     return out
 
 
+def number_text(x: float) -> str:
+    """Spell a limit: whole numbers in full (``4294967294``), others with ``:g``."""
+    return str(int(x)) if float(x).is_integer() else f"{x:g}"
+
+
 def limits(k: Key) -> str:
     """Spell the limits of a number as the reference shows them: ``> 0``, ``in (0, 1]``."""
-    if k.lower is None:
-        return "" if k.upper is None else f"<= {k.upper:g}"
-    if k.upper is None:
-        return f"{'>' if k.strict else '>='} {k.lower:g}"
-    return f"in {'(' if k.strict else '['}{k.lower:g}, {k.upper:g}]"
+    lo = None if k.lower is None else number_text(k.lower)
+    hi = None if k.upper is None else number_text(k.upper)
+    if lo is None:
+        return "" if hi is None else f"<= {hi}"
+    if hi is None:
+        return f"{'>' if k.strict else '>='} {lo}"
+    return f"in {'(' if k.strict else '['}{lo}, {hi}]"
 
 
 def _shown_default(k: Key) -> str:

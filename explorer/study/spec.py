@@ -35,6 +35,7 @@ from .schema import (
     default,
     form_children,
     key,
+    number_text,
     required,
     schema_markdown,
 )
@@ -353,10 +354,10 @@ def _within(source, path, value, row: Key):
     """Check a number against the limits of its schema row; returns it."""
     unit = "" if row.unit in ("", "-") else f" {row.unit}"
     if row.lower is not None and (value <= row.lower if row.strict else value < row.lower):
-        _fail(source, f"{path} must be {'>' if row.strict else '>='} {row.lower:g}{unit}, "
-                      f"got {value:g}")
+        _fail(source, f"{path} must be {'>' if row.strict else '>='} "
+                      f"{number_text(row.lower)}{unit}, got {value:g}")
     if row.upper is not None and value > row.upper:
-        _fail(source, f"{path} must be <= {row.upper:g}{unit}, got {value:g}")
+        _fail(source, f"{path} must be <= {number_text(row.upper)}{unit}, got {value:g}")
     return value
 
 
