@@ -92,6 +92,7 @@ def _study(tmp_path, **workspace):
     return path
 
 
+@pytest.mark.slow
 def test_study_rows_carry_their_case(tmp_path):
     """Without workspace.acceleration every row is `static`; with one, each row is its
     worst corner (the static case never exceeds every corner of a box around zero for
@@ -150,6 +151,7 @@ def test_min_max_is_lexicographic():
                   * (1 + 1e-9))
 
 
+@pytest.mark.slow
 def test_envelope_equals_nine_explorer_solve_runs(tmp_path):
     """The 9-case envelope of a study equals 9 separate `explorer solve` runs, each with the
     robot file's platform.wrench set to the case's d'Alembert force -m a (point mass: the

@@ -85,6 +85,7 @@ def _poses(n, seed=11, top=20.0):
                             rng.uniform(2, top, n)])
 
 
+@pytest.mark.slow
 def test_every_ok_pose_clears_the_floor_and_each_box():
     """Every ok pose of the pitch robot (floor, two stands on the ground and a canopy) keeps
     each cable's curve, sampled at 1,000 points from the closed-form catenary with the
@@ -170,6 +171,7 @@ def _equilibrium(robot, pose):
     return state, rows, alpha
 
 
+@pytest.mark.slow
 def test_optimum_under_the_clearance_matches_a_multistart_search():
     """Poses whose optimum is held by the clearance: the solver's min-variance answer
     equals the best of a multistart SLSQP over the chord tensions with the equilibrium rows
@@ -207,6 +209,7 @@ def test_optimum_under_the_clearance_matches_a_multistart_search():
         np.testing.assert_allclose(x_solver, best.x, rtol=2e-4)
 
 
+@pytest.mark.slow
 def test_infeasible_clearance_is_confirmed_by_a_feasibility_search():
     """Poses called infeasible-clearance: a multistart least-squares search for an
     equilibrium with every cable at or above its clearance bound (bisection on the sampled

@@ -88,6 +88,7 @@ def test_sobol_indices_of_the_synthetic_case():
     np.testing.assert_allclose(r["ST"], EXPECTED_S1, atol=0.02)
 
 
+@pytest.mark.slow
 def test_delta_first_order_of_the_synthetic_case():
     """SALib's delta estimator on 1,024 Sobol' points gives S1 within 0.05 of the exact
     first-order indices, and ranks the moment-independent delta in the same order."""
@@ -276,6 +277,7 @@ def test_a_design_without_a_rope_is_never_recommended():
     assert rejection(frame, Decision())["column"].tolist() == ["", "sizing_cable"]
 
 
+@pytest.mark.slow
 def test_sensitivity_reproducible_with_seed_zero():
     """SALib 1.6 seeds its bootstrap only with a non-zero seed; the explorer passes seed + 1,
     so the default seed 0 gives the same indices and intervals twice."""

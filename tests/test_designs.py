@@ -45,6 +45,7 @@ def _upper(frame, m):
                       frame[[f"tension_exit_{i}" for i in range(1, m + 1)]].to_numpy())
 
 
+@pytest.mark.slow
 def test_summary_equals_the_pose_rows(both):
     """Every figure of designs.parquet equals what the stored pose rows and trajectory
     samples give (computed here with pandas), and a summary-only run gives the same table."""
@@ -91,6 +92,7 @@ def test_summary_equals_the_pose_rows(both):
     pd.testing.assert_frame_equal(designs, pd.read_parquet(summary / "designs.parquet"))
 
 
+@pytest.mark.slow
 def test_feasible_volume_with_trapezoid_weights(both):
     """A fully feasible grid's volume is its box's (80 x 70 x 16 m); a partly feasible
     one's is the sum of its ok poses' trapezoid cells (half spacings at the faces)."""
@@ -112,6 +114,7 @@ def test_feasible_volume_with_trapezoid_weights(both):
             assert d.feasible_volume == pytest.approx(80 * 70 * 16, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_summary_mode_stores_no_pose_rows_and_still_maps(both):
     """store: summary writes no results/ dataset (only the chunks' summaries, no rows); its
     report maps the governing design by re-solving it, and equals the full run's maps'
@@ -127,6 +130,7 @@ def test_summary_mode_stores_no_pose_rows_and_still_maps(both):
     assert manifest["store"] == "summary" and manifest["precision"] == "float32"
 
 
+@pytest.mark.slow
 def test_float32_halves_the_result_columns(tmp_path):
     """precision: float32 stores tensions, lengths and clearances in single precision (equal
     to the float64 values rounded), and keeps the pose and the design parameters float64."""

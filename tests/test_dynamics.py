@@ -148,6 +148,7 @@ def _pull(table, robot, i, rigid):
     return np.column_stack([H * u[:, 0], H * u[:, 1], V]), anchor - pos
 
 
+@pytest.mark.slow
 def test_point_mass_equilibrium_from_the_stored_files(tmp_path):
     """The pitch camera's 40 m move in 6 s (smooth law, the issue's case): from
     trajectories.parquet and the robot file alone, sum f_i + m g + F_ext - m a = 0 to 1e-6 of
@@ -182,6 +183,7 @@ def test_point_mass_equilibrium_from_the_stored_files(tmp_path):
     assert np.max(np.abs(change)) > 0.2
 
 
+@pytest.mark.slow
 def test_rigid_platform_spinning_balances_the_gyroscopic_moment(tmp_path):
     """The crossed 8-cable robot turning about the vertical at a constant 1 rad/s (constant
     law on yaw, alpha = 0), with products of inertia: from trajectories.parquet and the robot
@@ -226,6 +228,7 @@ def test_rigid_platform_spinning_balances_the_gyroscopic_moment(tmp_path):
     assert np.all(np.linalg.norm(moment_residual, axis=1) <= 1e-6 * scale)
 
 
+@pytest.mark.slow
 def test_mcap_messages_carry_the_motion(tmp_path):
     """Each MCAP message holds the row's ax, ay, az, dynamics and per-cable H and V."""
     from mcap.reader import make_reader

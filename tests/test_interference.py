@@ -144,6 +144,7 @@ def field_poses():
                             rng.uniform(5, 15, n), rng.uniform(-0.08, 0.08, (n, 3))])
 
 
+@pytest.mark.slow
 def test_field_robot_matches_brute_force(field_robot):
     """Every pair of the 8-cable robot at six tilted poses, and cables_gap, vs the brute force.
 

@@ -23,6 +23,7 @@ SMALL = {"grid": {"platform.mass": [25, 50]},
                        "z": {"min": 5, "max": 10, "num": 2}}}
 
 
+@pytest.mark.slow
 def test_a_second_run_into_a_folder_being_written_is_refused(tmp_path, capsys):
     """While `explorer run` writes a folder, a second run into it exits 2 naming the first's
     pid, and the first run still completes."""
@@ -62,6 +63,7 @@ def _dead_pid():
     lambda: {"pid": _dead_pid(), "host": socket.gethostname(), "started": "earlier"},
     lambda: "not json",
 ])
+@pytest.mark.slow
 def test_a_stale_lock_is_taken_over(tmp_path, owner):
     """A lock left by a killed run (its process gone) or a half-written one is taken over;
     the run completes and removes its own lock."""
@@ -88,6 +90,7 @@ def test_a_lock_of_another_host_is_refused(tmp_path, capsys):
     assert sorted(p.name for p in out.iterdir()) == [RUN_LOCK]
 
 
+@pytest.mark.slow
 def test_a_refused_run_leaves_no_folder(tmp_path, capsys):
     """A run refused by the folder's checks (here: another format's manifest) removes the
     lock and leaves the folder as it was."""

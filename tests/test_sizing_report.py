@@ -455,6 +455,7 @@ def test_report_claims_from_the_stored_numbers(paper_like_run, tmp_path):
     assert "agrees" in section and "differ" not in section
 
 
+@pytest.mark.slow
 def test_designs_carry_the_sizing_columns(paper_like_run):
     """designs.parquet merges the sizing table's own columns with the prefix sizing_, row
     for row on design_id and model (equal to sizing.parquet's values), beside the study's

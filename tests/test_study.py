@@ -388,6 +388,7 @@ def _snapshot(folder):
     return {p: (p.stat().st_mtime_ns, p.stat().st_size) for p in sorted(folder.rglob("*"))}
 
 
+@pytest.mark.slow
 def test_rerun_refuses_another_format_version(tmp_path, capsys):
     """A folder written by another format version, by its manifest or by a chunk file, is
     refused: exit code 2, one line naming the folder and both versions, nothing written;
