@@ -180,6 +180,9 @@ def message_schema(m: int, rigid: bool = False) -> dict:
             "required": list(props)}
 
 
+MCAP_BATCH_ROWS = 10_000      # rows turned into Python objects at once
+
+
 def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) -> int:
     """Write ``table`` (trajectory rows) as MCAP; returns the number of channels.
 
@@ -189,17 +192,15 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
     record named ``provenance``; ``attachments`` are ``(name, media type, bytes)``. Written via
     a dot-prefixed temporary and ``os.replace``.
     """
-    from mcap.well_known import MessageEncoding, SchemaEncoding
+    from mcap.well_known import SchemaEncoding
     from mcap.writer import CompressionType, Writer
 
     path = Path(path)
     tmp = temporary_path(path)
-    data = table.to_pydict()
-    n = table.num_rows
-    rigid = all(a in data for a in ANGLES)
-    per_cable = {stem: [data[f"{stem}_{i + 1}"] for i in range(m)]
-                 for stem in PER_CABLE if stem not in ("epsilon", "omega")}
-    motion = [c for c in {**MOTION, **ANGULAR} if c in data]
+    names = set(table.column_names)
+    rigid = all(a in names for a in ANGLES)
+    stems = [stem for stem in PER_CABLE if stem not in ("epsilon", "omega")]
+    motion = [c for c in {**MOTION, **ANGULAR} if c in names]
     channels = {}
     try:
         with open(tmp, "wb") as fh:
@@ -213,33 +214,13 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
                 writer.add_attachment(create_time=0, log_time=0, name=name, media_type=media,
                                       data=blob)
             sequence = {}
-            for r in range(n):
-                topic = f"/{data['trajectory'][r]}/{data['design_id'][r]}/{data['model'][r]}"
-                if topic not in channels:
-                    channels[topic] = writer.register_channel(
-                        topic=topic, message_encoding=MessageEncoding.JSON, schema_id=schema_id,
-                        metadata={"units": "SI"})
-                    sequence[topic] = 0
-                msg = {"t": data["t"][r], "x": data["x"][r], "y": data["y"][r], "z": data["z"][r]}
-                if rigid:
-                    for a in ANGLES:
-                        msg[a] = data[a][r]
-                for c in motion:
-                    msg[c] = data[c][r]
-                msg["dynamics"] = bool(data["dynamics"][r])
-                msg["feasible"] = bool(data["feasible"][r])
-                msg["status"] = data["status"][r]
-                msg["limit"] = data["limit"][r]
-                msg["limit_cable"] = int(data["limit_cable"][r])
-                msg["cable_gap"] = _json_number(data["cable_gap"][r])
-                for stem, cols in per_cable.items():
-                    msg[stem] = [_json_number(c[r]) for c in cols]
-                t_ns = int(round(data["t"][r] * 1e9))
-                writer.add_message(channel_id=channels[topic], log_time=t_ns, publish_time=t_ns,
-                                   sequence=sequence[topic],
-                                   data=json.dumps(msg, separators=(",", ":"),
-                                                   allow_nan=False).encode())
-                sequence[topic] += 1
+            # a batch at a time: Python objects for every row at once would take ~4 kB a row
+            for batch in table.to_batches(max_chunksize=MCAP_BATCH_ROWS):
+                data = batch.to_pydict()
+                per_cable = {stem: [data[f"{stem}_{i + 1}"] for i in range(m)]
+                             for stem in stems}
+                _add_messages(writer, data, batch.num_rows, schema_id, channels, sequence,
+                              rigid, motion, per_cable)
             writer.finish()
             fh.flush()
             os.fsync(fh.fileno())
@@ -248,3 +229,36 @@ def write_mcap(table: pa.Table, path, m: int, metadata: dict, attachments=()) ->
         tmp.unlink(missing_ok=True)
         raise
     return len(channels)
+
+
+def _add_messages(writer, data, n, schema_id, channels, sequence, rigid, motion, per_cable):
+    """Add the messages of one batch of rows (``data``: its columns as lists)."""
+    from mcap.well_known import MessageEncoding
+
+    for r in range(n):
+        topic = f"/{data['trajectory'][r]}/{data['design_id'][r]}/{data['model'][r]}"
+        if topic not in channels:
+            channels[topic] = writer.register_channel(
+                topic=topic, message_encoding=MessageEncoding.JSON, schema_id=schema_id,
+                metadata={"units": "SI"})
+            sequence[topic] = 0
+        msg = {"t": data["t"][r], "x": data["x"][r], "y": data["y"][r], "z": data["z"][r]}
+        if rigid:
+            for a in ANGLES:
+                msg[a] = data[a][r]
+        for c in motion:
+            msg[c] = data[c][r]
+        msg["dynamics"] = bool(data["dynamics"][r])
+        msg["feasible"] = bool(data["feasible"][r])
+        msg["status"] = data["status"][r]
+        msg["limit"] = data["limit"][r]
+        msg["limit_cable"] = int(data["limit_cable"][r])
+        msg["cable_gap"] = _json_number(data["cable_gap"][r])
+        for stem, cols in per_cable.items():
+            msg[stem] = [_json_number(c[r]) for c in cols]
+        t_ns = int(round(data["t"][r] * 1e9))
+        writer.add_message(channel_id=channels[topic], log_time=t_ns, publish_time=t_ns,
+                           sequence=sequence[topic],
+                           data=json.dumps(msg, separators=(",", ":"),
+                                           allow_nan=False).encode())
+        sequence[topic] += 1
