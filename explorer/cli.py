@@ -103,8 +103,9 @@ def _check(args) -> int:
           + "; minimise " + ", ".join(d.minimise))
     print(f"  models:     {', '.join(study.models)}; objective {study.objective}; "
           f"method {study.method}")
-    print(f"  workspace:  {study.workspace.size} poses per design")
-    print(f"  work:       {study.n_rows:,} pose-solves in {plan_chunks(study)} chunks of "
+    print(f"  workspace:  {study.workspace.size:,} poses per design")
+    chunks = plan_chunks(study)
+    print(f"  work:       {study.n_rows:,} pose-solves in {chunks} chunk{'s' * (chunks != 1)} of "
           f"{study.chunk_size:,}")
     if study.trajectories:
         samples = sum(t.samples for t in study.trajectories)
@@ -151,7 +152,8 @@ def _run(args) -> int:
     run = run_study(study, args.out, scheduler=args.scheduler, workers=args.workers,
                     fresh=args.fresh)
     rate = run.rows_solved / run.seconds if run.seconds > 0 else 0.0
-    print(f"{study.name}: {run.done} chunks solved, {run.skipped} skipped, "
+    print(f"{study.name}: {run.done} chunks solved (workspace and trajectory tasks), "
+          f"{run.skipped} skipped, "
           f"{len(run.failed)} failed; {run.rows_solved:,} pose-solves in {run.seconds:.1f} s "
           f"({rate:,.0f}/s); results in "
           f"{run.out_dir / (RESULTS if study.store == 'poses' else DESIGNS_TABLE)}",

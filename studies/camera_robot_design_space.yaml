@@ -16,10 +16,8 @@ design_space:
     exits.height: {min: 20, max: 35}         # m, the highest pulley
     cable.min_tension: {min: 5, max: 50}     # N, every cable's lower bound
 decision:
-  require:
-    meets_workspace: true          # every workspace pose and trajectory sample ok
-    sizing_meets_workspace: true   # ... and with the rope the sizing chose
-    sizing_density_ok: true        # the chosen rope is no heavier than the design assumed
+  require:                         # a design is built with the rope the sizing chooses:
+    sizing_meets_workspace: true   # every workspace pose and sample ok with that rope
   minimise: [sizing_power, sizing_worst_tension]   # in priority order, with the rope chosen
 workspace:                         # m
   x: {min: 10, max: 90, num: 17}

@@ -180,8 +180,9 @@ def _edges(study, best, units) -> str:
                              f"range [{lo:g}, {hi:g}]{(' ' + html.escape(unit)) if unit else ''}")
     if not notes:
         return ""
-    return ("<p>" + "; ".join(notes) + ": the best design of a wider range may lie beyond "
-            "it (widen the range to find out, where the design allows it).</p>")
+    return ("<p>" + "; ".join(notes) + ": the objective still falls towards that end, so "
+            "where the parameter is the designer's to choose, a better design may lie beyond "
+            "the range studied.</p>")
 
 
 def _near_best(study, ranked, best, minimise, units) -> str:
@@ -249,15 +250,17 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
                          "rope, drum and motor rows are from the sizing pass's re-solve with "
                          "it (the ranking uses the columns named above).</p>")
         parts.append(tables.table(pd.DataFrame(rows)))
-        lowest, which = float(best.get("min_lowest_z", np.nan)), "its cables"
-        if sized and np.isfinite(float(best.get("sizing_min_lowest_z", np.nan))):
-            lowest, which = float(best["sizing_min_lowest_z"]), "with the rope chosen, its cables"
-        if not (study["robot"].get("environment") or {}) and np.isfinite(lowest) and lowest < 0:
-            parts.append(f"<p class='bad'>{which.capitalize()} sag to z = {lowest:,.1f} m, "
-                         "below z = 0: the robot file has no <code>environment</code> section, "
-                         "so no floor bounds them. Give <code>environment.floor</code> and "
-                         "<code>clearance</code> to make clearance part of feasibility "
-                         "(docs/physics.md §9).</p>")
+        sags = [(f"as solved ({density:g} kg/m)", float(best.get("min_lowest_z", np.nan)))]
+        if sized:
+            sags.append(("with the rope chosen", float(best.get("sizing_min_lowest_z", np.nan))))
+        below = [(w, z) for w, z in sags if np.isfinite(z) and z < 0]
+        if not (study["robot"].get("environment") or {}) and below:
+            parts.append("<p class='bad'>Its cables sag below z = 0 ("
+                         + "; ".join(f"{w}: to z = {z:,.1f} m" for w, z in below)
+                         + "), and those poses still count as feasible: the robot file has no "
+                         "<code>environment</code> section, so no floor bounds them. Give "
+                         "<code>environment.floor</code> and <code>clearance</code> to make "
+                         "clearance part of feasibility (docs/physics.md §9).</p>")
         parts.append(_edges(study, best, units))
         others = ranked.iloc[1:1 + RUNNERS_UP]
         if len(others):

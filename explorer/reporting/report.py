@@ -366,9 +366,10 @@ def _indices_section(out_dir, study, figure) -> str:
     second = "ST" if "ST" in frame else "delta"
     panels, notes = [], []
     for outcome, group in rows.groupby("outcome", sort=False):
-        note = group["note"].iloc[0]
-        if note:
-            notes.append(f"<li><code>{html.escape(outcome)}</code>: {html.escape(note)}</li>")
+        for parameter, note in zip(group["parameter"], group["note"]):
+            if note:
+                notes.append(f"<li><code>{html.escape(outcome)}</code>, "
+                             f"<code>{html.escape(parameter)}</code>: {html.escape(note)}</li>")
         if group["S1"].notna().any():
             indices = {"S1 (first order)": (group["S1"].to_numpy(), group["S1_conf"].to_numpy())}
             if group[second].notna().any():
@@ -394,7 +395,8 @@ def _indices_section(out_dir, study, figure) -> str:
     text += tables.narrow_tables(shown, ["outcome", "parameter"], fmt={
         c: "{:.3f}" for c in shown.columns if c not in ("outcome", "parameter")})
     if notes:
-        text += "<p>Outcomes not estimated:</p><ul>" + "".join(notes) + "</ul>"
+        text += ("<p>Notes (blank indices and their reasons; outcomes whose indices rest on "
+                 "few designs):</p><ul>" + "".join(notes) + "</ul>")
     return text
 
 
@@ -559,7 +561,8 @@ def build_report(out_dir) -> Path:
         f"</code>; method <code>{study['method']}</code>.</p>",
         f"<p>{html.escape(grid_text)} → {manifest['n_designs']} design points × "
         f"{manifest['poses_per_design']:,} workspace poses; {manifest['rows_total']:,} "
-        f"pose-solves in {manifest['chunks_total']} chunks. Run state: "
+        f"pose-solves in {manifest['chunks_total']} chunk"
+        f"{'s' * (manifest['chunks_total'] != 1)}. Run state: "
         f"<b>{manifest['state']}</b>, wall time {manifest['wall_time_s']:.1f} s this run.</p>",
         tables.table(pd.DataFrame([counts])),
         "<p>Provenance: " + ", ".join(f"{html.escape(k)} <code>{v['sha256'][:12]}</code>"

@@ -40,6 +40,10 @@ EFFICIENCY = 0.7
 DESIGN_ROW_BYTES = 2000.0
 #: Scheduling and writing overhead per task [s].
 PER_TASK = 3e-3
+#: Fixed cost of sizing one design x model on one core, besides its re-solves [s]: the
+#: trajectories' dynamics, the winch series and the tables (51-62 ms a row measured on the
+#: camera robot's sampled studies, the re-solves included).
+SIZING_ROW = 0.05
 
 
 @dataclass(frozen=True)
@@ -101,7 +105,8 @@ def estimate_cost(study: Study, out_dir=None, workers: int | None = None,
         passes = len(study.sizing.catalogue) if study.sizing.select_cable else 1
         objective = study.sizing.objective or study.objective
         factor = 30.0 if objective == "min-max" and study.objective != "min-max" else 1.0
-        sizing = per_pose * factor * solves * passes / (workers * EFFICIENCY)
+        sizing = (per_pose * factor * solves * passes / (workers * EFFICIENCY)
+                  + SIZING_ROW * study.n_designs * len(study.models) / workers)
     where = Path(out_dir) if out_dir is not None else Path("reports") / study.name
     probe = where
     while not probe.exists() and probe != probe.parent:

@@ -66,7 +66,7 @@ def estimate_indices(space, x, y, seed) -> dict:
     only with a non-zero seed, so ``seed + 1`` is passed: seed 0 is reproducible too). An
     index SALib cannot estimate on this sample (its kernel density estimate fails on a
     resample whose values all agree, e.g. an outcome equal for most designs) is NaN, and
-    SALib's reason is under the key ``failed``.
+    SALib's reason, per parameter, is under the key ``failed``.
     """
     problem = space.problem
     d = len(space.keys)
@@ -84,21 +84,29 @@ def estimate_indices(space, x, y, seed) -> dict:
                   (("S1", "S1"), ("S1_conf", "S1_conf"))),
                  ("delta", delta.analyze, (problem, x, y), {"method": "delta"},
                   (("delta", "delta_raw"), ("delta_conf", "delta_raw_conf"))))
-    out, failed = {}, []
+    out = {}
+    failed = [[] for _ in range(d)]          # per parameter: why an index of it is blank
     for label, analyse, args, kwargs, names in calls:
         try:
             r = _quiet(analyse, *args, num_resamples=RESAMPLES, conf_level=CONFIDENCE,
                        seed=salib_seed, **kwargs)
             out.update({ours: np.asarray(r[theirs], float) for ours, theirs in names})
-            notes = [n for n in r.get("notes", []) if n]
-            if notes and not all(np.all(np.isfinite(out[ours])) for ours, _ in names):
-                failed.append(f"{label}: {notes[0][:160]}")
+            notes = list(r.get("notes", [""] * d))
+            for j in range(d):
+                if not all(np.isfinite(out[ours][j]) for ours, _ in names):
+                    # SALib's note of this parameter, without its "step" variant's (the
+                    # explorer does not use it: every parameter is positive)
+                    why = [n.strip() for n in str(notes[j] if j < len(notes) else "")
+                           .split(";") if n.strip() and not n.strip().startswith("Step")]
+                    failed[j].append(f"{label}: " + (why[0][:160] if why else
+                                                     "SALib gave no estimate"))
         except Exception as exc:          # SALib's estimators raise several kinds
             out.update({ours: np.full(d, np.nan) for ours, _ in names})
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            failed.append(f"{label}: SALib could not estimate it ({first[:160]})")
-    if failed:
-        out["failed"] = "; ".join(failed)
+            for j in range(d):
+                failed[j].append(f"{label}: SALib could not estimate it ({first[:160]})")
+    if any(failed):
+        out["failed"] = ["; ".join(f) for f in failed]
     return out
 
 
@@ -126,24 +134,24 @@ def sensitivity_table(study, designs: pd.DataFrame) -> pd.DataFrame:
             missing = int(np.sum(~np.isfinite(y)))
             note, values = "", None
             if missing:
-                why = ("a design that misses its workspace is not sized" if
-                       outcome.startswith("sizing_") else "a design with no ok pose has none")
+                why = ("a design no rope holds, or that misses its workspace with every "
+                       "rope, is not sized" if outcome.startswith("sizing_")
+                       else "a design with no ok pose has none")
                 note = f"skipped: {missing} of {len(y)} designs have no {outcome} ({why})"
             elif np.ptp(y) <= 1e-12 * max(1.0, float(np.max(np.abs(y)))):
                 note = f"skipped: {outcome} is {y[0]:g} for every design"
             else:
                 values = estimate_indices(space, x, y, space.seed)
-                notes = [values["failed"]] if "failed" in values else []
                 common, count = _mode(y)
                 if count > 0.9 * len(y):
-                    notes.append(f"{count} of {len(y)} designs have {outcome} = {common:g}: "
-                                 "the indices rest on the few others")
-                note = "; ".join(notes)
+                    note = (f"{count} of {len(y)} designs have {outcome} = {common:g}: the "
+                            "indices rest on the few others")
             for j, parameter in enumerate(space.keys):
                 row = {"outcome": outcome, "parameter": parameter, "model": model}
                 for c in index_columns:
                     row[c] = float(values[c][j]) if values is not None else np.nan
-                row["note"] = note
+                own = (values or {}).get("failed", [""] * len(space.keys))[j]
+                row["note"] = "; ".join(n for n in (note, own) if n)
                 rows.append(row)
     return pd.DataFrame(rows, columns=["outcome", "parameter", "model", *index_columns,
                                        "note"])
