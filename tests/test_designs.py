@@ -11,6 +11,7 @@ import pytest
 from explorer.cli import main
 from explorer.reporting import build_report
 from explorer.runner import run_study
+from explorer.runner.summaries import TIE
 from explorer.solvers.status import LIMIT_NAMES, STATUS_NAMES
 from explorer.study.spec import load_study
 
@@ -71,10 +72,11 @@ def test_summary_equals_the_pose_rows(both):
         ok = both_rows[status == "ok"]
         upper = _upper(ok, m)
         assert d.worst_tension == upper.max()
-        # the named cable and pose carry it (symmetric cables may tie: any of them will do)
+        # the named cable and pose carry it, to summaries.TIE: symmetric cables tie to
+        # rounding, and the tie goes to the lowest cable, then pose
         at = np.all(ok[["x", "y", "z"]].to_numpy() == [d.worst_x, d.worst_y, d.worst_z],
                     axis=1)
-        assert np.any(upper[at, d.worst_cable - 1] == d.worst_tension)
+        assert np.any(upper[at, d.worst_cable - 1] >= d.worst_tension * (1 - TIE))
         platform = ok[[f"tension_platform_{j}" for j in range(1, m + 1)]].to_numpy()
         assert d.worst_platform_tension == platform.max()
         assert d.min_lowest_z == ok[[f"lowest_z_{j}" for j in range(1, m + 1)]].to_numpy().min()
@@ -159,3 +161,41 @@ def test_bad_store_and_precision(tmp_path, capsys, key, value):
     err = capsys.readouterr().err
     assert key in err and value in err and "Traceback" not in err
     assert not (tmp_path / "out").exists()
+
+
+def test_worst_figures_do_not_depend_on_the_chunking():
+    """The camera robot's exits are symmetric about x = 50 m and y = 45 m, so on this grid
+    its worst tension occurs at four mirrored poses on four cables, equal to rounding (about
+    1e-15 relative). Ties within summaries.TIE go to the lowest cable, then the lowest pose:
+    cable 1 at (40, 10, 18) m, for the grid reduced whole, merged from shuffled random pieces
+    (20 splits) and for two near-tied summaries merged in either order. (Taking the exact
+    maximum instead named cable 3, which a chunk's rounding could change."""
+    from explorer import load_robot, solve_tensions
+    from explorer.runner.summaries import TIE, merge, reduce_rows
+
+    from .test_study import CAMERA_ROBOT
+
+    robot = load_robot(CAMERA_ROBOT)
+    axes = np.meshgrid(np.linspace(10, 90, 9), np.linspace(10, 80, 8), np.linspace(2, 18, 5),
+                       indexing="ij")
+    poses = np.stack(axes, axis=-1).reshape(-1, 3)
+    whole = reduce_rows(solve_tensions(robot, poses))
+    assert (whole["worst_cable"], whole["worst_pose"]) == (1, [40.0, 10.0, 18.0])
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        cuts = sorted(rng.choice(np.arange(1, len(poses)), 5, replace=False))
+        parts = [reduce_rows(solve_tensions(robot, poses[i]))
+                 for i in np.split(rng.permutation(len(poses)), cuts)]
+        rng.shuffle(parts)
+        merged = None
+        for part in parts:
+            merged = merge(merged, part)
+        for key in ("worst_tension", "worst_cable", "worst_pose"):
+            assert merged[key] == whole[key]
+    base = {"counts": [1], "limits": [1], "poses": 1, "feasible": 1, "volume": None,
+            "has_volume": False}
+    a = dict(base, worst_tension=1000.0 * (1 + TIE / 10), worst_cable=4, worst_pose=[1, 0, 0])
+    b = dict(base, worst_tension=1000.0, worst_cable=2, worst_pose=[2, 0, 0])
+    for first, second in ((a, b), (b, a)):
+        m = merge(first, second)
+        assert (m["worst_tension"], m["worst_cable"]) == (a["worst_tension"], 2)

@@ -23,6 +23,9 @@ from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 __all__ = ["COLUMNS", "Tally", "designs_table", "merge", "reduce_rows"]
 
 _MAX = ("worst_tension", "worst_platform_tension")
+#: relative difference under which two worst tensions are one (the cable and pose named go
+#: to the lowest cable, then pose): symmetric cables agree to rounding only
+TIE = 1e-9
 _MIN = ("min_clearance", "min_lowest_z")
 
 COLUMNS = DESIGN_COLUMNS
@@ -59,9 +62,17 @@ def reduce_rows(result, weights=None, workspace=True) -> dict:
         return out
     sel = slice(None) if np.all(ok) else ok        # views where every row is ok
     upper = np.maximum(result.tension_platform[sel], result.tension_exit[sel])
-    k, i = np.unravel_index(np.argmax(upper), upper.shape)
-    out["worst_tension"] = float(upper[k, i])
-    out["worst_cable"] = int(i) + 1
+    top = np.max(upper)
+    # ties (symmetric cables at symmetric poses agree to ~1e-15, not exactly) go to the
+    # lowest cable, then the lowest pose (x, then y, then z), as in merge: the named cable
+    # and pose do not depend on the chunking or on rounding
+    rows, cables = np.nonzero(upper >= top * (1.0 - TIE))
+    cable = int(np.min(cables))
+    at = rows[cables == cable]
+    pose = result.poses[sel][at, :3]
+    k = at[np.lexsort(pose.T[::-1])[0]]
+    out["worst_tension"] = float(top)
+    out["worst_cable"] = cable + 1
     out["worst_pose"] = [float(v) for v in result.poses[sel][k, :3]]
     out["worst_platform_tension"] = float(np.max(result.tension_platform[sel]))
     length = result.length[sel]
@@ -98,7 +109,11 @@ def merge(a: dict | None, b: dict) -> dict:
         out["failures"] = failures
     worst = [s for s in (a, b) if "worst_tension" in s]
     if worst:
-        top = max(worst, key=lambda s: s["worst_tension"])
+        # the largest tension; ties (within TIE) to the lowest cable, then the lowest pose,
+        # as in reduce_rows
+        peak = max(s["worst_tension"] for s in worst)
+        tied = [s for s in worst if s["worst_tension"] >= peak * (1.0 - TIE)]
+        top = min(tied, key=lambda s: (s["worst_cable"], s["worst_pose"]))
         out["worst_cable"], out["worst_pose"] = top["worst_cable"], top["worst_pose"]
     return out
 
