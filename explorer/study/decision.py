@@ -20,6 +20,7 @@ requirement is ``meets_workspace`` and the designs are ranked by ``worst_tension
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass
 
@@ -113,8 +114,11 @@ def parse_decision(raw, columns: dict, fail) -> Decision:
         if not isinstance(name, str) or name not in columns:
             sized = "" if "sizing_power" in columns else \
                 " (sizing_* columns need a sizing key)"
-            fail(f"{path}: {name!r} is not a column of designs.parquet{sized}; columns: "
-                 + ", ".join(c for c in columns if _kind(columns[c]) != "text"))
+            usable = [c for c in columns if _kind(columns[c]) != "text"]
+            close = difflib.get_close_matches(str(name), usable, n=3)
+            hint = (f"; did you mean {' or '.join(close)}?" if close else
+                    "; columns: " + ", ".join(usable))
+            fail(f"{path}: {name!r} is not a column of designs.parquet{sized}{hint}")
         return name
 
     require = DEFAULT_REQUIRE
