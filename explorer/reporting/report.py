@@ -555,7 +555,7 @@ def build_report(out_dir) -> Path:
     summary = [
         f"<p>Robot <b>{html.escape(robot['name'])}</b>: {m} cables, {platform} "
         f"{robot['mass']:g} kg, {ropes}, g = {robot['gravity']:g} "
-        f"m/s²" + (f" (the robot file's values; the designs vary {', '.join(grid_keys)})"
+        "m/s²" + (f" (the robot file's values; the designs vary {', '.join(grid_keys)})"
                     if grid_keys else "")
         + f". Models: {', '.join(study['models'])}; objective <code>{study['objective']}"
         f"</code>; method <code>{study['method']}</code>.</p>",

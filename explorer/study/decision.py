@@ -28,6 +28,8 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
+from .schema import default
+
 __all__ = ["DEFAULT_MINIMISE", "DEFAULT_REQUIRE", "Decision", "Threshold", "decide",
            "parse_decision", "rejection"]
 
@@ -65,8 +67,9 @@ class Threshold:
         return f"{self.column} <= {self.upper:g}"
 
 
-DEFAULT_REQUIRE = (Threshold("meets_workspace", value=True),)
-DEFAULT_MINIMISE = ("worst_tension",)
+# the defaults are the schema's (one place for each fact); require's are flags
+DEFAULT_REQUIRE = tuple(Threshold(k, value=bool(v)) for k, v in default("decision.require").items())
+DEFAULT_MINIMISE = tuple(default("decision.minimise"))
 
 
 @dataclass(frozen=True)
@@ -215,7 +218,7 @@ def decide(frame: pd.DataFrame, decision: Decision) -> pd.DataFrame:
     frame = frame.copy()
     meets = (rejection(frame, decision)["reason"] == "").to_numpy()
     pareto = np.zeros(len(frame), dtype=bool)
-    rank = pd.array([pd.NA] * len(frame), dtype="Int32")
+    rank = np.zeros(len(frame), dtype=np.int32)          # 0: no rank
     models = frame["model"].astype(str).to_numpy()
     for model in pd.unique(models):
         rows = np.flatnonzero((models == model) & meets)
@@ -226,9 +229,10 @@ def decide(frame: pd.DataFrame, decision: Decision) -> pd.DataFrame:
         keys = [frame["design_id"].to_numpy()[rows]] + [values[:, j] for j in
                                                           range(values.shape[1] - 1, -1, -1)]
         order = np.lexsort(keys)
-        for r, i in enumerate(rows[order], start=1):
-            rank[i] = r
+        rank[rows[order]] = np.arange(1, len(rows) + 1)
     frame["meets_requirements"] = meets
     frame["pareto"] = pareto
-    frame["rank"] = rank
+    ranked = pd.array(rank, dtype="Int32")
+    ranked[rank == 0] = pd.NA
+    frame["rank"] = ranked
     return frame
