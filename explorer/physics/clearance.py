@@ -38,6 +38,14 @@ clearance stays monotone; but sideways too). A box whose nearest measured point 
 crossing can therefore see its distance fall slightly as ``x`` grows, by at most about
 ``radius`` times the change of the cable's direction at that end; :func:`clearance_bound`'s
 proofs (codes 1 and 2) hold up to that amount for such boxes.
+
+Convexity (docs/physics.md §9): the signed distance to a convex set is convex in the point, and
+a down-reaching box's never falls as the point rises; along a cable the plan position is affine
+in ``xi`` and the height convex in ``xi``, so a down-reaching box's distance is convex in
+``xi`` (unimodal in the cable's parameter, which grows with ``xi``): one Brent search finds its
+minimum. An overhanging box's distance is the larger of those to the columns ``[min_z, inf)``
+and ``(-inf, max_z]``, equal to the second above the box's mid-height: one search per arc above
+it; the arc below it (two minima where a cable passes under a roof) is sampled.
 """
 
 from __future__ import annotations
@@ -212,7 +220,15 @@ def _end_guess(radius, at_b, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
         t = _eval(smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
         return -radius / math.sqrt(t[2] * t[2] + t[3] * t[3])
     if mode == _INEXTENSIBLE:
-        return radius / ca                    # tangent (1, s_A) at A
+        # the tangent (1, s_A) at A meets the sphere at xi0 = radius / ca; one Newton step on
+        # the osculating parabola zeta = s_A xi + (w ca / 2H) xi**2 corrects it to second
+        # order, so that the first evaluation usually lands within _CROSSING_RTOL
+        x0 = radius / ca
+        k = 0.5 * w * ca / H
+        z0 = sa * x0 + k * x0 * x0
+        g = x0 * x0 + z0 * z0 - radius * radius
+        gp = 2.0 * (x0 + z0 * (sa + 2.0 * k * x0))
+        return x0 - g / gp if gp > 0.0 else x0
     if mode == _ELASTIC:
         return radius / math.hypot(H / ea + 1.0 / ca, V_A / ea + sa / ca)
     return radius
@@ -530,6 +546,72 @@ def _curve_box_min(s1, s2, best, kappa, ax, ay, az, ux, uy, bx, mode, l, h, w, e
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _mid_crossings(t, sv, zv, mode, l, h, w, H, c, sa, ca):
+    """Parameters ``(s_lo, s_hi)`` between which the cable lies below height ``t`` [m] (above A).
+
+    The in-plane height is convex along a chord or an inextensible catenary, so the part
+    below ``t`` is one interval; empty (``s_lo > s_hi``) when the cable lies above ``t``.
+    Catenary: ``zeta(xi) = a [cosh(xi / a + q0) - cosh(q0)]`` with ``sinh(q0) = V_A / H``
+    (docs/physics.md §2), so ``xi = a (+-acosh(cosh(q0) + t / a) - q0)``.
+    """
+    if t <= zv:
+        return 1.0, 0.0
+    if mode == _CHORD:
+        if h == 0.0:
+            return 0.0, c                # level and below t (t > zv = 0)
+        s = t * c / h
+        return (0.0, min(s, c)) if h > 0.0 else (max(s, 0.0), c)
+    a = H / w
+    r = math.acosh(ca + t / a)
+    q0 = math.asinh(sa)
+    s_lo = 0.0 if t >= 0.0 else min(max(a * (-r - q0), 0.0), sv)
+    s_hi = l if t >= h else max(min(a * (r - q0), l), sv)
+    return s_lo, s_hi
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _roof_min(s1, s2, best, kappa, ax, ay, az, ux, uy, bx, sv, zv, mode, l, h, w, ea, H, V_A,
+              c, sa, ca):
+    """Smallest distance from the arc ``[s1, s2]`` to an overhanging box, or ``best``.
+
+    The box's signed distance is the larger of the distances to its two half-infinite
+    columns, ``[min_z, inf)`` (``up``) and ``(-inf, max_z]`` (``dn``): below its mid-height
+    it is ``up``'s, above it ``dn``'s. ``dn``'s is convex along the cable (as for a
+    down-reaching box, module notes), so over the parts above the mid-height one unimodal
+    search each finds the minimum; along a chord ``up``'s is convex too. The part of a
+    catenary below the mid-height, where the cable may pass under the box (two minima), gets
+    the sampled search of :func:`_curve_box_min` unless its bounding box is already farther
+    than the best value.
+    """
+    mid = 0.5 * (bx[2] + bx[5])
+    dn = (bx[0], bx[1], bx[2], bx[3], bx[4], bx[5], 1.0)
+    up = (bx[0], bx[1], bx[2], bx[3], bx[4], math.inf, 0.0)
+    lo, hi = _mid_crossings(mid - az, sv, zv, mode, l, h, w, H, c, sa, ca)
+    lo = max(lo, s1)
+    hi = min(hi, s2)
+    if lo >= hi:
+        return min(best, _brent(s1, s2, _MINIMISER_TOL, ax, ay, az, ux, uy, dn, mode, l, h, w,
+                                ea, H, V_A, c, sa, ca))
+    if lo > s1:
+        best = min(best, _brent(s1, lo, _MINIMISER_TOL, ax, ay, az, ux, uy, dn, mode, l, h,
+                                w, ea, H, V_A, c, sa, ca))
+    if hi < s2:
+        best = min(best, _brent(hi, s2, _MINIMISER_TOL, ax, ay, az, ux, uy, dn, mode, l, h,
+                                w, ea, H, V_A, c, sa, ca))
+    if mode == _CHORD:
+        return min(best, _brent(lo, hi, _MINIMISER_TOL, ax, ay, az, ux, uy, up, mode, l, h, w,
+                                ea, H, V_A, c, sa, ca))
+    # the part below the mid-height (xi = s) reaches the box's z range: its plan segment's
+    # gap to the footprint bounds its distance from below
+    gap = _plan_gap(ax + lo * ux, ay + lo * uy, ax + hi * ux, ay + hi * uy, bx[0], bx[1],
+                    bx[3], bx[4])
+    if gap > 0.0 and gap >= best:
+        return best
+    return _curve_box_min(lo, hi, best, kappa, ax, ay, az, ux, uy, up, mode, l, h, w, ea, H,
+                          V_A, c, sa, ca)
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _point_segment(px, py, ax, ay, bx, by):
     """Distance [m] from the point p to the segment a-b in the plane."""
     dx = bx - ax
@@ -654,9 +736,12 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
     Floor: the height is unimodal along the cable (it falls to the vertex ``xi* = -a
     asinh(s_A)`` of a U, else to the lower end, and rises beyond), so the lowest measured point
     is the vertex or, when that lies within ``radius`` of an end, the cable's crossing of that
-    end's sphere (Newton). Boxes: a quick reject by the cable's bounding box, then coarse
-    samples and Brent refinement (to 1e-8 m of arc) around the best sample and in every interval
-    whose lower bound could beat the best value.
+    end's sphere (Newton). Boxes: a quick reject by the cable's bounding box and plan gap,
+    then Brent's minimiser (to 1e-8 in the parameter) where the distance is unimodal (module
+    notes: down-reaching boxes; the arcs above an overhanging box's mid-height; chords), and on
+    the rest (a catenary's arc below an overhanging box's mid-height, and elastic cables under
+    one) coarse samples and Brent refinement around the best sample and in every interval whose
+    lower bound could beat the best value.
     """
     mode, smax, c, sa, ca, sv = _setup(l, h, w, ea, H, V_A, L0)
     r2 = radius * radius
@@ -735,8 +820,16 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
         arc1 = min(s2, near1)
         if arc0 >= arc1:
             continue
-        best = _curve_box_min(arc0, arc1, best, kappa, ax, ay, az, ux, uy, bx, mode, l, h, w,
-                              ea, H, V_A, c, sa, ca)
+        if down:
+            # convex along the cable (module notes): one unimodal search finds its minimum
+            best = min(best, _brent(arc0, arc1, _MINIMISER_TOL, ax, ay, az, ux, uy, bx, mode,
+                                    l, h, w, ea, H, V_A, c, sa, ca))
+        elif mode != _ELASTIC:
+            best = _roof_min(arc0, arc1, best, kappa, ax, ay, az, ux, uy, bx, sv, zv, mode, l,
+                             h, w, ea, H, V_A, c, sa, ca)
+        else:
+            best = _curve_box_min(arc0, arc1, best, kappa, ax, ay, az, ux, uy, bx, mode, l, h,
+                                  w, ea, H, V_A, c, sa, ca)
     return best
 
 

@@ -148,6 +148,11 @@ def cable_interval(l, h, w, ea, tmin, tmax):
             return 1.0, 0.0
     if _tension_of(l, h, w, ea, small, upper) <= tmax:
         lo_up = math.exp(small)
+    elif lo_min > math.exp(ref) or (lo_min > 0.0 and _tension_of(l, h, w, ea, math.log(lo_min),
+                                                                 upper) <= tmax):
+        # the slack-side crossing lies at or below lo_min (the largest tension falls on
+        # [small, ref]), so max(lo_min, lo_up) is lo_min: no search
+        lo_up = lo_min
     else:
         lo_up = math.exp(_crossing(l, h, w, ea, small, ref, tmax, upper))
     if _tension_of(l, h, w, ea, big, upper) <= tmax:

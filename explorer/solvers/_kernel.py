@@ -297,8 +297,39 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
     # the barrier first, the proof of infeasibility only where it fails: a certificate
     # search that finds none (a feasible pose) costs about 0.5 ms, the barrier ~0.05 ms
     hint = scratch[6]
+    raised = False
+    total = 0
     for i in range(m):
         hint[i] = x[i]
+        raised = raised or scratch[7, i] > 0.0
+    if raised:
+        # the clearance raised a lower bound: first the active-set Newton from the free answer
+        # clipped into the box, the raised cables at their new lower ends (a few steps where
+        # the barrier takes ~20; its answer is a KKT point, multipliers of the right sign)
+        for i in range(m):
+            active[i] = 0
+            if x[i] <= lo[i]:
+                x[i] = lo[i]
+                active[i] = -1
+            elif x[i] >= hi[i]:
+                x[i] = hi[i]
+                active[i] = 1
+        ok, total = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m), max_iter,
+                           ws)
+        for i in range(m):
+            active[i] = 0
+        if ok and in_box(x, lo, hi):
+            evaluate(l, h, w, ea, x, st)
+            if bounds_met(x, st, tmin, tmax):
+                return OK, total, _NO_PROOF
+        for i in range(m):
+            x[i] = hint[i]
+        # where it fails the pose is often infeasible, and the barrier would spend its whole
+        # budget (~0.4 ms) before the proof: the pairs' quick test (~40 us) first
+        evaluate(l, h, w, ea, hint, st)
+        if pairwise_certificate(l, h, w, st[C_ALPHA], scratch[4], scratch[5], lo, hi, W, hint,
+                                scratch[0], scratch[1], scratch[2], scratch[3], lam, 0):
+            return INFEASIBLE_BOUNDS, total, _CERTIFICATE
     # start strictly inside the box: near the free answer when it ended inside, else at the
     # box's geometric middle
     inside = in_box(x, lo, hi)
@@ -313,8 +344,9 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
         active[i] = 0
     for k in range(nu.shape[0]):
         nu[k] = 0.0
-    ok, total = barrier(x, l, h, w, ea, A, B, W, objective, mid, lo, hi,
-                        BARRIER_FACTOR * max_iter, ws)
+    ok, its = barrier(x, l, h, w, ea, A, B, W, objective, mid, lo, hi,
+                      BARRIER_FACTOR * max_iter, ws)
+    total += its
     if ok:
         # the polish: active-set Newton from the barrier's answer, which is kept if it fails
         _polish_start(x, lo, hi, active, x_keep)

@@ -205,14 +205,16 @@ def _proof(lam_out, b0, b1, upper):
 
 @numba.njit(cache=True, error_model="numpy")
 def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, slope,
-                         lam_out):
+                         lam_out, compass_steps=COMPASS_STEPS):
     """Return True when weak duality proves that no x in [lo, hi] holds the platform.
 
     Candidate multipliers come from pairs of cables (``lam.a_j = dV_j``, ``lam.a_k = dV_k``:
-    the dual of a vertex of Q, at the slopes of ``x_hint``) and lam = 0; a compass search then
-    refines the best. Any lam that pushes the upper bound below W_z, or the lower bound above
-    it, is a proof (up to the 1e-9 |W| tolerance); its multipliers of the three rows (those
-    :func:`certificate` would take) are left in ``lam_out`` (3,).
+    the dual of a vertex of Q, at the slopes of ``x_hint``) and lam = 0; a compass search of
+    at most ``compass_steps`` steps then refines the best (0: the pairs alone, a quick test
+    that proves most infeasible poses and costs little on feasible ones). Any lam that pushes
+    the upper bound below W_z, or the lower bound above it, is a proof (up to the 1e-9 |W|
+    tolerance); its multipliers of the three rows (those :func:`certificate` would take) are
+    left in ``lam_out`` (3,).
     """
     m = l.shape[0]
     tol = CERTIFICATE_TOL * max(abs(W[0]), abs(W[1]), abs(W[2]), 1.0)
@@ -241,7 +243,7 @@ def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay
         if (upper and best < W[2] - tol) or (not upper and best > W[2] + tol):
             return _proof(lam_out, b0, b1, upper)
         step = 0.1 * (abs(b0) + abs(b1)) + 0.01
-        for _ in range(COMPASS_STEPS):
+        for _ in range(compass_steps):
             improved = False
             for dirn in range(4):
                 t0 = b0 + (step if dirn == 0 else (-step if dirn == 1 else 0.0))
