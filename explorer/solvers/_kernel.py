@@ -99,6 +99,7 @@ from .status import (
 from .tolerances import (
     BARRIER_FACTOR,
     CLEARANCE_TOL,
+    COMPASS_STEPS,
     EQ_TOL,
     FINAL_RESIDUAL_FACTOR,
     PHASE_ONE_FACTOR,
@@ -365,7 +366,7 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
         return OK, total, _NO_PROOF
     evaluate(l, h, w, ea, hint, st)
     if pairwise_certificate(l, h, w, st[C_ALPHA], scratch[4], scratch[5], lo, hi, W, hint,
-                            scratch[0], scratch[1], scratch[2], scratch[3], lam):
+                            scratch[0], scratch[1], scratch[2], scratch[3], lam, COMPASS_STEPS):
         return INFEASIBLE_BOUNDS, total, _CERTIFICATE
     return NOT_CONVERGED, total, _NO_PROOF
 
@@ -418,7 +419,7 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
             for i in range(m):
                 ones[i] = 1.0
             if pairwise_certificate(l, h, w, ones, A[0], A[1], lo, hi, W, x, scratch[0],
-                                    scratch[1], scratch[2], scratch[3], lam):
+                                    scratch[1], scratch[2], scratch[3], lam, COMPASS_STEPS):
                 return INFEASIBLE_BOUNDS, total, _CERTIFICATE
         return NOT_CONVERGED, total, _NO_PROOF
     if feasible_only:

@@ -25,7 +25,6 @@ from ..physics.elastic import elastic_kernel
 from ._newton import stiffness
 from .tolerances import (
     CERTIFICATE_TOL,
-    COMPASS_STEPS,
     EXTREME_ITERATIONS,
     INFLECTION_BISECTIONS,
     MAX_1D_BISECTIONS,
@@ -205,16 +204,16 @@ def _proof(lam_out, b0, b1, upper):
 
 @numba.njit(cache=True, error_model="numpy")
 def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, slope,
-                         lam_out, compass_steps=COMPASS_STEPS):
+                         lam_out, compass_steps):
     """Return True when weak duality proves that no x in [lo, hi] holds the platform.
 
     Candidate multipliers come from pairs of cables (``lam.a_j = dV_j``, ``lam.a_k = dV_k``:
     the dual of a vertex of Q, at the slopes of ``x_hint``) and lam = 0; a compass search of
-    at most ``compass_steps`` steps then refines the best (0: the pairs alone, a quick test
-    that proves most infeasible poses and costs little on feasible ones). Any lam that pushes
-    the upper bound below W_z, or the lower bound above it, is a proof (up to the 1e-9 |W|
-    tolerance); its multipliers of the three rows (those :func:`certificate` would take) are
-    left in ``lam_out`` (3,).
+    at most ``compass_steps`` steps then refines the best (COMPASS_STEPS: the full search;
+    0: the pairs alone, a quick test that proves most infeasible poses and costs little on
+    feasible ones). Any lam that pushes the upper bound below W_z, or the lower bound above
+    it, is a proof (up to the 1e-9 |W| tolerance); its multipliers of the three rows (those
+    :func:`certificate` would take) are left in ``lam_out`` (3,).
     """
     m = l.shape[0]
     tol = CERTIFICATE_TOL * max(abs(W[0]), abs(W[1]), abs(W[2]), 1.0)
