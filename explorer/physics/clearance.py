@@ -59,10 +59,13 @@ from .catenary import cable_kernel
 from .elastic import elastic_kernel
 
 __all__ = [
+    "ALL_BOXES",
     "BEYOND_X_HI",
     "CHORD_BLOCKED",
     "CLEAR",
+    "DOWN_REACHING",
     "MODEL_FAILED",
+    "OVERHANGING",
     "box_distance",
     "cable_clearance",
     "clearance_bound",
@@ -79,6 +82,14 @@ CHORD_BLOCKED = 1
 BEYOND_X_HI = 2
 #: The cable model returned NaN (an elastic cable whose Newton solve failed).
 MODEL_FAILED = 3
+
+#: :func:`cable_clearance` selections: the floor and every box; the floor and the
+#: down-reaching boxes (a lower bound on the tension); the overhanging boxes only. numpy
+#: integers, not Python ones: numba types a Python int constant passed to a compiled
+#: function as a literal, and compiles the callee once for each value.
+ALL_BOXES = np.int64(0)
+DOWN_REACHING = np.int64(1)
+OVERHANGING = np.int64(2)
 
 # curve parametrisations used inside the module (not part of the API)
 _CHORD = 0          # arc length s along the chord, 0 <= s <= c
@@ -249,13 +260,13 @@ def _exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
         return radius, radius * l / c, radius * h / c
     if sv > 0.0 and dva2 >= r2:
         # the descending part [0, sv] moves away from A monotonically
-        s0 = _end_guess(radius, False, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        s0 = _end_guess(radius, np.bool_(False), smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
         return _crossing(0.0, 0.0, radius, 0.0, sv, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
     if c <= radius:
         return smax, l, h
     s0 = -1.0
     if sv == 0.0:
-        s0 = _end_guess(radius, False, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        s0 = _end_guess(radius, np.bool_(False), smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
     return _crossing(0.0, 0.0, radius, sv, smax, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
 
 
@@ -271,13 +282,13 @@ def _exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
         return c - radius, (c - radius) * l / c, (c - radius) * h / c
     if sv < smax and dvb2 >= r2:
         # the ascending part [sv, smax] moves away from B monotonically (walking from B)
-        s0 = smax + _end_guess(radius, True, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        s0 = smax + _end_guess(radius, np.bool_(True), smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
         return _crossing(l, h, radius, smax, sv, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
     if c <= radius:
         return 0.0, 0.0, 0.0
     s0 = -1.0
     if sv == smax:
-        s0 = smax + _end_guess(radius, True, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        s0 = smax + _end_guess(radius, np.bool_(True), smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
     return _crossing(l, h, radius, sv, 0.0, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
 
 
@@ -721,8 +732,9 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
     boxes : ndarray, shape (K, 6)
         Obstacles ``[min_x, min_y, min_z, max_x, max_y, max_z]`` [m]; K may be 0.
     selection : int
-        0: floor and every box; 1: floor and down-reaching boxes (``min_z <= floor``);
-        2: overhanging boxes only (no floor).
+        0 (:data:`ALL_BOXES`): floor and every box; 1 (:data:`DOWN_REACHING`): floor and
+        down-reaching boxes (``min_z <= floor``); 2 (:data:`OVERHANGING`): overhanging boxes
+        only (no floor).
 
     Returns
     -------
@@ -876,21 +888,21 @@ def clearance_bound(ax, ay, az, ux, uy, l, h, w, ea, floor, c, radius, boxes, x_
     ``log x``, to a bracket of 1e-10 in ``log x``; the clearing end is returned.
     """
     chord = cable_clearance(ax, ay, az, ux, uy, l, h, 0.0, ea, 0.0, 0.0, 0.0, floor, radius,
-                            boxes, 1)
+                            boxes, DOWN_REACHING)
     if not chord >= c:
         return math.inf, CHORD_BLOCKED
     if w == 0.0 or l == 0.0:
         return x_lo, CLEAR           # the curve is the chord whatever x is
     H, va, L0 = _state(l, h, w, ea, x_lo)
     flo = cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, va, L0, floor, radius, boxes,
-                          1) - c
+                          DOWN_REACHING) - c
     if math.isnan(flo):
         return math.nan, MODEL_FAILED
     if flo >= 0.0:
         return x_lo, CLEAR
     H, va, L0 = _state(l, h, w, ea, x_hi)
     fhi = cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, va, L0, floor, radius, boxes,
-                          1) - c
+                          DOWN_REACHING) - c
     if math.isnan(fhi):
         return math.nan, MODEL_FAILED
     if fhi < 0.0:
@@ -938,7 +950,7 @@ def clearance_bound(ax, ay, az, ux, uy, l, h, w, ea, floor, c, radius, boxes, x_
             xcur += delta if sbis > 0.0 else -delta
         H, va, L0 = _state(l, h, w, ea, math.exp(xcur))
         fcur = cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, va, L0, floor, radius, boxes,
-                               1) - c
+                               DOWN_REACHING) - c
         if math.isnan(fcur):
             return math.nan, MODEL_FAILED
     return math.exp(xcur if fcur >= 0.0 else xblk), CLEAR
@@ -986,7 +998,7 @@ def window_empty(ax, ay, az, ux, uy, l, h, w, ea, c, radius, b0, b1, b2, b3, b4,
         boxes[0, 4] = b4
         boxes[0, 5] = b5
         d = cable_clearance(ax, ay, az, ux, uy, l, h, 0.0, ea, 0.0, 0.0, 0.0, -math.inf, radius,
-                            boxes, 2)
+                            boxes, OVERHANGING)
         return d < c
     if math.isfinite(ea):
         return False
@@ -1008,8 +1020,8 @@ def window_empty(ax, ay, az, ux, uy, l, h, w, ea, c, radius, b0, b1, b2, b3, b4,
         py = ay + xi * uy
         if not (b0 <= px <= b3 and b1 <= py <= b4):
             continue
-        z1 = az + _eval(xi, _INEXTENSIBLE, l, h, w, ea, r1.H, r1.V_A, 0.0, s1, c1)[1]
-        z2 = az + _eval(xi, _INEXTENSIBLE, l, h, w, ea, r2.H, r2.V_A, 0.0, s2, c2)[1]
+        z1 = az + _eval(xi, np.int64(_INEXTENSIBLE), l, h, w, ea, r1.H, r1.V_A, 0.0, s1, c1)[1]
+        z2 = az + _eval(xi, np.int64(_INEXTENSIBLE), l, h, w, ea, r2.H, r2.V_A, 0.0, s2, c2)[1]
         if b2 - c < min(z1, z2) and max(z1, z2) < b5 + c:
             return True
     return False

@@ -31,6 +31,14 @@ massless (``w = 0``: the straight model). Path per pose:
 
 4. ``min-max``: the barrier method on the epigraph form from the min-variance answer
    (:mod:`explorer.solvers._min_max`), the bracket as its fallback.
+
+Compile time: numba compiles a compiled callee once per distinct argument type, and types
+three things apart that look alike: a Python int or bool constant (``Literal[int](0)``, one
+specialisation per value: call sites pass ``np.int64(...)`` or a numpy-integer constant such
+as :data:`~explorer.physics.clearance.DOWN_REACHING`), a read-only array (a frozen Robot's:
+:func:`_solve_batch` passes writable copies, :func:`_plain`), and the Optional that
+``if a is None: return None`` gives an array argument (the helpers that choose by type are
+overloads: :func:`~._work.borrowed_or_none`, :func:`~._newton.stiffness`).
 """
 
 from __future__ import annotations
@@ -40,11 +48,16 @@ from collections import namedtuple
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import overload
 
 from ..physics.clearance import (
+    ALL_BOXES,
     BEYOND_X_HI,
     CLEAR,
+    DOWN_REACHING,
     MODEL_FAILED,
+    OVERHANGING,
     cable_clearance,
     clearance_bound,
     window_empty,
@@ -136,16 +149,21 @@ def _one(m):
     return 1 if m >= 0 else 0
 
 
-@numba.njit(cache=True, error_model="numpy")
 def _like(ea, inf_ea):
     """``inf_ea`` where ``ea`` is an array, None where it is None (decided by the type).
 
     The straight start's stiffness: inextensible, of the same type as ``ea`` so that one
-    newton specialisation serves the straight start and the catenary.
+    newton specialisation serves the straight start and the catenary. An overload, for the
+    reason given in :func:`~._work.borrowed_or_none`.
     """
-    if ea is None:
-        return None
-    return borrowed(inf_ea)
+    return None if ea is None else inf_ea
+
+
+@overload(_like, jit_options={"cache": True})
+def _like_overload(ea, inf_ea):
+    if isinstance(ea, types.NoneType):
+        return lambda ea, inf_ea: None
+    return lambda ea, inf_ea: borrowed(inf_ea)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -164,12 +182,19 @@ def _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, selection):
                            st[C_V, i], st[C_L0, i], env[0], env[2], boxes, selection)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
 def _ea_array(ea, inf_ea):
-    """``ea``, or the all-``inf`` array where it is None (inextensible)."""
-    if ea is None:
-        return inf_ea
-    return ea
+    """``ea``, or the all-``inf`` array where it is None (inextensible).
+
+    An overload in compiled code, for the reason given in :func:`~._work.borrowed_or_none`.
+    """
+    return inf_ea if ea is None else ea
+
+
+@overload(_ea_array, jit_options={"cache": True})
+def _ea_array_overload(ea, inf_ea):
+    if isinstance(ea, types.NoneType):
+        return lambda ea, inf_ea: inf_ea
+    return lambda ea, inf_ea: ea
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -182,7 +207,7 @@ def _clear(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
     measured again.
     """
     for i in range(l.shape[0]):
-        clear[i] = _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, 0)
+        clear[i] = _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, ALL_BOXES)
     return _clear_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection)
 
 
@@ -242,7 +267,8 @@ def _roof_verdict(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, lo, hi):
     """
     c = env[1]
     for i in range(l.shape[0]):
-        if _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, 2) >= c - CLEARANCE_TOL:
+        if _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
+                      OVERHANGING) >= c - CLEARANCE_TOL:
             continue
         for k in range(boxes.shape[0]):
             if boxes[k, 2] <= env[0]:
@@ -329,7 +355,7 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
         # budget (~0.4 ms) before the proof: the pairs' quick test (~40 us) first
         evaluate(l, h, w, ea, hint, st)
         if pairwise_certificate(l, h, w, st[C_ALPHA], scratch[4], scratch[5], lo, hi, W, hint,
-                                scratch[0], scratch[1], scratch[2], scratch[3], lam, 0):
+                                scratch[0], scratch[1], scratch[2], scratch[3], lam, np.int64(0)):
             return INFEASIBLE_BOUNDS, total, _CERTIFICATE
     # start strictly inside the box: near the free answer when it ended inside, else at the
     # box's geometric middle
@@ -366,7 +392,8 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
         return OK, total, _NO_PROOF
     evaluate(l, h, w, ea, hint, st)
     if pairwise_certificate(l, h, w, st[C_ALPHA], scratch[4], scratch[5], lo, hi, W, hint,
-                            scratch[0], scratch[1], scratch[2], scratch[3], lam, COMPASS_STEPS):
+                            scratch[0], scratch[1], scratch[2], scratch[3], lam,
+                            np.int64(COMPASS_STEPS)):
         return INFEASIBLE_BOUNDS, total, _CERTIFICATE
     return NOT_CONVERGED, total, _NO_PROOF
 
@@ -419,7 +446,8 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
             for i in range(m):
                 ones[i] = 1.0
             if pairwise_certificate(l, h, w, ones, A[0], A[1], lo, hi, W, x, scratch[0],
-                                    scratch[1], scratch[2], scratch[3], lam, COMPASS_STEPS):
+                                    scratch[1], scratch[2], scratch[3], lam,
+                                    np.int64(COMPASS_STEPS)):
                 return INFEASIBLE_BOUNDS, total, _CERTIFICATE
         return NOT_CONVERGED, total, _NO_PROOF
     if feasible_only:
@@ -520,9 +548,21 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     stiff = None if not np.any(np.isfinite(ea)) else ea
     if env is None:
         boxes = np.zeros((0, 6))
-    _solve_poses(poses, exits, attach, com, weight, wrench, bool(rigid), w, stiff, tmin, tmax,
-                 int(objective), int(max_iter), out, allocate(m, n, schur), owned, interior,
-                 None if interior else True, min_max, env, np.ascontiguousarray(boxes))
+    _solve_poses(_plain(poses), _plain(exits), _plain(attach), _plain(com), float(weight),
+                 _plain(wrench), bool(rigid), _plain(w), None if stiff is None else _plain(stiff),
+                 _plain(tmin), _plain(tmax), int(objective), int(max_iter), out,
+                 allocate(m, n, schur), owned, interior, None if interior else True, min_max,
+                 None if env is None else _plain(env), _plain(boxes))
+
+
+def _plain(a):
+    """Return ``a`` as a C-contiguous, writable float64 array (copied only where it is not).
+
+    Numba types a read-only array (a frozen Robot's, a broadcast view) apart from a writable
+    one, and compiles the whole pose loop once more for it.
+    """
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    return a if a.flags.writeable else a.copy()
 
 
 @numba.njit(cache=True, inline="always")
@@ -670,7 +710,8 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             for i in range(m):
                 known[i] = 0.0
         if env is not None and ok:
-            ok = _clear(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes, clear, 1)
+            ok = _clear(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes, clear,
+                        DOWN_REACHING)
             for i in range(m):
                 if clear[i] >= env[1]:
                     known[i] = x[i]
@@ -734,7 +775,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             if not bounds_met(x, st, tmin, tmax):
                 verdict = NOT_CONVERGED
             elif env is not None and not _clear(poses[p], arm, ux, uy, l, h, w, ea, st, env,
-                                                boxes, clear, 1):
+                                                boxes, clear, DOWN_REACHING):
                 verdict = NOT_CONVERGED
         out.iterations[p] = total
         if verdict == INFEASIBLE_BOUNDS:
@@ -745,7 +786,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                 out.limit[p], out.limit_cable[p] = limit_of_violation(x, st, lo, raised, tmin,
                                                                       tmax)
         if verdict == OK and roofs and not _clear_of(poses[p], arm, ux, uy, l, h, w, ea, st,
-                                                     env, boxes, clear, 2):
+                                                     env, boxes, clear, OVERHANGING):
             if not bounded:
                 # the roofs' windows are searched within each cable's own interval
                 for i in range(m):

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 from ..physics.catenary import cable_kernel
 from ..physics.elastic import elastic_kernel
@@ -165,7 +166,8 @@ def limit_at_optimum(x, st, l, h, w, ea, A, B, objective, is_min_max, mid, lo, h
         active[i] = 0
     if side > 0:
         return LIMIT_MAX_TENSION, best + 1
-    return lower_family(l, h, w, ea, best, lo[best], raised[best], tmax[best]), best + 1
+    return (lower_family(l, h, w, ea, np.int64(best), lo[best], raised[best], tmax[best]),
+            best + 1)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -201,7 +203,8 @@ def limit_of_certificate(l, h, w, ea, A, B, lam, lo, hi, raised, tmax):
         return LIMIT_NONE, 0
     if best_side > 0:
         return LIMIT_MAX_TENSION, best + 1
-    return lower_family(l, h, w, ea, best, lo[best], raised[best], tmax[best]), best + 1
+    return (lower_family(l, h, w, ea, np.int64(best), lo[best], raised[best], tmax[best]),
+            best + 1)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -13,6 +13,8 @@ import math
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import overload
 
 from ..physics.catenary import cable_kernel
 from ..physics.elastic import elastic_kernel
@@ -72,17 +74,24 @@ def lin_solve(K, rhs, n):
     return True
 
 
-@numba.njit(cache=True, error_model="numpy")
 def stiffness(ea, i):
     """Cable i's axial stiffness [N] from ``ea`` (m,); None when ``ea`` is None (inextensible).
 
     An ``ea`` of None (:func:`explorer.solvers._kernel._solve_batch` passes it for inextensible
     robots) lets numba leave the elastic cable's code out: every ``ea is None`` branch is
-    decided at compile time by the argument's type.
+    decided at compile time by the argument's type. In compiled code an overload, chosen by
+    the type: a jitted ``if ea is None`` would type the result Optional(float64) for an array
+    (numba prunes the branch only for a None-typed argument), and compile each callee once
+    more for the Optional.
     """
-    if ea is None:
-        return None
-    return ea[i]
+    return None if ea is None else ea[i]
+
+
+@overload(stiffness, jit_options={"cache": True})
+def _stiffness(ea, i):
+    if isinstance(ea, types.NoneType):
+        return lambda ea, i: None
+    return lambda ea, i: ea[i]
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -17,7 +17,7 @@ import numba
 import numpy as np
 from numba import types
 from numba.core import cgutils
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 
 __all__ = ["CABLE_ROWS", "Work", "allocate", "borrowed", "borrowed_or_none", "work"]
 
@@ -54,12 +54,21 @@ def borrowed(a):
     return numba.carray(_pointer(a.ctypes.data), a.shape, a.dtype)
 
 
-@numba.njit(cache=True)
 def borrowed_or_none(a):
-    """:func:`borrowed` for an array, None for None (chosen at compile time by the type)."""
-    if a is None:
-        return None
-    return borrowed(a)
+    """:func:`borrowed` for an array, None for None (chosen at compile time by the type).
+
+    In Python ``a`` itself. An overload rather than ``if a is None`` in a jitted function: numba
+    prunes that branch only where ``a`` is None-typed, so for an array the result would be
+    typed Optional(array), and every callee it reaches compiled once more for the Optional.
+    """
+    return a
+
+
+@overload(borrowed_or_none, jit_options={"cache": True})
+def _borrowed_or_none(a):
+    if isinstance(a, types.NoneType):
+        return lambda a: None
+    return lambda a: borrowed(a)
 
 
 def allocate(m, n, schur=True):
