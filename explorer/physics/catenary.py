@@ -315,7 +315,7 @@ def _length_to_chord_tension(l, h, w, target, max_iterations):
 @numba.njit(cache=True, error_model="numpy")
 def _lengths_to_chord_tension(l, h, w, target, out):
     for i in range(l.shape[0]):
-        out[i] = _length_to_chord_tension(l[i], h[i], w[i], target[i], 200)
+        out[i] = _length_to_chord_tension(l[i], h[i], w[i], target[i], np.int64(200))
 
 
 def catenary_from_length(span, rise, weight_per_length, unstretched_length):

@@ -101,7 +101,7 @@ def _solve_one(l, h, w, L0, EA, max_iterations):
 @numba.njit(cache=True, error_model="numpy")
 def _solve_array(l, h, w, L0, EA, H, va, ok):
     for i in range(l.shape[0]):
-        H[i], va[i], ok[i] = _solve_one(l[i], h[i], w[i], L0[i], EA[i], 100)
+        H[i], va[i], ok[i] = _solve_one(l[i], h[i], w[i], L0[i], EA[i], np.int64(100))
 
 
 @dataclass(frozen=True)

@@ -764,7 +764,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                 if interior is not None:
                     verdict, its, proof = _solve_interior(
                         x, l, h, w, ea, A, B, W, first, mid, lo, hi, tmin, tmax, max_iter, ws,
-                        x_keep, scratch, reach == 1, converged_free, False, lam)
+                        x_keep, scratch, reach == 1, converged_free, np.bool_(False), lam)
                 total += its
         if min_max is not None:
             if verdict == OK and objective == MIN_MAX:
