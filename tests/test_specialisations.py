@@ -6,6 +6,12 @@ numba types a Python ``int`` or ``bool`` constant passed to a compiled function 
 (its three selections) were found that way, with the events of ``numba.core.event`` on a fresh
 cache (explorer/solvers/_kernel.py, module notes). These tests read the source instead: they
 compile nothing and run in a fraction of a second.
+
+The scan sees calls by bare name (``callee(x, 0)``, the form the compiled modules use) with a
+constant written in the call, as a literal, a negated literal or an upper-case module
+constant, positional or keyword. It does not see calls through a module attribute
+(``module.callee(x, 0)``), nor a constant first bound to a local variable (``k = 0;
+callee(x, k)``, which numba also types as a literal) or folded from an expression.
 """
 
 from __future__ import annotations
@@ -32,7 +38,9 @@ def _compiled_modules():
 
 
 def _literal_arguments(module):
-    """(function, line, callee, argument) of every compiled call with an int/bool literal."""
+    """(function, line, callee, argument) of the compiled calls, by bare name, that pass a
+    Python int or bool constant written in the call (see the module notes for what is not seen).
+    """
     tree = ast.parse(open(module.__file__).read())
     found = []
     for node in ast.walk(tree):

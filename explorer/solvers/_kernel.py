@@ -38,7 +38,8 @@ specialisation per value: call sites pass ``np.int64(...)`` or a numpy-integer c
 as :data:`~explorer.physics.clearance.DOWN_REACHING`), a read-only array (a frozen Robot's:
 :func:`_solve_batch` passes writable copies, :func:`_plain`), and the Optional that
 ``if a is None: return None`` gives an array argument (the helpers that choose by type are
-overloads: :func:`~._work.borrowed_or_none`, :func:`~._newton.stiffness`).
+overloads: :func:`~._work.borrowed_or_none`, :func:`~._newton.stiffness`, :func:`_like`,
+:func:`_ea_array`). tests/test_specialisations.py checks the first in the source.
 """
 
 from __future__ import annotations
@@ -546,7 +547,7 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     # rigid robot's, it reached other points of nearly the same objective).
     schur = (not rigid) and (objective == MIN_VARIANCE or objective == MIN_NORM)
     stiff = None if not np.any(np.isfinite(ea)) else ea
-    if env is None:
+    if env is None or boxes is None:
         boxes = np.zeros((0, 6))
     _solve_poses(_plain(poses), _plain(exits), _plain(attach), _plain(com), float(weight),
                  _plain(wrench), bool(rigid), _plain(w), None if stiff is None else _plain(stiff),
