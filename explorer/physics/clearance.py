@@ -91,10 +91,11 @@ ALL_BOXES = np.int64(0)
 DOWN_REACHING = np.int64(1)
 OVERHANGING = np.int64(2)
 
-# curve parametrisations used inside the module (not part of the API)
-_CHORD = 0          # arc length s along the chord, 0 <= s <= c
-_INEXTENSIBLE = 1   # horizontal distance xi, 0 <= xi <= l
-_ELASTIC = 2        # unstretched arc length p, 0 <= p <= L0
+# curve parametrisations used inside the module (not part of the API), numpy integers for the
+# reason given at ALL_BOXES
+_CHORD = np.int64(0)          # arc length s along the chord, 0 <= s <= c
+_INEXTENSIBLE = np.int64(1)   # horizontal distance xi, 0 <= xi <= l
+_ELASTIC = np.int64(2)        # unstretched arc length p, 0 <= p <= L0
 
 # sphere crossings: Newton stops when its step is below this fraction of the radius; the
 # point returned is then off by about the step squared over the radius (1e-8 radius), far
@@ -1020,8 +1021,8 @@ def window_empty(ax, ay, az, ux, uy, l, h, w, ea, c, radius, b0, b1, b2, b3, b4,
         py = ay + xi * uy
         if not (b0 <= px <= b3 and b1 <= py <= b4):
             continue
-        z1 = az + _eval(xi, np.int64(_INEXTENSIBLE), l, h, w, ea, r1.H, r1.V_A, 0.0, s1, c1)[1]
-        z2 = az + _eval(xi, np.int64(_INEXTENSIBLE), l, h, w, ea, r2.H, r2.V_A, 0.0, s2, c2)[1]
+        z1 = az + _eval(xi, _INEXTENSIBLE, l, h, w, ea, r1.H, r1.V_A, 0.0, s1, c1)[1]
+        z2 = az + _eval(xi, _INEXTENSIBLE, l, h, w, ea, r2.H, r2.V_A, 0.0, s2, c2)[1]
         if b2 - c < min(z1, z2) and max(z1, z2) < b5 + c:
             return True
     return False

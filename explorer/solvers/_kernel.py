@@ -138,18 +138,6 @@ KernelOutput = namedtuple("KernelOutput", "status iterations residual limit limi
 _NO_PROOF, _DETERMINATE, _CERTIFICATE = 0, 1, 2
 
 
-@numba.njit(cache=True, error_model="numpy")
-def _yes(m):
-    """Return True, typed as a run-time bool (a literal argument would compile newton again)."""
-    return m >= 0
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _one(m):
-    """Return 1, typed as a run-time integer (see :func:`_yes`)."""
-    return 1 if m >= 0 else 0
-
-
 def _like(ea, inf_ea):
     """``inf_ea`` where ``ea`` is an array, None where it is None (decided by the type).
 
@@ -342,8 +330,8 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
             elif x[i] >= hi[i]:
                 x[i] = hi[i]
                 active[i] = 1
-        ok, total = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m), max_iter,
-                           ws)
+        ok, total = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, np.bool_(True),
+                           max_iter, ws)
         for i in range(m):
             active[i] = 0
         if ok and in_box(x, lo, hi):
@@ -378,7 +366,7 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
     if ok:
         # the polish: active-set Newton from the barrier's answer, which is kept if it fails
         _polish_start(x, lo, hi, active, x_keep)
-        polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m),
+        polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, np.bool_(True),
                                max_iter, ws)
         total += its
         evaluate(l, h, w, ea, x, st)
@@ -423,7 +411,7 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
             x[i] = hi[i]
             active[i] = 1
         x_keep[i] = x[i]
-    ok, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m), max_iter, ws)
+    ok, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, np.bool_(True), max_iter, ws)
     total += its
     if ok and in_box(x, lo, hi):
         return OK, total, _NO_PROOF
@@ -467,8 +455,8 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
         evaluate(l, h, w, ea, x, st)
         return NOT_CONVERGED, total, _NO_PROOF
     _polish_start(x, lo, hi, active, x_keep)
-    polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, _yes(m), max_iter,
-                           ws)
+    polished, its = newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, np.bool_(True),
+                           max_iter, ws)
     total += its
     if not (polished and in_box(x, lo, hi)):
         for i in range(m):
@@ -693,8 +681,8 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         for k in range(n):
             nu[k] = 0.0
         first = objective if objective != MIN_MAX else MIN_VARIANCE
-        newton(x, l, h, zero_w, straight_ea, A, B, W_hefty, first, mid, lo, hi, not _yes(m),
-               _one(m), ws)
+        newton(x, l, h, zero_w, straight_ea, A, B, W_hefty, first, mid, lo, hi, np.bool_(False),
+               np.int64(1), ws)
         # a cable the straight problem leaves slack or pushing starts taut enough that its
         # sag stays a fraction of its chord (beta <= 1/2), and never below its lower bound;
         # the straight problem's multipliers are the first estimate of the catenary's
@@ -702,7 +690,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             floor = max(tmin[i], w[i] * chord[i], 1e-3 * scale / m)
             if not (x[i] > floor) or not math.isfinite(x[i]):
                 x[i] = floor
-        ok, total = newton(x, l, h, w, ea, A, B, W, first, mid, lo, hi, not _yes(m), max_iter,
+        ok, total = newton(x, l, h, w, ea, A, B, W, first, mid, lo, hi, np.bool_(False), max_iter,
                            ws)
         converged_free = ok
         if ok:

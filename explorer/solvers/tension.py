@@ -72,12 +72,10 @@ def _run_kernel(robot, full, wrench, model, objective, max_iterations, environme
                         np.nan if gap is None else gap])
         boxes = environment.boxes
     solve_batch = family or _kernel.kernel_for(robot.rigid, robot.elastic, OBJECTIVES[objective])
-    solve_batch(full, robot.exit_points, np.ascontiguousarray(attach),
-                robot.centre_of_mass, robot.platform_mass * robot.gravity,
-                wrench, robot.rigid, _weights(robot, model),
-                np.ascontiguousarray(robot.cable_stiffness), robot.min_tension,
-                np.ascontiguousarray(tmax), OBJECTIVES[objective], max_iterations, out, env,
-                boxes)
+    solve_batch(full, robot.exit_points, attach, robot.centre_of_mass,
+                robot.platform_mass * robot.gravity, wrench, robot.rigid,
+                _weights(robot, model), robot.cable_stiffness, robot.min_tension, tmax,
+                OBJECTIVES[objective], max_iterations, out, env, boxes)
     return out
 
 
