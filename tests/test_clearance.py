@@ -1,7 +1,7 @@
 """Clearance of cables to the floor and to boxes (explorer.physics.clearance).
 
-Expected values come from the closed-form curves written out here (reference PHYSICS.md §1 and
-§7, docs/physics.md §2-§3), sampled densely and independently of the module, from analytic
+Expected values come from the closed-form curves written out here (docs/physics.md §2 and
+§3), sampled densely and independently of the module, from analytic
 limits and from hand-computed box distances.
 """
 
@@ -38,17 +38,17 @@ def state(l, h, w, ea, x):
 
 
 def brute_curve(a, u, l, h, w, ea, H, V_A, L0, n=N_BRUTE):
-    """World points of the cable from the closed forms of PHYSICS.md §1 and §7, (n, 3)."""
+    """World points of the cable from the closed forms of docs/physics.md §2 and §3, (n, 3)."""
     if w == 0.0 or l == 0.0:
         t = np.linspace(0.0, 1.0, n)
         xi, z = t * l, t * h
     elif math.isinf(ea):
-        # PHYSICS.md §7: z(x) = a [cosh(x / a + asinh s_A) - sqrt(1 + s_A^2)]
+        # docs/physics.md §2: z(x) = a [cosh(x / a + asinh s_A) - sqrt(1 + s_A^2)]
         xi = np.linspace(0.0, l, n)
         aa, sa = H / w, V_A / H
         z = aa * (np.cosh(xi / aa + np.arcsinh(sa)) - np.sqrt(1.0 + sa * sa))
     else:
-        # Irvine's elastic catenary along the unstretched arc p (PHYSICS.md §1)
+        # Irvine's elastic catenary along the unstretched arc p (docs/physics.md §3)
         p = np.linspace(0.0, L0, n)
         v = V_A + w * p
         xi = H * p / ea + H / w * (np.arcsinh(v / H) - np.arcsinh(V_A / H))
@@ -211,7 +211,7 @@ def test_box_distance_hand_values():
 
 def test_curve_point_end_and_closed_form():
     """Expected: the curve reaches the exit (l, h) at t = 1 (the kernels solve for it) and
-    equals the closed form of PHYSICS.md §7 / Irvine, written out here, inside."""
+    equals the closed forms of docs/physics.md §2 / Irvine (§3), written out here, inside."""
     rng = np.random.default_rng(7)
     for kind in ("inextensible", "elastic", "vertical", "straight"):
         for _ in range(20):
@@ -254,7 +254,7 @@ def test_sample_curve_matches_curve_point():
 
 @pytest.mark.parametrize("kind", ["inextensible", "elastic"])
 def test_clearance_monotone_in_chord_tension(kind):
-    """Expected (PHYSICS.md §7): with fixed ends every point rises as the tension grows, so the
+    """Expected (docs/physics.md §9): with fixed ends every point rises as the tension grows, so the
     clearance to the floor and to down-reaching boxes never decreases; checked here on random
     cables, also on the points themselves (heights at fixed xi of the brute-force curve).
 

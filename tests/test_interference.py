@@ -1,7 +1,7 @@
 """Distance between cables' curves (explorer.physics.interference).
 
 Expected values come from a brute force written out here: each curve sampled at 1,000 points
-from the closed-form catenary of reference PHYSICS.md §1 and §7 (not via the module), the
+from the closed-form catenary of docs/physics.md §2 and §9 (not via the module), the
 exclusion spheres applied to the samples, all pairwise distances, then a second sampling of
 1,000 points around the best pair (so the reference's own error is far below the 1 cm
 tolerance); from hand-computed segment-segment distances of straight cables; and from the
@@ -32,7 +32,7 @@ GAP = 0.3
 
 
 def curve_points(a, u, l, h, w, H, V_A, x0=0.0, x1=None, n=N_BRUTE):
-    """World points of an inextensible cable for ``x0 <= xi <= x1``, PHYSICS.md §7, (n, 3).
+    """World points of an inextensible cable for ``x0 <= xi <= x1``, docs/physics.md §2, (n, 3).
 
     z(x) = a [cosh(x / a + asinh s_A) - sqrt(1 + s_A^2)], a = H / w, s_A = V_A / H; the chord
     for w = 0.

@@ -133,7 +133,7 @@ def test_design_that_misses_its_workspace_is_not_sized(tmp_path):
 
 
 def test_motor_figures_follow_the_formulas(tmp_path):
-    """The four-quadrant winch of docs/physics.md §8 (PHYSICS.md §8), recomputed here from
+    """The four-quadrant winch of docs/physics.md §8, recomputed here from
     the trajectory's own solve (the same path, with the platform's inertia): ω_m = -i
     (dL/dt) / r, α_m = -i (d2L/dt2) / r, τ = T r / i + (J_m + J_d / i^2) α_m, the motor's
     torque τ / η where τ ω_m >= 0 and τ η where τ ω_m < 0, P = τ_motor ω_m; drum torque

@@ -24,7 +24,7 @@ def _one(speed, acceleration, tension):
 
 
 def test_lift_reeling_in_under_tension_motors():
-    """A lift (PHYSICS.md §8, hand arithmetic): reeling in at dL/dt = -0.5 m/s and speeding
+    """A lift (docs/physics.md §8, hand arithmetic): reeling in at dL/dt = -0.5 m/s and speeding
     up (d2L/dt2 = -0.2 m/s^2) under T = 1000 N: ω_m = -i v / r = +50 rad/s,
     α_m = +20 rad/s^2, τ = T r / i + J α_m = 10 + 20 J; τ ω_m > 0, so the motor supplies
     τ / η and its power τ_m ω_m is positive."""
@@ -36,7 +36,7 @@ def test_lift_reeling_in_under_tension_motors():
 
 
 def test_lowering_paying_out_under_tension_generates():
-    """A lowering (PHYSICS.md §8, hand arithmetic): paying out at +0.5 m/s while slowing
+    """A lowering (docs/physics.md §8, hand arithmetic): paying out at +0.5 m/s while slowing
     (d2L/dt2 = -0.2 m/s^2) under 1000 N: ω_m = -50 rad/s, α_m = +20 rad/s^2,
     τ = 10 + 20 J > 0; τ ω_m < 0, so the motor generates: it sees τ η, and its power is
     negative."""

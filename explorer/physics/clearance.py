@@ -28,7 +28,7 @@ around ``A`` (walking from ``A``) and its first exit from the sphere around ``B`
 leaves each sphere once, which holds unless the cable dips and comes back within ``radius`` of
 an end (a U far slacker than its attachment radius; then the re-entering part is measured).
 
-Monotonicity (reference PHYSICS.md §7): with fixed ends, every interior point of a catenary
+Monotonicity (docs/physics.md §9): with fixed ends, every interior point of a catenary
 rises as its chord tension ``x`` grows, the curve tending to the chord. So the clearance to the
 floor and to down-reaching boxes is non-decreasing in ``x`` and a clearance demand ``>= c`` is
 a lower bound on ``x`` (:func:`clearance_bound`); the chord (``x -> inf``) is its limit. One

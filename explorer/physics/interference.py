@@ -19,7 +19,7 @@ of a cable is then the arc from its first exit from that sphere (walking from ``
 
 Notes
 -----
-Reference PHYSICS.md §7: the distance between two cables is a 2-D minimisation over the two
+docs/physics.md §9: the distance between two cables is a 2-D minimisation over the two
 curve parameters, started near the closest points of the two chords. Here each step replaces
 both curves by their tangent lines at the current points and moves to the closest points of
 the two tangent *segments* over the measured parameter ranges (the segment-segment closest

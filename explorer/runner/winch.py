@@ -1,7 +1,7 @@
 """Winch arithmetic: drum and motor motion, four-quadrant motor torque, drum winding.
 
-Pure numpy functions of docs/physics.md §8 (the sizing section), after the winch notes of
-``PHYSICS.md`` §8. Arrays broadcast; along a trajectory they are (samples, n_cables).
+Pure numpy functions of the winch notes in docs/physics.md §8 (the sizing section). Arrays
+broadcast; along a trajectory they are (samples, n_cables).
 
 Signs: the drum's speed is positive when it reels the cable in, ω_d = −(dL/dt) / r, with L
 the unstretched length and r the drum radius to the rope axis; α_d = −(d²L/dt²) / r. The
