@@ -387,14 +387,15 @@ def test_interval_lower_bound_is_a_lower_bound():
     over that sub-arc, here the minimum of 2,000 points of the closed-form curve sampled in it
     (which the true minimum can only undercut, so a bound above it is wrong); boxes inside,
     beside and below the cables."""
-    from explorer.physics.clearance import _arc_lower_bound, _box_at, _setup
+    from explorer.physics.clearance import _arc_lower_bound, _box_at
+    from explorer.physics.curve import parametrise
 
     rng = np.random.default_rng(31)
     n_inside = 0
     for i in range(80):
         kind = KINDS[i % len(KINDS)]
         a, u, l, h, w, ea, H, va, L0 = random_cable(rng, kind, 0.05, 1e4)
-        mode, smax, c, sa, ca, _ = _setup(l, h, w, ea, H, va, L0)
+        mode, smax, c, sa, ca, _ = parametrise(l, h, w, ea, H, va, L0)
         pts = brute_curve(a, u, l, h, w, ea, H, va, L0, n=16 * 2000 + 1)
         kappa = w / H if mode != 0 else 0.0
         for b in random_boxes(rng, pts, a[2] - 50.0, 3):

@@ -1,7 +1,7 @@
 """Clearance of a sagging cable to the floor and to axis-aligned box obstacles.
 
-Compiled (numba) scalar geometry for the solver kernels, plus :func:`sample_curve`, a numpy
-convenience for reports and tests.
+Compiled (numba) scalar geometry for the solver kernels, written on the curve parametrisation
+of :mod:`.curve`, plus :func:`sample_curve`, a numpy convenience for reports and tests.
 
 Conventions (docs/physics.md §1-§3): a cable hangs in the vertical plane through its platform
 end ``A = (ax, ay, az)`` [m] and its exit ``B = A + l (ux, uy, 0) + h e_z``; in that plane
@@ -56,6 +56,17 @@ import numba
 import numpy as np
 
 from .catenary import cable_kernel
+from .curve import (
+    CHORD,
+    ELASTIC,
+    INEXTENSIBLE,
+    curve_point,
+    evaluate,
+    exit_a,
+    exit_b,
+    parametrise,
+    vertex,
+)
 from .elastic import elastic_kernel
 
 __all__ = [
@@ -91,17 +102,6 @@ ALL_BOXES = np.int64(0)
 DOWN_REACHING = np.int64(1)
 OVERHANGING = np.int64(2)
 
-# curve parametrisations used inside the module (not part of the API), numpy integers for the
-# reason given at ALL_BOXES
-_CHORD = np.int64(0)          # arc length s along the chord, 0 <= s <= c
-_INEXTENSIBLE = np.int64(1)   # horizontal distance xi, 0 <= xi <= l
-_ELASTIC = np.int64(2)        # unstretched arc length p, 0 <= p <= L0
-
-# sphere crossings: Newton stops when its step is below this fraction of the radius; the
-# point returned is then off by about the step squared over the radius (1e-8 radius), far
-# inside the 1 mm promised
-_CROSSING_RTOL = 1e-4
-_MAX_CROSSING_ITERATIONS = 60
 # box distances: coarse samples along the measured arc, Brent's minimiser around the best one,
 # then in every interval whose lower bound could beat the best value by more than
 # _REFINE_MARGIN [m]; the minimiser stops at _MINIMISER_TOL [m] of arc
@@ -116,225 +116,6 @@ _MAX_BOUND_ITERATIONS = 200
 _WINDOW_SAMPLES = 32
 
 _INV_PHI = 0.6180339887498949   # (sqrt(5) - 1) / 2
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca):
-    """Point and tangent ``(xi, zeta, dxi/ds, dzeta/ds)`` at parameter ``s`` of a cable.
-
-    ``sa = V_A / H`` and ``ca = sqrt(1 + sa**2)`` are precomputed by the caller.
-    """
-    if mode == _CHORD:
-        return s * l / c, s * h / c, l / c, h / c
-    if mode == _INEXTENSIBLE:
-        # z = a [cosh(xi/a + q0) - cosh(q0)] = 2 a sinh(u) sinh(u + q0), u = xi / (2a),
-        # sinh(q0) = sa: no cancellation for a taut cable (a >> l)
-        a = H / w
-        u = s / (2.0 * a)
-        su = math.sinh(u)
-        cu = math.sqrt(1.0 + su * su)
-        z = 2.0 * a * su * (su * ca + cu * sa)
-        slope = 2.0 * su * cu * ca + (1.0 + 2.0 * su * su) * sa   # sinh(2u + q0)
-        return s, z, 1.0, slope
-    # Irvine's elastic catenary at unstretched arc length p = s from A (docs/physics.md §3):
-    # asinh(b) - asinh(a) = log1p(d (P_a + P_b) / ((r_a + r_b) P_a)), P = v + sqrt(1 + v^2)
-    # computed without cancellation, d = b - a = w p / H; sqrt(1+b^2) - sqrt(1+a^2) =
-    # d (a + b) / (r_a + r_b)
-    v = V_A + w * s
-    b = v / H
-    rb = math.sqrt(1.0 + b * b)
-    pa = sa + ca if sa >= 0.0 else 1.0 / (ca - sa)
-    pb = b + rb if b >= 0.0 else 1.0 / (rb - b)
-    d = w * s / H
-    xi = H * s / ea + (H / w) * math.log1p(d * (pa + pb) / ((ca + rb) * pa))
-    zeta = (V_A * s + 0.5 * w * s * s) / ea + s * (sa + b) / (ca + rb)
-    return xi, zeta, H / ea + 1.0 / rb, v / ea + b / rb
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _setup(l, h, w, ea, H, V_A, L0):
-    """Parametrisation of a cable: ``(mode, s_max, c, sa, ca, s_vertex)``.
-
-    ``s_vertex`` is the parameter of the lowest point (the vertex of a U, else the lower end).
-    """
-    c = math.sqrt(l * l + h * h)
-    if w == 0.0 or l == 0.0:
-        return _CHORD, c, c, 0.0, 1.0, (0.0 if h >= 0.0 else c)
-    sa = V_A / H
-    ca = math.sqrt(1.0 + sa * sa)
-    if not math.isfinite(ea):
-        sv = 0.0
-        if sa < 0.0:
-            sv = min(-(H / w) * math.asinh(sa), l)   # docs/physics.md §2, lowest point
-        return _INEXTENSIBLE, l, c, sa, ca, sv
-    sv = min(max(-V_A / w, 0.0), L0)                  # where V(p) = V_A + w p changes sign
-    return _ELASTIC, L0, c, sa, ca, sv
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
-    """In-plane point ``(xi, zeta)`` [m] of the lowest point, at parameter ``sv``."""
-    if sv == 0.0:
-        return 0.0, 0.0
-    if sv == smax:
-        return l, h
-    xv, zv, _, _ = _eval(sv, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    return xv, zv
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _crossing(ex, ez, radius, s_in, s_out, s0, mode, l, h, w, ea, H, V_A, c, sa, ca):
-    """Where the cable crosses the sphere of ``radius`` [m] around ``(ex, ez)``.
-
-    ``s_in`` lies inside the sphere, ``s_out`` outside; safeguarded Newton from ``s0`` on
-    ``g(s) = |P(s) - E|**2 - radius**2``, keeping the bracket. Returns ``(s, xi, zeta)``; the
-    point is the last evaluated one moved along its tangent by the last Newton step, accepted
-    once that step is below ``_CROSSING_RTOL radius`` (its error is then of the order of the
-    step squared over the radius).
-    """
-    r2 = radius * radius
-    tol = _CROSSING_RTOL * radius
-    s = s0
-    lo = min(s_in, s_out)
-    hi = max(s_in, s_out)
-    if not (lo < s < hi):
-        s = 0.5 * (s_in + s_out)
-    xi = 0.0
-    ze = 0.0
-    for _ in range(_MAX_CROSSING_ITERATIONS):
-        xi, ze, dxi, dze = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
-        dx = xi - ex
-        dz = ze - ez
-        g = dx * dx + dz * dz - r2
-        gp = 2.0 * (dx * dxi + dz * dze)
-        if g < 0.0:
-            s_in = s
-        else:
-            s_out = s
-        lo = min(s_in, s_out)
-        hi = max(s_in, s_out)
-        step = -g / gp if gp != 0.0 else math.inf
-        if lo <= s + step <= hi:
-            if abs(step) <= tol:
-                return s + step, xi + step * dxi, ze + step * dze
-            s = s + step
-        else:
-            s = 0.5 * (lo + hi)
-            if hi - lo <= tol:
-                break
-    return s, xi, ze
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _end_guess(radius, at_b, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
-    """Parameter offset from an end to its tangent line's crossing of the end's sphere."""
-    if at_b:
-        t = _eval(smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
-        return -radius / math.sqrt(t[2] * t[2] + t[3] * t[3])
-    if mode == _INEXTENSIBLE:
-        # the tangent (1, s_A) at A meets the sphere at xi0 = radius / ca; one Newton step on
-        # the osculating parabola zeta = s_A xi + (w ca / 2H) xi**2 corrects it to second
-        # order, so that the first evaluation usually lands within _CROSSING_RTOL
-        x0 = radius / ca
-        k = 0.5 * w * ca / H
-        z0 = sa * x0 + k * x0 * x0
-        g = x0 * x0 + z0 * z0 - radius * radius
-        gp = 2.0 * (x0 + z0 * (sa + 2.0 * k * x0))
-        return x0 - g / gp if gp > 0.0 else x0
-    if mode == _ELASTIC:
-        return radius / math.hypot(H / ea + 1.0 / ca, V_A / ea + sa / ca)
-    return radius
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
-    """First point (from A) outside the sphere around A: ``(s, xi, zeta)``.
-
-    ``s = smax`` when there is none (the cable from its vertex on is treated as exempt).
-    """
-    r2 = radius * radius
-    if r2 == 0.0:
-        return 0.0, 0.0, 0.0
-    if mode == _CHORD:
-        if c <= radius:
-            return smax, l, h
-        return radius, radius * l / c, radius * h / c
-    if sv > 0.0 and dva2 >= r2:
-        # the descending part [0, sv] moves away from A monotonically
-        s0 = _end_guess(radius, np.bool_(False), smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
-        return _crossing(0.0, 0.0, radius, 0.0, sv, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    if c <= radius:
-        return smax, l, h
-    s0 = -1.0
-    if sv == 0.0:
-        s0 = _end_guess(radius, np.bool_(False), smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    return _crossing(0.0, 0.0, radius, sv, smax, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca):
-    """First point (from B) outside the sphere around B: ``(s, xi, zeta)``; ``s = 0`` if none."""
-    r2 = radius * radius
-    if r2 == 0.0:
-        return smax, l, h
-    if mode == _CHORD:
-        if c <= radius:
-            return 0.0, 0.0, 0.0
-        return c - radius, (c - radius) * l / c, (c - radius) * h / c
-    if sv < smax and dvb2 >= r2:
-        # the ascending part [sv, smax] moves away from B monotonically (walking from B)
-        s0 = smax + _end_guess(radius, np.bool_(True), smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
-        return _crossing(l, h, radius, smax, sv, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    if c <= radius:
-        return 0.0, 0.0, 0.0
-    s0 = -1.0
-    if sv == smax:
-        s0 = smax + _end_guess(radius, np.bool_(True), smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    return _crossing(l, h, radius, sv, 0.0, s0, mode, l, h, w, ea, H, V_A, c, sa, ca)
-
-
-@numba.njit(cache=True, error_model="numpy")
-def curve_point(t, l, h, w, ea, H, V_A, L0):
-    """Point of a cable in its vertical plane at the parameter ``t``.
-
-    Parameters
-    ----------
-    t : float
-        Curve parameter [-], 0 at A, 1 at B: ``xi = t l`` for an inextensible catenary, the
-        unstretched arc length ``t L0`` for an elastic one, ``t`` of the chord for a straight
-        (``w == 0``) or vertical (``l == 0``) cable.
-    l, h : float
-        Span [m] (>= 0) and rise [m].
-    w : float
-        Weight per unstretched length [N/m] (0: massless straight cable).
-    ea : float
-        Axial stiffness [N] (``inf``: inextensible).
-    H, V_A : float
-        Horizontal tension and vertical pull on the platform [N] (unused for the chord).
-    L0 : float
-        Unstretched length [m] (used by the elastic cable only).
-
-    Returns
-    -------
-    xi : float
-        Horizontal distance from A towards B [m].
-    zeta : float
-        Height above A [m].
-
-    Notes
-    -----
-    Inextensible (docs/physics.md §2): ``z(xi) = a [cosh(xi/a + q0) - cosh(q0)]``,
-    ``a = H / w``, ``sinh(q0) = V_A / H``, evaluated as ``2 a sinh(u) sinh(u + q0)`` with
-    ``u = xi / (2a)``, which keeps a taut cable's small sag to full precision. Elastic
-    (Irvine, docs/physics.md §3): ``xi(p) = H p / EA + (H/w)[asinh((V_A + w p)/H) -
-    asinh(V_A/H)]``, ``zeta(p) = (V_A p + w p**2 / 2)/EA + (H/w)[sqrt(1 + ((V_A + w p)/H)**2)
-    - sqrt(1 + (V_A/H)**2)]``, with both differences rewritten without cancellation.
-    """
-    mode, smax, c, sa, ca, _ = _setup(l, h, w, ea, H, V_A, L0)
-    if mode == _CHORD:
-        return t * l, t * h
-    r = _eval(t * smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    return r[0], r[1]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -375,7 +156,7 @@ def _box_at(s, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca):
     ``bx`` is the tuple ``(min_x, min_y, min_z, max_x, max_y, max_z, down)`` [m], ``down``
     1.0 for a down-reaching box (a tuple, not an array: no allocation).
     """
-    xi, ze, dxi, dze = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    xi, ze, dxi, dze = evaluate(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
     px = ax + xi * ux
     py = ay + xi * uy
     pz = az + ze
@@ -568,7 +349,7 @@ def _mid_crossings(t, sv, zv, mode, l, h, w, H, c, sa, ca):
     """
     if t <= zv:
         return 1.0, 0.0
-    if mode == _CHORD:
+    if mode == CHORD:
         if h == 0.0:
             return 0.0, c                # level and below t (t > zv = 0)
         s = t * c / h
@@ -610,7 +391,7 @@ def _roof_min(s1, s2, best, kappa, ax, ay, az, ux, uy, bx, sv, zv, mode, l, h, w
     if hi < s2:
         best = min(best, _brent(hi, s2, _MINIMISER_TOL, ax, ay, az, ux, uy, dn, mode, l, h,
                                 w, ea, H, V_A, c, sa, ca))
-    if mode == _CHORD:
+    if mode == CHORD:
         return min(best, _brent(lo, hi, _MINIMISER_TOL, ax, ay, az, ux, uy, up, mode, l, h, w,
                                 ea, H, V_A, c, sa, ca))
     # the part below the mid-height (xi = s) reaches the box's z range: its plan segment's
@@ -692,8 +473,8 @@ def _far_where_near(ax, ay, az, bx_, by_, box, down, best, plan, sv, zv, smax, m
         return True, 0.0, 0.0
     s0 = t0 * smax
     s1 = t1 * smax
-    z0 = _eval(s0, mode, l, h, w, ea, H, V_A, c, sa, ca)[1]
-    z1 = _eval(s1, mode, l, h, w, ea, H, V_A, c, sa, ca)[1]
+    z0 = evaluate(s0, mode, l, h, w, ea, H, V_A, c, sa, ca)[1]
+    z1 = evaluate(s1, mode, l, h, w, ea, H, V_A, c, sa, ca)[1]
     zlo = min(z0, z1)
     if s0 <= sv <= s1:
         zlo = min(zlo, zv)
@@ -756,12 +537,12 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
     one) coarse samples and Brent refinement around the best sample and in every interval whose
     lower bound could beat the best value.
     """
-    mode, smax, c, sa, ca, sv = _setup(l, h, w, ea, H, V_A, L0)
+    mode, smax, c, sa, ca, sv = parametrise(l, h, w, ea, H, V_A, L0)
     r2 = radius * radius
     best = math.inf
     if c == 0.0:
         return best
-    xv, zv = _vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    xv, zv = vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
     dva2 = xv * xv + zv * zv
     dvb2 = (l - xv) * (l - xv) + (h - zv) * (h - zv)
     if selection != 2 and math.isfinite(floor):
@@ -770,12 +551,12 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
         elif dva2 < r2 and dvb2 < r2:
             return math.inf              # [0, sv] lies in A's sphere, [sv, smax] in B's
         elif dva2 < r2:
-            s1, x1, z1 = _exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+            s1, x1, z1 = exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
             if s1 >= smax or (l - x1) * (l - x1) + (h - z1) * (h - z1) < r2:
                 return math.inf
             best = az + z1 - floor
         else:
-            s2, x2, z2 = _exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+            s2, x2, z2 = exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
             if s2 <= 0.0 or x2 * x2 + z2 * z2 < r2:
                 return math.inf
             best = az + z2 - floor
@@ -794,7 +575,7 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
     s1 = -1.0
     s2 = -1.0
     # the largest curvature of a catenary is 1 / a = w / H, at its vertex (elastic: less)
-    kappa = w / H if mode != _CHORD else 0.0
+    kappa = w / H if mode != CHORD else 0.0
     for k in range(nbox):
         down = boxes[k, 2] <= floor
         if (selection == 1 and not down) or (selection == 2 and down):
@@ -815,15 +596,15 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
         if gap > 0.0 and gap >= best:
             continue                     # every point of the cable is farther than best
         near0, near1 = 0.0, smax
-        if mode != _ELASTIC and math.isfinite(best):
+        if mode != ELASTIC and math.isfinite(best):
             far, near0, near1 = _far_where_near(ax, ay, az, bx_, by_, boxes[k], down, best,
                                                 plan, sv, zv, smax, mode, l, h, w, ea, H, V_A,
                                                 c, sa, ca)
             if far:
                 continue
         if s1 < 0.0:
-            s1 = _exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
-            s2 = _exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+            s1 = exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
+            s2 = exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
             if s1 >= s2:
                 return math.inf
         bx = (boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3], boxes[k, 4], boxes[k, 5],
@@ -837,7 +618,7 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
             # convex along the cable (module notes): one unimodal search finds its minimum
             best = min(best, _brent(arc0, arc1, _MINIMISER_TOL, ax, ay, az, ux, uy, bx, mode,
                                     l, h, w, ea, H, V_A, c, sa, ca))
-        elif mode != _ELASTIC:
+        elif mode != ELASTIC:
             best = _roof_min(arc0, arc1, best, kappa, ax, ay, az, ux, uy, bx, sv, zv, mode, l,
                              h, w, ea, H, V_A, c, sa, ca)
         else:
@@ -1021,8 +802,8 @@ def window_empty(ax, ay, az, ux, uy, l, h, w, ea, c, radius, b0, b1, b2, b3, b4,
         py = ay + xi * uy
         if not (b0 <= px <= b3 and b1 <= py <= b4):
             continue
-        z1 = az + _eval(xi, _INEXTENSIBLE, l, h, w, ea, r1.H, r1.V_A, 0.0, s1, c1)[1]
-        z2 = az + _eval(xi, _INEXTENSIBLE, l, h, w, ea, r2.H, r2.V_A, 0.0, s2, c2)[1]
+        z1 = az + evaluate(xi, INEXTENSIBLE, l, h, w, ea, r1.H, r1.V_A, 0.0, s1, c1)[1]
+        z2 = az + evaluate(xi, INEXTENSIBLE, l, h, w, ea, r2.H, r2.V_A, 0.0, s2, c2)[1]
         if b2 - c < min(z1, z2) and max(z1, z2) < b5 + c:
             return True
     return False

@@ -9,7 +9,7 @@ through ``A_i`` and its exit ``B_i = A_i + l[i] (ux[i], uy[i], 0) + h[i] e_z``; 
 the weight per unstretched length (0: straight), ``ea`` [N] the axial stiffness (``inf``:
 inextensible), ``H``, ``V_A`` [N] and ``L0`` [m] the cable's state (horizontal tension,
 vertical pull on the platform, unstretched length), as returned by the cable kernels. The
-curves are parametrised by :mod:`explorer.physics.clearance`'s ``_setup`` and ``_eval``.
+curves are parametrised by :mod:`explorer.physics.curve`'s ``parametrise`` and ``evaluate``.
 
 Exclusion sphere: when two cables' platform attachments lie within ``gap`` [m] of each other
 (always for a point mass, whose cables all start at the same point, and for the cables of a
@@ -45,7 +45,7 @@ import math
 import numba
 import numpy as np
 
-from .clearance import _CHORD, _ELASTIC, _INEXTENSIBLE, _eval, _exit_a, _setup, _vertex
+from .curve import CHORD, ELASTIC, INEXTENSIBLE, evaluate, exit_a, parametrise, vertex
 
 __all__ = ["cables_gap", "cables_gap_work_size", "pair_gap"]
 
@@ -94,7 +94,7 @@ def _closest_on_box(rx, ry, rz, dx, dy, dz, ex, ey, ez, s_lo, s_hi, t_lo, t_hi):
 def _point(s, cab):
     """World point and world tangent ``(x, y, z, tx, ty, tz)`` of cable ``cab`` at ``s``."""
     ax, ay, az, ux, uy, mode, l, h, w, ea, H, V_A, c, sa, ca = cab
-    xi, ze, dxi, dze = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    xi, ze, dxi, dze = evaluate(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
     return ax + xi * ux, ay + xi * uy, az + ze, dxi * ux, dxi * uy, dze
 
 
@@ -140,7 +140,7 @@ def _descend(s, t, s_lo, s_hi, t_lo, t_hi, ci, cj):
 @numba.njit(cache=True, error_model="numpy")
 def _cable(i, px, py, pz, arm, ux, uy, l, h, w, ea, H, V_A, L0):
     """Cable ``i``'s curve ``(cab, smax, sv)``: ``cab`` the tuple :func:`_point` reads."""
-    mode, smax, c, sa, ca, sv = _setup(l[i], h[i], w[i], ea[i], H[i], V_A[i], L0[i])
+    mode, smax, c, sa, ca, sv = parametrise(l[i], h[i], w[i], ea[i], H[i], V_A[i], L0[i])
     cab = (px + arm[i, 0], py + arm[i, 1], pz + arm[i, 2], ux[i], uy[i], mode, l[i], h[i], w[i],
            ea[i], H[i], V_A[i], c, sa, ca)
     return cab, smax, sv
@@ -152,8 +152,8 @@ def _arc_start(radius, cab, smax, sv):
     ax, ay, az, ux, uy, mode, l, h, w, ea, H, V_A, c, sa, ca = cab
     if radius <= 0.0:
         return 0.0
-    xv, zv = _vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    return _exit_a(radius, sv, xv * xv + zv * zv, smax, mode, l, h, w, ea, H, V_A, c, sa,
+    xv, zv = vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    return exit_a(radius, sv, xv * xv + zv * zv, smax, mode, l, h, w, ea, H, V_A, c, sa,
                    ca)[0]
 
 
@@ -161,18 +161,18 @@ def _arc_start(radius, cab, smax, sv):
 def _depth(cab, smax):
     """Largest depth [m] of the curve below its chord, plus its end's miss of ``B``."""
     ax, ay, az, ux, uy, mode, l, h, w, ea, H, V_A, c, sa, ca = cab
-    if mode == _CHORD:
+    if mode == CHORD:
         return 0.0
     k = h / l                              # the chord's slope
-    if mode == _INEXTENSIBLE:
+    if mode == INEXTENSIBLE:
         # inextensible: slope sinh(xi / a + q0) = k at xi = a (asinh k - asinh sa)
         s = (H / w) * (math.asinh(k) - math.asinh(sa))
     else:
         # elastic: slope V(p) / H = k at p = (k H - V_A) / w
         s = (k * H - V_A) / w
     s = min(max(s, 0.0), smax)
-    xi, ze, _, _ = _eval(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    xe, zee, _, _ = _eval(smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    xi, ze, _, _ = evaluate(s, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    xe, zee, _, _ = evaluate(smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
     return max(k * xi - ze, 0.0) + math.hypot(xe - l, zee - h)
 
 
@@ -360,7 +360,7 @@ def _plane_gap(x, y, cab):
     dy = y - cab[1]
     along = dx * cab[3] + dy * cab[4]
     across = -dx * cab[4] + dy * cab[3]
-    excess = max(-along, along - cab[6], 0.0) if cab[5] != _ELASTIC else 0.0
+    excess = max(-along, along - cab[6], 0.0) if cab[5] != ELASTIC else 0.0
     return math.sqrt(across * across + excess * excess)
 
 
@@ -374,7 +374,7 @@ def _line_bound(ci, cj, dep_i, dep_j):
     apart. Much tighter than the segments' distance less both depths when the normal is
     nearly horizontal; ``-inf`` for nearly parallel chords.
     """
-    if ci[5] == _ELASTIC or cj[5] == _ELASTIC:
+    if ci[5] == ELASTIC or cj[5] == ELASTIC:
         return -math.inf                 # an elastic curve's end misses its exit slightly
     ax, ay, az = ci[0], ci[1], ci[2]
     bx, by, bz = cj[0], cj[1], cj[2]
