@@ -69,6 +69,7 @@ from ._intervals import cable_interval, lower_end
 from ._limits import limit_at_optimum, limit_of_certificate, limit_of_violation
 from ._min_max import epigraph, min_max_bracket
 from ._newton import (
+    MID_RANGE,
     MIN_MAX,
     MIN_NORM,
     MIN_VARIANCE,
@@ -80,6 +81,7 @@ from ._newton import (
     newton,
     residual,
     stiffness,
+    straight_start,
 )
 from ._phase_one import phase_one
 from ._work import (
@@ -681,8 +683,15 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         for k in range(n):
             nu[k] = 0.0
         first = objective if objective != MIN_MAX else MIN_VARIANCE
-        newton(x, l, h, zero_w, straight_ea, A, B, W_hefty, first, mid, lo, hi, np.bool_(False),
-               np.int64(1), ws)
+        # the straight problem in closed form for a point mass, min-variance or min-norm.
+        # Elsewhere it is right too (tests/test_straight_start.py), but the paths after it
+        # are not all smooth in their start: its round-off (1e-15) moved 2 of 1,000 rigid
+        # mid-range poses, and on random 6-cable robots flipped 36 of 100,000 mid-range
+        # poses and moved 40 min-max largest tensions by up to 16 %; those keep newton's step
+        if (rigid or objective == MIN_MAX or first == MID_RANGE
+                or not straight_start(x, l, h, chord, A, B, W_hefty, first, mid, ws)):
+            newton(x, l, h, zero_w, straight_ea, A, B, W_hefty, first, mid, lo, hi,
+                   np.bool_(False), np.int64(1), ws)
         # a cable the straight problem leaves slack or pushing starts taut enough that its
         # sag stays a fraction of its chord (beta <= 1/2), and never below its lower bound;
         # the straight problem's multipliers are the first estimate of the catenary's

@@ -33,7 +33,7 @@ from .tolerances import (
 __all__ = ["MID_RANGE", "MIN_MAX", "MIN_NORM", "MIN_VARIANCE", "barrier", "bounds_met",
            "evaluate", "hessian", "in_box", "inextensible", "jacobian", "lin_solve", "newton",
            "objective_value", "residual", "residual_l1", "schur_solve", "stiffness",
-           "to_boundary", "trial_point"]
+           "straight_start", "to_boundary", "trial_point"]
 
 # objective codes of the kernel (names in explorer.solvers.tension.OBJECTIVES)
 MIN_VARIANCE = 0
@@ -424,6 +424,145 @@ def newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, bounded, max_iter, w
                     continue
                 return True, it + 1
     return False, max_iter
+
+
+@numba.njit(cache=True, error_model="numpy")
+def straight_start(x, l, h, chord, A, B, W, objective, mid, ws):
+    """Take the straight-line problem's Newton step from ``x = 1`` in closed form.
+
+    What :func:`newton` gives for massless straight cables (``w = 0``), ``max_iter = 1``,
+    unbounded, from ``x = 1`` and ``nu = 0``, without its two cable evaluations and its
+    general KKT solve: the problem is an equality-constrained quadratic programme (the
+    cables' pulls are linear in ``x``: ``H = alpha x``, ``V = (h / c) x``), so that step
+    ends at its minimiser ``x*`` (up to round-off) with its multipliers ``nu``, unless it is
+    shortened to keep every ``x`` above a tenth of its start. With ``J = A + B diag(h / c)``
+    (n, m) and ``M = J E J^T`` (n, n, positive definite when ``J`` has full rank):
+
+    - min-norm (``f = sum (H^2 + V^2) = sum D x^2``, ``D = alpha^2 + (h/c)^2``) and
+      mid-range (``f = sum (x - mid)^2``, ``D = 1``): ``E = D^-1``, ``M mu = W - J x0``,
+      ``x* = x0 + E J^T mu`` (``x0`` 0 or ``mid``), ``nu = -2 mu``;
+    - min-variance (``f = (1/m) sum (H - Hbar)^2``), in ``H``: ``E = diag(alpha^-2)``,
+      ``g = J alpha^-1``, ``H = t + (J^T lam) / alpha`` with ``lam = M^-1 W - t M^-1 g`` and
+      ``t = g . M^-1 W / g . M^-1 g`` (the mean tension), ``x* = H / alpha``,
+      ``nu = -(2/m) lam``.
+
+    Writes ``x`` and ``ws.nu``; uses ``J``, ``K``, ``r``, ``c``, ``d`` and ``grad`` as work
+    space. Returns False, with ``x`` and ``nu`` unchanged, where a chord is zero, a cable is
+    vertical (min-variance), or ``M`` is not safely positive definite: the caller then runs
+    :func:`newton` (tests/test_solver.py checks the two agree).
+    """
+    _, c, J, _, grad, K, r, d, nu, _, _, _, _ = ws
+    n, m = A.shape
+    t = 0.0
+    for i in range(m):
+        ch = chord[i]
+        if not (ch > 0.0):
+            return False
+        alpha = l[i] / ch
+        dv = h[i] / ch
+        for k in range(n):
+            J[k, i] = A[k, i] + B[k, i] * dv
+        if objective == MIN_VARIANCE:
+            if not (alpha > 0.0):
+                return False
+            d[i] = 1.0 / (alpha * alpha)
+        elif objective == MIN_NORM:
+            d[i] = 1.0 / (alpha * alpha + dv * dv)
+        else:
+            d[i] = 1.0
+        grad[i] = alpha
+    for k in range(n):
+        bk = W[k]
+        gk = 0.0
+        for i in range(m):
+            if objective == MIN_VARIANCE:
+                gk += J[k, i] / grad[i]
+            elif objective != MIN_NORM:
+                bk -= J[k, i] * mid[i]
+        r[k] = bk
+        r[n + k] = gk
+        c[k] = gk
+        for j in range(k + 1):
+            v = 0.0
+            for i in range(m):
+                v += J[k, i] * J[j, i] * d[i]
+            K[k, j] = v
+    if not _ldl(K, n):
+        return False
+    _ldl_solve(K, r, np.int64(0), n)
+    if objective == MIN_VARIANCE:
+        _ldl_solve(K, r, n, n)
+        num = 0.0
+        den = 0.0
+        for k in range(n):
+            num += c[k] * r[k]
+            den += c[k] * r[n + k]
+        if not (den > 0.0):
+            return False
+        t = num / den
+        for k in range(n):
+            r[k] -= t * r[n + k]             # lam
+    # x* and the step from x = 1, shortened as newton's unbounded step is
+    tt = 1.0
+    for i in range(m):
+        v = 0.0
+        for k in range(n):
+            v += J[k, i] * r[k]
+        if objective == MIN_VARIANCE:
+            xi = (t + v / grad[i]) / grad[i]
+        elif objective == MIN_NORM:
+            xi = d[i] * v
+        else:
+            xi = mid[i] + v
+        step = xi - 1.0
+        d[i] = step
+        if 1.0 + step < 0.1:
+            tt = min(tt, 0.9 / (-step))
+    scale = -2.0 / m if objective == MIN_VARIANCE else -2.0
+    for k in range(n):
+        nu[k] = scale * r[k]
+    for i in range(m):
+        x[i] = 1.0 + tt * d[i]
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _ldl(K, n):
+    """LDL^T of the symmetric positive definite ``K[:n, :n]`` (its lower triangle), in place.
+
+    ``K[k, k]`` becomes ``D_k``, ``K[k, j < k]`` the unit lower factor. False where a pivot
+    is not safely positive (below 1e-14 of its diagonal entry, or NaN).
+    """
+    for k in range(n):
+        for j in range(k):
+            v = K[k, j]
+            for q in range(j):
+                v -= K[k, q] * K[j, q] * K[q, q]
+            K[k, j] = v / K[j, j]
+        v = K[k, k]
+        for q in range(k):
+            v -= K[k, q] * K[k, q] * K[q, q]
+        if not (v > 1e-14 * K[k, k]):
+            return False
+        K[k, k] = v
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _ldl_solve(K, y, o, n):
+    """Solve ``(L D L^T) z = y[o:o + n]`` in place, the factor from :func:`_ldl`."""
+    for k in range(n):
+        v = y[o + k]
+        for j in range(k):
+            v -= K[k, j] * y[o + j]
+        y[o + k] = v
+    for k in range(n):
+        y[o + k] /= K[k, k]
+    for k in range(n - 1, -1, -1):
+        v = y[o + k]
+        for j in range(k + 1, n):
+            v -= K[j, k] * y[o + j]
+        y[o + k] = v
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
