@@ -45,6 +45,8 @@ ELASTIC = np.int64(2)        # unstretched arc length p, 0 <= p <= L0
 # inside the 1 mm promised
 _CROSSING_RTOL = 1e-4
 _MAX_CROSSING_ITERATIONS = 60
+# below this |u| = xi w / (2 H) the inextensible curve's sinh(u) is its Taylor series
+_SERIES_U = 0.05
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -60,7 +62,13 @@ def evaluate(s, mode, l, h, w, ea, H, V_A, c, sa, ca):
         # sinh(q0) = sa: no cancellation for a taut cable (a >> l)
         a = H / w
         u = s / (2.0 * a)
-        su = math.sinh(u)
+        if abs(u) < _SERIES_U:
+            # sinh's Taylor series to u**7: the first omitted term, u**9 / 9!, is below
+            # 1e-17 u here, and the series costs a fraction of the library's sinh
+            u2 = u * u
+            su = u * (1.0 + u2 / 6.0 * (1.0 + u2 / 20.0 * (1.0 + u2 / 42.0)))
+        else:
+            su = math.sinh(u)
         cu = math.sqrt(1.0 + su * su)
         z = 2.0 * a * su * (su * ca + cu * sa)
         slope = 2.0 * su * cu * ca + (1.0 + 2.0 * su * su) * sa   # sinh(2u + q0)
