@@ -8,6 +8,8 @@ programme, which the closed form (docs/physics.md §5) must reproduce to round-o
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -88,6 +90,25 @@ def test_eight_cable_rigid_robot(objective):
     is right there too, though the kernel keeps newton's step for a rigid platform."""
     robot = load_robot(ROOT / "configs" / "field_robot_8_cable_crossed.yaml")
     assert _compare(robot, rigid_poses(100), objective) == 100
+
+
+def test_rank_deficient_rows_fall_back():
+    """Exits in one vertical plane with the platform (every cable's plan direction along x)
+    leave the y row of J zero: M is singular, the factorisation refuses it, and x and nu
+    are left as they were (the fallback after work has begun)."""
+    robot = load_robot(ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml")
+    exits = robot.exit_points.copy()
+    exits[:, 1] = 45.0
+    flat = replace(robot, exit_points=exits)
+    l, h, chord, A, B, W = _rows(flat, np.array([40.0, 45.0, 5.0]))
+    assert np.all(A[1] == 0.0)
+    for objective in OBJECTIVES:
+        ws = allocate(4, 3)
+        ws[8][:] = [7.0, 8.0, 9.0]
+        x = np.ones(4)
+        assert not straight_start(x, l, h, chord, A, B, W, np.int64(objective),
+                                  np.full(4, 500.0), ws)
+        assert np.all(x == 1.0) and list(ws[8]) == [7.0, 8.0, 9.0]
 
 
 def test_vertical_cable_falls_back():

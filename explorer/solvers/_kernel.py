@@ -685,7 +685,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
         first = objective if objective != MIN_MAX else MIN_VARIANCE
         # the straight problem in closed form for a point mass, min-variance or min-norm.
         # Elsewhere it is right too (tests/test_straight_start.py), but the paths after it
-        # are not all smooth in their start: its round-off (1e-15) moved 2 of 1,000 rigid
+        # are not all smooth in their start: its round-off (1e-14) moved 2 of 1,000 rigid
         # mid-range poses, and on random 6-cable robots flipped 36 of 100,000 mid-range
         # poses and moved 40 min-max largest tensions by up to 16 %; those keep newton's step
         if (rigid or objective == MIN_MAX or first == MID_RANGE

@@ -449,7 +449,7 @@ def straight_start(x, l, h, chord, A, B, W, objective, mid, ws):
     Writes ``x`` and ``ws.nu``; uses ``J``, ``K``, ``r``, ``c``, ``d`` and ``grad`` as work
     space. Returns False, with ``x`` and ``nu`` unchanged, where a chord is zero, a cable is
     vertical (min-variance), or ``M`` is not safely positive definite: the caller then runs
-    :func:`newton` (tests/test_solver.py checks the two agree).
+    :func:`newton` (tests/test_straight_start.py checks the two agree).
     """
     _, c, J, _, grad, K, r, d, nu, _, _, _, _ = ws
     n, m = A.shape
