@@ -1,7 +1,8 @@
 """The repository's own references point into the repository (issue 10).
 
 Expected: no text file of the product (code, tests, documents, robot files, studies) cites the
-team's notebook outside the repository (``PHYSICS.md``, ``../shared``), and every
+team's notebook outside the repository (its file name, or the sibling folder that holds it),
+and every
 ``docs/physics.md §N`` names a section that docs/physics.md has (its ``## §N`` headings).
 """
 
@@ -26,7 +27,8 @@ def _texts():
 
 def test_no_reference_leaves_the_repository():
     """No product file names the notebook outside the repository (this file excepted)."""
-    outside = re.compile(r"PHYSICS\.md|\.\./shared")
+    # spelt in two pieces, so that this file does not cite what it looks for
+    outside = re.compile("PHYSICS" + r"\.md|\.\./" + "shared")
     found = [
         f"{file.relative_to(ROOT)}:{text[: m.start()].count(chr(10)) + 1}"
         for file, text in _texts()
