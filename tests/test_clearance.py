@@ -12,6 +12,7 @@ import pytest
 
 from explorer.physics.catenary import cable_kernel
 from explorer.physics.clearance import (
+    _MINIMISER_TOL,
     BEYOND_X_HI,
     CHORD_BLOCKED,
     CLEAR,
@@ -282,9 +283,9 @@ def test_clearance_monotone_in_chord_tension(kind):
             H, va, L0 = state(l, h, w, ea, x)
             got = cable_clearance(a[0], a[1], a[2], u[0], u[1], l, h, w, ea, H, va, L0, floor,
                                   0.0, boxes, 1)
-            # box distances are refined to 1e-8 m of arc (Brent): a kink's value
-            # carries that much noise
-            assert got >= prev_box - 1e-7, (x, got, prev_box)
+            # a box distance is within 2 _MINIMISER_TOL (5e-7 m) of its least value
+            # (Brent's stop, physics.clearance): a kink's value carries that much noise
+            assert got >= prev_box - 2.0 * _MINIMISER_TOL, (x, got, prev_box)
             prev_box = got
             got = cable_clearance(a[0], a[1], a[2], u[0], u[1], l, h, w, ea, H, va, L0, floor,
                                   radius, NO_BOXES, 1)

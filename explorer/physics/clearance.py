@@ -81,6 +81,7 @@ __all__ = [
     "cable_clearance",
     "clearance_bound",
     "curve_point",
+    "floor_clearance",
     "sample_curve",
     "window_empty",
 ]
@@ -104,10 +105,14 @@ OVERHANGING = np.int64(2)
 
 # box distances: coarse samples along the measured arc, Brent's minimiser around the best one,
 # then in every interval whose lower bound could beat the best value by more than
-# _REFINE_MARGIN [m]; the minimiser stops at _MINIMISER_TOL [m] of arc
+# _REFINE_MARGIN [m]. The minimiser stops within 2 tol of a unimodal distance's minimiser in
+# the parameter, with tol = _MINIMISER_TOL [m] over the largest speed |dP/ds| on its interval
+# (at one of its ends, see _brent); the distance to a box moves by at most 1 m per metre
+# moved, so the distance it returns exceeds the least by at most 2 _MINIMISER_TOL = 5e-7 m,
+# half the solver's CLEARANCE_TOL (solvers.tolerances) and far inside the 1 mm promised
 _COARSE_INTERVALS = 16
 _REFINE_MARGIN = 1e-9
-_MINIMISER_TOL = 1e-8
+_MINIMISER_TOL = 2.5e-7
 _MAX_MINIMISER_ITERATIONS = 100
 # clearance_bound: bracket width in log x at which the root search stops (Brent)
 _BOUND_LOG_TOL = 1e-10
@@ -166,11 +171,20 @@ def _box_at(s, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca):
 
 @numba.njit(cache=True, error_model="numpy")
 def _brent(a, b, tol, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca):
-    """Brent's minimisation of the box distance over ``[a, b]`` (to ``tol`` in the parameter).
+    """Brent's minimisation of the box distance over ``[a, b]``, to ``tol`` [m] of distance.
 
     Golden section with parabolic steps (R. P. Brent, *Algorithms for Minimization without
-    Derivatives*, 1973, ch. 5); returns the smallest value evaluated.
+    Derivatives*, 1973, ch. 5); returns the smallest value evaluated. It stops within
+    ``2 tol / v`` of the minimiser in the parameter, ``v`` the largest speed ``|dP/ds|`` on
+    ``[a, b]``: the speed is ``1`` on the chord, ``cosh(xi / a + q0)`` on the inextensible
+    curve and ``1 + T / EA`` on the elastic one, each convex along the cable (its tension is),
+    so its largest value is at ``a`` or ``b``. The value returned is then within ``2 tol`` of
+    the least (a unimodal distance).
     """
+    ta = evaluate(a, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    tb = evaluate(b, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    speed = max(math.hypot(ta[2], ta[3]), math.hypot(tb[2], tb[3]), 1e-300)
+    tol = tol / speed
     cg = 1.0 - _INV_PHI                  # 0.381966...
     x = wv = v = a + cg * (b - a)
     fx = _box_at(x, ax, ay, az, ux, uy, bx, mode, l, h, w, ea, H, V_A, c, sa, ca)[0]
@@ -292,8 +306,8 @@ def _refine(sa_, sb_, p0, p1, best, bar, kappa, ax, ay, az, ux, uy, bx, mode, l,
     arc = math.sqrt((p1[1] - p0[1]) ** 2 + (p1[2] - p0[2]) ** 2 + (p1[3] - p0[3]) ** 2)
     if arc == 0.0:
         return best
-    return min(best, _brent(sa_, sb_, _MINIMISER_TOL * (sb_ - sa_) / arc, ax, ay, az, ux, uy,
-                            bx, mode, l, h, w, ea, H, V_A, c, sa, ca))
+    return min(best, _brent(sa_, sb_, _MINIMISER_TOL, ax, ay, az, ux, uy, bx, mode, l, h, w,
+                            ea, H, V_A, c, sa, ca))
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -488,6 +502,41 @@ def _far_where_near(ax, ay, az, bx_, by_, box, down, best, plan, sv, zv, smax, m
 
 
 @numba.njit(cache=True, error_model="numpy")
+def floor_clearance(az, l, h, w, ea, H, V_A, L0, floor, radius):
+    """Height [m] of a cable's lowest measured point above the floor (negative: below).
+
+    Arguments as for :func:`cable_clearance` (``az`` the platform end's height [m], ``floor``
+    finite); ``inf`` when the whole cable lies within the exempt spheres of ``radius`` [m]
+    around its ends. Scalars only, so that the kernel's floor-only pass passes no array.
+
+    The height is unimodal along the cable (it falls to the vertex ``xi* = -a asinh(s_A)`` of
+    a U, else to the lower end, and rises beyond), so the lowest measured point is the vertex
+    or, when that lies within ``radius`` of an end, the cable's crossing of that end's sphere
+    (Newton, :func:`~.curve.exit_a`, :func:`~.curve.exit_b`).
+    """
+    mode, smax, c, sa, ca, sv = parametrise(l, h, w, ea, H, V_A, L0)
+    if c == 0.0:
+        return math.inf
+    r2 = radius * radius
+    xv, zv = vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    dva2 = xv * xv + zv * zv
+    dvb2 = (l - xv) * (l - xv) + (h - zv) * (h - zv)
+    if dva2 >= r2 and dvb2 >= r2:
+        return az + zv - floor
+    if dva2 < r2 and dvb2 < r2:
+        return math.inf                  # [0, sv] lies in A's sphere, [sv, smax] in B's
+    if dva2 < r2:
+        s1, x1, z1 = exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+        if s1 >= smax or (l - x1) * (l - x1) + (h - z1) * (h - z1) < r2:
+            return math.inf
+        return az + z1 - floor
+    s2, x2, z2 = exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    if s2 <= 0.0 or x2 * x2 + z2 * z2 < r2:
+        return math.inf
+    return az + z2 - floor
+
+
+@numba.njit(cache=True, error_model="numpy")
 def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, boxes,
                     selection):
     """Smallest signed distance from a cable to the floor and to boxes.
@@ -527,42 +576,27 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
 
     Notes
     -----
-    Floor: the height is unimodal along the cable (it falls to the vertex ``xi* = -a
-    asinh(s_A)`` of a U, else to the lower end, and rises beyond), so the lowest measured point
-    is the vertex or, when that lies within ``radius`` of an end, the cable's crossing of that
-    end's sphere (Newton). Boxes: a quick reject by the cable's bounding box and plan gap,
-    then Brent's minimiser (to 1e-8 in the parameter) where the distance is unimodal (module
+    Floor: :func:`floor_clearance`. Boxes: a quick reject by the cable's bounding box and plan
+    gap, then Brent's minimiser (to 5e-7 m of distance) where the distance is unimodal (module
     notes: down-reaching boxes; the arcs above an overhanging box's mid-height; chords), and on
     the rest (a catenary's arc below an overhanging box's mid-height, and elastic cables under
     one) coarse samples and Brent refinement around the best sample and in every interval whose
     lower bound could beat the best value.
     """
-    mode, smax, c, sa, ca, sv = parametrise(l, h, w, ea, H, V_A, L0)
-    r2 = radius * radius
     best = math.inf
-    if c == 0.0:
-        return best
-    xv, zv = vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
-    dva2 = xv * xv + zv * zv
-    dvb2 = (l - xv) * (l - xv) + (h - zv) * (h - zv)
     if selection != 2 and math.isfinite(floor):
-        if dva2 >= r2 and dvb2 >= r2:
-            best = az + zv - floor
-        elif dva2 < r2 and dvb2 < r2:
-            return math.inf              # [0, sv] lies in A's sphere, [sv, smax] in B's
-        elif dva2 < r2:
-            s1, x1, z1 = exit_a(radius, sv, dva2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
-            if s1 >= smax or (l - x1) * (l - x1) + (h - z1) * (h - z1) < r2:
-                return math.inf
-            best = az + z1 - floor
-        else:
-            s2, x2, z2 = exit_b(radius, sv, dvb2, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
-            if s2 <= 0.0 or x2 * x2 + z2 * z2 < r2:
-                return math.inf
-            best = az + z2 - floor
+        best = floor_clearance(az, l, h, w, ea, H, V_A, L0, floor, radius)
+        if best == math.inf:
+            return best                  # the whole cable lies within the exempt spheres
     nbox = boxes.shape[0]
     if nbox == 0:
         return best
+    mode, smax, c, sa, ca, sv = parametrise(l, h, w, ea, H, V_A, L0)
+    if c == 0.0:
+        return math.inf
+    xv, zv = vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
+    dva2 = xv * xv + zv * zv
+    dvb2 = (l - xv) * (l - xv) + (h - zv) * (h - zv)
     # the cable's bounding box: plan extents of the chord, z from the vertex to the higher end
     bx_ = ax + l * ux
     by_ = ay + l * uy

@@ -60,13 +60,17 @@ def evaluate(s, mode, l, h, w, ea, H, V_A, c, sa, ca):
     if mode == INEXTENSIBLE:
         # z = a [cosh(xi/a + q0) - cosh(q0)] = 2 a sinh(u) sinh(u + q0), u = xi / (2a),
         # sinh(q0) = sa: no cancellation for a taut cable (a >> l)
+        # a and 1 / (2a) are both taken from H and w (two divisions that do not wait for s),
+        # so that u costs a product: in a sphere crossing s arrives last
         a = H / w
-        u = s / (2.0 * a)
+        u = s * (0.5 * w / H)
         if abs(u) < _SERIES_U:
             # sinh's Taylor series to u**7: the first omitted term, u**9 / 9!, is below
-            # 1e-17 u here, and the series costs a fraction of the library's sinh
+            # 1e-17 u here, and the series costs a fraction of the library's sinh (its
+            # coefficients as products, not divisions)
             u2 = u * u
-            su = u * (1.0 + u2 / 6.0 * (1.0 + u2 / 20.0 * (1.0 + u2 / 42.0)))
+            su = u * (1.0 + u2 * (1.0 / 6.0) * (1.0 + u2 * (1.0 / 20.0)
+                                                  * (1.0 + u2 * (1.0 / 42.0))))
         else:
             su = math.sinh(u)
         cu = math.sqrt(1.0 + su * su)

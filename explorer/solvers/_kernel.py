@@ -61,6 +61,7 @@ from ..physics.clearance import (
     OVERHANGING,
     cable_clearance,
     clearance_bound,
+    floor_clearance,
     window_empty,
 )
 from ..physics.geometry import pose_rows
@@ -197,8 +198,16 @@ def _clear(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
     everything is the smallest of the two, so only a cable that does not clear everything is
     measured again.
     """
-    for i in range(l.shape[0]):
-        clear[i] = _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, ALL_BOXES)
+    if boxes.shape[0] == 0:
+        # the floor alone: the scalar function, which costs a third less here than the
+        # general one with its array of boxes (alternating runs on the camera robot)
+        for i in range(l.shape[0]):
+            clear[i] = floor_clearance(pose[2] + arm[i, 2], l[i], h[i], w[i], _ea_at(ea, i),
+                                       st[C_H, i], st[C_V, i], st[C_L0, i], env[0], env[2])
+    else:
+        for i in range(l.shape[0]):
+            clear[i] = _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
+                                  ALL_BOXES)
     return _clear_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection)
 
 

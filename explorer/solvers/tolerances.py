@@ -106,7 +106,8 @@ ACTIVE_TOL = 1e-7
 MAX_SET_TOL = 1e-6
 #: An ``ok`` answer keeps every cable at least ``clearance - CLEARANCE_TOL`` [m] from the
 #: floor and the obstacles: the clearance's lower bounds are found on the clearing side, so
-#: this covers only the distance's own round-off (1e-9 m), far inside the 1 mm promised.
+#: this covers only the distance's own error: round-off (1e-9 m) and the box minimiser's stop
+#: (at most 5e-7 m, physics.clearance), far inside the 1 mm promised.
 CLEARANCE_TOL = 1e-6
 
 # -- the paper's method (liu-qiu-2015) ----------------------------------------------------
