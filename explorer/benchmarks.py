@@ -55,6 +55,31 @@ def _time(function, repeat=2):
     return best, out
 
 
+#: alternating runs behind each environment row's ratio to the row without environment
+_RATIO_ROUNDS = 9
+
+
+def _interleaved_ratios(plain, with_env, poses):
+    """Each environment's time over the plain robot's, from runs that alternate.
+
+    The rows themselves are timed minutes apart, and on a shared machine the speed drifts by
+    20-40 % over that time (the same row has measured 2.8 and 4.2 us per pose in one
+    afternoon); a ratio of two such times measures the drift as much as the environment.
+    Here the plain robot and each environment take turns, :data:`_RATIO_ROUNDS` times, on at
+    most 200,000 poses, and each keeps its best time. Returns ``({label: ratio}, poses)``.
+    """
+    from .solvers import solve_tensions
+
+    sub = np.ascontiguousarray(poses[:200_000])
+    robots = {None: plain, **with_env}
+    best = dict.fromkeys(robots, np.inf)
+    for _ in range(_RATIO_ROUNDS):
+        for label, robot in robots.items():
+            best[label] = min(best[label], _time(lambda: solve_tensions(robot, sub),
+                                                 repeat=1)[0])
+    return {label: best[label] / best[None] for label in with_env}, len(sub)
+
+
 def rigid_poses(n, seed=6):
     """Draw ``n`` poses of the 8-cable field robot (a fixed seed).
 
@@ -90,21 +115,25 @@ def _rigid_rows(rows, rigid_robot_path, n_poses):
         if env.cable_gap is not None:
             cases += [(f"the same with cable_gap {env.cable_gap:g} m",
                        replace(robot, environment=env), {}, n)]
-    base_s = None
+    with_env = {}
     for label, rb, kw, count in cases:
         solve_tensions(rb, poses[:100], **kw)                  # load the compiled kernel
         seconds, res = _time(lambda: solve_tensions(rb, poses[:count], **kw))
         notes = (f"ok {res.counts()['ok']}/{count}, max residual "
                  f"{np.nanmax(res.residual):.1e} N")
-        if base_s is None:
-            base_s = seconds
-        elif rb.environment is not None:
+        if rb.environment is not None:
+            with_env[label] = rb
             gaps = res.cable_gap[np.isfinite(res.cable_gap)]
-            notes += f"; {seconds / base_s:.2f}x the first 8-cable row" + (
-                f"; smallest cable_gap {gaps.min():.3f} m, "
-                f"{int(np.sum(res.status_names == 'infeasible-interference'))} poses "
-                "infeasible-interference" if gaps.size else "")
+            notes += (f"; smallest cable_gap {gaps.min():.3f} m, "
+                      f"{int(np.sum(res.status_names == 'infeasible-interference'))} poses "
+                      "infeasible-interference" if gaps.size else "")
         rows.append((label, count, seconds, notes))
+    ratios, n_ratio = _interleaved_ratios(robot, with_env, poses[:n // 4])
+    for k, (label, *_rest) in enumerate(rows):
+        if label in ratios:
+            rows[k] = rows[k][:3] + (rows[k][3] + f"; {ratios[label]:.2f}x the first 8-cable "
+                                     f"row (alternating runs, {n_ratio:,} poses, best of "
+                                     f"{_RATIO_ROUNDS})",)
 
 
 def _motion_rows(rows, robot, poses, static_s):
@@ -161,13 +190,16 @@ def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1
     kernel_row("newton-kkt, catenary, min-norm", objective="min-norm")
     _motion_rows(rows, robot, poses, kernel_s)
     plain = robot
-    for label, environment in environments.items():
-        robot = replace(plain, environment=environment)
+    with_env = {label: replace(plain, environment=e) for label, e in environments.items()}
+    for label, robot in with_env.items():
         solve_tensions(robot, poses[:1000])                  # load the compiled kernel
-        env_s, _ = kernel_row(f"newton-kkt, catenary, min-variance, {label}")
-        rows[-1] = rows[-1][:3] + (rows[-1][3] + f"; {env_s / kernel_s:.2f}x the row "
-                                   "without environment",)
+        kernel_row(f"newton-kkt, catenary, min-variance, {label}")
     robot = plain
+    ratios, n_ratio = _interleaved_ratios(plain, with_env, poses)
+    for k, label in enumerate(with_env, start=len(rows) - len(with_env)):
+        rows[k] = rows[k][:3] + (rows[k][3] + f"; {ratios[label]:.2f}x the row without "
+                                 f"environment (alternating runs, {n_ratio:,} poses, best of "
+                                 f"{_RATIO_ROUNDS})",)
 
     _rigid_rows(rows, rigid_robot_path, n_poses)
 
