@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import resource
 import subprocess
@@ -250,11 +251,13 @@ def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1
 
 
 def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=100_000,
-                        store="poses") -> str:
+                        store="poses", rounds=3) -> str:
     """Time a sweep on the embedded cluster against the kernel's one-core rate x workers.
 
-    ``store``: the sweep's ``store`` key (``summary``: no pose rows written). Also reports the
-    output folder's size and the ``explorer report`` time and peak memory in a new process.
+    ``store``: the sweep's ``store`` key (``summary``: no pose rows written). ``rounds``
+    alternating runs of the one-core reference and of the sweep (a new ``explorer run
+    --fresh`` each), each timing the best of its own. Also reports the output folder's size
+    and the ``explorer report`` time and peak memory in a new process (the last run's).
     """
     import json
 
@@ -286,20 +289,30 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
 
         spec = load_study(path)
         solve_tensions(robot, spec.workspace.poses(robot, 0, 1000))
-        kernel_s = 0.0
-        for design in range(spec.n_designs):           # the same pose-solves, one core
-            design_robot = spec.design_robot(design)
-            poses = spec.workspace.poses(design_robot)
-            seconds, _ = _time(lambda: solve_tensions(design_robot, poses), repeat=1)
-            kernel_s += seconds
-        kernel_rate = rows / kernel_s
         out = Path(tmp) / "out"
         cmd = [sys.executable, "-m", "explorer.cli", "run", str(path), "--out", str(out),
-               "--workers", str(workers)]
-        start = time.perf_counter()
-        subprocess.run(cmd, check=True, capture_output=True)
-        wall = time.perf_counter() - start
-        manifest = json.loads((out / "manifest.json").read_text())
+               "--workers", str(workers), "--fresh"]
+        # the one-core reference and the sweep take turns, each keeping its best: on this
+        # shared machine the speed drifts by 20-40 % over a minute, and a reference timed once
+        # moved the efficiency by as much (72 % and 83 % for the same code)
+        kernel_s = wall = solve_phase = startup = math.inf
+        driver_rss = 0.0
+        for _ in range(max(1, rounds)):
+            seconds = 0.0
+            for design in range(spec.n_designs):       # the same pose-solves, one core
+                design_robot = spec.design_robot(design)
+                poses = spec.workspace.poses(design_robot)
+                seconds += _time(lambda: solve_tensions(design_robot, poses), repeat=1)[0]
+                poses = None
+            kernel_s = min(kernel_s, seconds)
+            start = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True)
+            wall = min(wall, time.perf_counter() - start)
+            manifest = json.loads((out / "manifest.json").read_text())
+            solve_phase = min(solve_phase, manifest["solve_s"])
+            startup = min(startup, manifest["startup_s"])
+            driver_rss = max(driver_rss, manifest["driver_peak_rss_mib"])
+        kernel_rate = rows / kernel_s
         folder = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
         start = time.perf_counter()
         done = subprocess.run(
@@ -308,23 +321,23 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
              "print(peak_rss_mib())", str(out)], check=True, capture_output=True, text=True)
         report_s = time.perf_counter() - start
         report_rss = float(done.stdout.split()[-1])
-    solve_phase = manifest["solve_s"]
     ideal = kernel_rate * workers
     lines = [f"# explorer bench --study: {rows:,} pose-solves ({len(masses)} designs x "
              f"{nx * ny * nz:,} poses, catenary, min-variance), chunks of {chunk_size:,}, "
              f"store: {store}, "
-             f"{workers} workers on {os.cpu_count()} cores", "",
+             f"{workers} workers on {os.cpu_count()} cores; each time the best of {rounds} "
+             "alternating runs of the one-core reference and the sweep", "",
              "| what | time [s] | pose-solves/s | parallel efficiency |",
              "|---|---:|---:|---:|",
              f"| kernel, the same pose-solves on one core | {kernel_s:.2f} | {kernel_rate:,.0f} "
              "| - |",
              f"| sweep, solve phase (solve, tables, parquet writes, scheduling) | "
              f"{solve_phase:.2f} | {rows / solve_phase:,.0f} | {rows / solve_phase / ideal:.0%} |",
-             f"| cluster start-up and worker warm-up | {manifest['startup_s']:.2f} | - | - |",
+             f"| cluster start-up and worker warm-up | {startup:.2f} | - | - |",
              f"| whole command (process start, cluster, manifest, HTML report) | {wall:.2f} | "
              f"{rows / wall:,.0f} | {rows / wall / ideal:.0%} |",
              f"| the report, rebuilt from the folder (new process, imports included; peak RSS "
              f"{report_rss:,.0f} MiB) | {report_s:.2f} | - | - |",
-             "", f"driver peak RSS: {manifest['driver_peak_rss_mib']:.0f} MiB; output folder "
+             "", f"driver peak RSS: {driver_rss:.0f} MiB (the largest of the runs); output folder "
              f"{folder / 1e6:,.1f} MB"]
     return "\n".join(lines)

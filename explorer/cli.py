@@ -69,7 +69,8 @@ def _bench(args) -> int:
         from .benchmarks import run_study_benchmark
 
         print(run_study_benchmark(robot_path=args.robot, n_rows=args.study_poses,
-                                  workers=args.workers, store=args.store))
+                                  workers=args.workers, store=args.store,
+                                  rounds=args.study_rounds))
         return 0
     from .benchmarks import run_benchmarks
 
@@ -254,6 +255,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None, help="workers for --study")
     p.add_argument("--store", choices=("poses", "summary"), default="poses",
                    help="the --study sweep's store key")
+    p.add_argument("--study-rounds", type=int, default=3,
+                   help="alternating runs of the one-core reference and the --study sweep "
+                        "(each timing the best of its own)")
     p.set_defaults(handler=_bench)
     return parser
 
