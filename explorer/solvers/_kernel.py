@@ -199,8 +199,8 @@ def _clear(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
     measured again.
     """
     if boxes.shape[0] == 0:
-        # the floor alone: the scalar function, which costs a third less here than the
-        # general one with its array of boxes (alternating runs on the camera robot)
+        # the floor alone: the scalar function, whose pass costs about a fifth less here
+        # than the general one's with its array of boxes (alternating runs, camera robot)
         for i in range(l.shape[0]):
             clear[i] = floor_clearance(pose[2] + arm[i, 2], l[i], h[i], w[i], _ea_at(ea, i),
                                        st[C_H, i], st[C_V, i], st[C_L0, i], env[0], env[2])
