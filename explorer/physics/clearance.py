@@ -517,10 +517,22 @@ def floor_clearance(az, l, h, w, ea, H, V_A, L0, floor, radius):
     mode, smax, c, sa, ca, sv = parametrise(l, h, w, ea, H, V_A, L0)
     if c == 0.0:
         return math.inf
-    r2 = radius * radius
     xv, zv = vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
     dva2 = xv * xv + zv * zv
     dvb2 = (l - xv) * (l - xv) + (h - zv) * (h - zv)
+    return _floor_height(az, l, h, w, ea, H, V_A, floor, radius, mode, smax, c, sa, ca, sv,
+                         zv, dva2, dvb2)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _floor_height(az, l, h, w, ea, H, V_A, floor, radius, mode, smax, c, sa, ca, sv, zv, dva2,
+                  dvb2):
+    """:func:`floor_clearance` of a cable already parametrised.
+
+    ``zv`` [m] is its vertex's height above A, ``dva2`` and ``dvb2`` [m^2] the vertex's
+    squared distances from A and from B.
+    """
+    r2 = radius * radius
     if dva2 >= r2 and dvb2 >= r2:
         return az + zv - floor
     if dva2 < r2 and dvb2 < r2:
@@ -583,20 +595,23 @@ def cable_clearance(ax, ay, az, ux, uy, l, h, w, ea, H, V_A, L0, floor, radius, 
     one) coarse samples and Brent refinement around the best sample and in every interval whose
     lower bound could beat the best value.
     """
-    best = math.inf
-    if selection != 2 and math.isfinite(floor):
-        best = floor_clearance(az, l, h, w, ea, H, V_A, L0, floor, radius)
-        if best == math.inf:
-            return best                  # the whole cable lies within the exempt spheres
     nbox = boxes.shape[0]
+    floored = selection != 2 and math.isfinite(floor)
     if nbox == 0:
-        return best
+        return floor_clearance(az, l, h, w, ea, H, V_A, L0, floor, radius) if floored \
+            else math.inf
     mode, smax, c, sa, ca, sv = parametrise(l, h, w, ea, H, V_A, L0)
     if c == 0.0:
         return math.inf
     xv, zv = vertex(sv, smax, mode, l, h, w, ea, H, V_A, c, sa, ca)
     dva2 = xv * xv + zv * zv
     dvb2 = (l - xv) * (l - xv) + (h - zv) * (h - zv)
+    best = math.inf
+    if floored:
+        best = _floor_height(az, l, h, w, ea, H, V_A, floor, radius, mode, smax, c, sa, ca,
+                             sv, zv, dva2, dvb2)
+        if best == math.inf:
+            return best                  # the whole cable lies within the exempt spheres
     # the cable's bounding box: plan extents of the chord, z from the vertex to the higher end
     bx_ = ax + l * ux
     by_ = ay + l * uy
