@@ -18,6 +18,11 @@ from .tolerances import GOLDEN_ITERATIONS, INTERVAL_ITERATIONS
 
 __all__ = ["cable_interval", "lower_end"]
 
+# the brackets from the tension's bounds are widened by this much in log x: where a bound is
+# tight (T_low = H when the cable dips below both ends) the crossing lies on it, and the
+# evaluation there may fall short of the target by round-off
+_MARGIN = 1e-9
+
 
 @numba.njit(cache=True, error_model="numpy")
 def _truth(x):
@@ -81,6 +86,22 @@ def _crossing(l, h, w, ea, a, b, target, upper):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _within(l, h, w, ea, a, b, target, upper):
+    """:func:`_crossing` on ``[a, b]`` (log x) where two evaluations prove it brackets the crossing.
+
+    The tension must be at most ``target`` at ``a`` and at least ``target`` at ``b`` (the
+    smallest tension rises with x; the largest does on the taut side); NaN where they do
+    not, or where ``[a, b]`` is not a finite interval, and the caller searches its whole range.
+    """
+    if not (a < b) or not math.isfinite(a) or not math.isfinite(b):
+        return math.nan
+    if not (_tension_of(l, h, w, ea, a, upper) <= target
+            and _tension_of(l, h, w, ea, b, upper) >= target):
+        return math.nan
+    return _crossing(l, h, w, ea, a, b, target, upper)
+
+
+@numba.njit(cache=True, error_model="numpy")
 def lower_end(l, h, w, ea, tmin, tmax):
     """Smallest chord tension with T_min <= the smallest tension along the cable [N].
 
@@ -93,6 +114,16 @@ def lower_end(l, h, w, ea, tmin, tmax):
     c = math.sqrt(l * l + h * h)
     small = math.log(1e-14 * (w * c + tmax + 1.0))
     big = math.log(tmax * 10.0 + 1.0)
+    if l > 0.0 and tmin > 0.0:
+        # the smallest tension lies between H = x l / c and x (docs/physics.md §5), so it
+        # meets T_min between x = T_min and x = T_min c / l: a bracket of width log(c / l)
+        # instead of the whole range, where two evaluations confirm it
+        a = math.log(tmin) - _MARGIN
+        b = math.log(tmin) + math.log(c / l) + _MARGIN
+        if small < a and b < big:
+            root = _within(l, h, w, ea, a, b, tmin, upper)
+            if math.isfinite(root):
+                return math.exp(root)
     if _tension_of(l, h, w, ea, small, upper) >= tmin:
         return math.exp(small)
     if _tension_of(l, h, w, ea, big, upper) < tmin:
@@ -154,8 +185,17 @@ def cable_interval(l, h, w, ea, tmin, tmax):
         # [small, ref]), so max(lo_min, lo_up) is lo_min: no search
         lo_up = lo_min
     else:
-        lo_up = math.exp(_crossing(l, h, w, ea, small, ref, tmax, upper))
-    if _tension_of(l, h, w, ea, big, upper) <= tmax:
+        # lo_min itself breaks T_max, so the slack-side crossing lies in [lo_min, ref], and
+        # only its part above lo_min counts
+        lo_up = math.exp(_crossing(l, h, w, ea, math.log(lo_min), ref, tmax, upper))
+    # on the taut side the largest tension is at least x and exceeds it by about the weight
+    # of the cable's drop (docs/physics.md §5): T_max is met near x = T_max, bracketed where
+    # two evaluations confirm it
+    root = _within(l, h, w, ea, max(ref, math.log(max(tmax - w * (abs(h) + c), 1e-300))),
+                   math.log(tmax) + _MARGIN, tmax, upper)
+    if math.isfinite(root):
+        hi_up = math.exp(root)
+    elif _tension_of(l, h, w, ea, big, upper) <= tmax:
         hi_up = math.exp(big)
     else:
         hi_up = math.exp(_crossing(l, h, w, ea, ref, big, tmax, upper))
