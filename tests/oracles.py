@@ -126,3 +126,36 @@ def phase_one(problem, starts=24, seed=0):
         if np.all(problem.g(res.x) < 1e-9 * hi.max()):
             best = min(best, np.max(np.abs(problem.c(res.x))))
     return best
+
+
+def min_max_search(problem, starts=24, seed=0):
+    """Smallest largest tension [N] SLSQP finds from random starts (epigraph form).
+
+    Minimises t over (x, t) subject to equilibrium, the tension bounds and every cable's
+    largest tension <= t; returns inf when no start ends feasible.
+    """
+    rng = np.random.default_rng(seed)
+    lo = np.maximum(problem.tmin, 1e-3)
+    hi = problem.tmax
+    scale = np.max(np.abs(problem.W))
+
+    def top(x):
+        s = problem.state(x)
+        return np.maximum(s.tension_platform, s.tension_exit)
+
+    best = np.inf
+    for _ in range(starts):
+        x0 = np.exp(rng.uniform(np.log(lo), np.log(hi)))
+        cons = [{"type": "eq", "fun": lambda z: problem.c(z[:-1]) / scale},
+                {"type": "ineq", "fun": lambda z: -problem.g(z[:-1]) / hi.max()},
+                {"type": "ineq", "fun": lambda z: (z[-1] - top(z[:-1])) / hi.max()}]
+        try:
+            res = minimize(lambda z: z[-1] / hi.max(), np.append(x0, top(x0).max()),
+                           method="SLSQP", bounds=list(zip(lo * 0.5, hi)) + [(0, 2 * hi.max())],
+                           constraints=cons, options={"maxiter": 500, "ftol": 1e-14})
+        except (ValueError, FloatingPointError):
+            continue
+        x = res.x[:-1]
+        if np.max(np.abs(problem.c(x))) < 1e-6 * scale and np.all(problem.g(x) < 1e-6 * hi.max()):
+            best = min(best, top(x).max())
+    return best

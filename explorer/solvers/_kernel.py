@@ -68,7 +68,7 @@ from ..physics.geometry import pose_rows
 from ..physics.interference import cables_gap, cables_gap_work_size
 from ._intervals import cable_interval, lower_end
 from ._limits import limit_at_optimum, limit_of_certificate, limit_of_violation
-from ._min_max import epigraph, min_max_bracket
+from ._min_max import epigraph, feasible_below, min_max_bracket
 from ._newton import (
     MID_RANGE,
     MIN_MAX,
@@ -119,6 +119,7 @@ from .tolerances import (
     COMPASS_STEPS,
     EQ_TOL,
     FINAL_RESIDUAL_FACTOR,
+    MINMAX_CHECK,
     PHASE_ONE_FACTOR,
     POLISH_GAP,
 )
@@ -498,6 +499,28 @@ def _min_max_refine(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, tcap, max_iter,
             x[i] = x_keep[i]
         total += min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws,
                                  x_best)
+        return total
+    # a KKT point need not be the least (MINMAX_CHECK): one bracket step below it, and the
+    # bracket from what that finds; lo, hi kept in r_t, d_t (free now) for the answer's limit
+    st = ws.cable
+    t_star = 0.0
+    for i in range(m):
+        t_star = max(t_star, st[C_T_A, i], st[C_T_B, i])
+        x_keep[i] = x[i]
+        r_t[i] = lo[i]
+        d_t[i] = hi[i]
+    found, its = feasible_below(t_star * (1.0 - MINMAX_CHECK), x, x_keep, l, h, w, ea, A, B,
+                                W, tmin, tmax, lo, hi, max_iter, ws, np.bool_(False))
+    total += its
+    if found > 0:
+        total += min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws,
+                                 x_best)
+    else:
+        for i in range(m):
+            x[i] = x_keep[i]          # the caller evaluates the cables at x again
+    for i in range(m):
+        lo[i] = r_t[i]
+        hi[i] = d_t[i]
     return total
 
 

@@ -26,7 +26,7 @@ from .tolerances import (
     PHASE_ONE_FACTOR,
 )
 
-__all__ = ["epigraph", "largest_tension", "min_max_bracket", "upper_tension"]
+__all__ = ["epigraph", "feasible_below", "largest_tension", "min_max_bracket", "upper_tension"]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -212,6 +212,50 @@ def largest_tension(st):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def feasible_below(t, x, x_from, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws,
+                   again):
+    """Look for a distribution whose largest tension is at most ``t`` [N]: one bracket step.
+
+    Each cable's interval with ``min(t, T_max)`` as its upper bound (into ``lo``, ``hi``),
+    then phase one from ``x_from`` kept inside them, and (``again`` True) once more from the
+    middle of the box where a certificate does not prove its failure. Returns
+    ``(found, iterations)``:
+    ``found`` 1 when ``x`` holds such a distribution (bounds met, ``ws.cable`` evaluated at
+    it), -1 when an interval is empty (proved: none exists), 0 otherwise (``c`` then holds
+    the residual of the last try).
+    """
+    st = ws.cable
+    c = ws.c
+    n, m = A.shape
+    for i in range(m):
+        lo[i], hi[i] = cable_interval(l[i], h[i], w[i], stiffness(ea, i), tmin[i],
+                                      min(t, tmax[i]))
+        if lo[i] > hi[i]:
+            return -1, 0
+    for i in range(m):
+        span_i = hi[i] - lo[i]
+        x[i] = min(max(x_from[i], lo[i] + 1e-3 * span_i), hi[i] - 1e-3 * span_i)
+    feasible, total = phase_one(x, l, h, w, ea, A, B, W, lo, hi, PHASE_ONE_FACTOR * max_iter,
+                                ws)
+    if not feasible and again:
+        lam = ws.nu
+        for k in range(n):
+            lam[k] = -c[k]
+        if not certificate(l, h, w, ea, A, B, W, lo, hi, lam):
+            # not proved: phase one again, from the middle of the box
+            for i in range(m):
+                x[i] = 0.5 * (lo[i] + hi[i])
+            feasible, its = phase_one(x, l, h, w, ea, A, B, W, lo, hi,
+                                      PHASE_ONE_FACTOR * max_iter, ws)
+            total += its
+    if feasible:
+        evaluate(l, h, w, ea, x, st)
+        if bounds_met(x, st, tmin, tmax):
+            return 1, total
+    return 0, total
+
+
+@numba.njit(cache=True, error_model="numpy")
 def min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws, x_best):
     """Smallest largest tension: a bracket on ``t`` with phase one as the feasibility oracle.
 
@@ -251,40 +295,19 @@ def min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws, x
             if t_lo < est < t_hi:
                 t = est
         t = min(max(t, t_lo + 0.3 * tol), t_hi - 0.3 * tol)
-        empty = False
-        for i in range(m):
-            lo[i], hi[i] = cable_interval(l[i], h[i], w[i], stiffness(ea, i), tmin[i],
-                                          min(t, tmax[i]))
-            if lo[i] > hi[i]:
-                empty = True
-        if empty:
+        found, its = feasible_below(t, x, x_best, l, h, w, ea, A, B, W, tmin, tmax, lo, hi,
+                                    max_iter, ws, np.bool_(True))
+        total += its
+        if found < 0:
             t_lo = t
             continue
-        for i in range(m):
-            span_i = hi[i] - lo[i]
-            x[i] = min(max(x_best[i], lo[i] + 1e-3 * span_i), hi[i] - 1e-3 * span_i)
-        feasible, its = phase_one(x, l, h, w, ea, A, B, W, lo, hi, PHASE_ONE_FACTOR * max_iter, ws)
-        total += its
-        if not feasible:
-            lam = ws.nu
-            for k in range(n):
-                lam[k] = -c[k]
-            if not certificate(l, h, w, ea, A, B, W, lo, hi, lam):
-                # not proved: phase one again, from the middle of the box
+        if found > 0:
+            t_new = largest_tension(st)
+            if t_new < t_hi:
+                t_hi = t_new
                 for i in range(m):
-                    x[i] = 0.5 * (lo[i] + hi[i])
-                feasible, its = phase_one(x, l, h, w, ea, A, B, W, lo, hi,
-                                          PHASE_ONE_FACTOR * max_iter, ws)
-                total += its
-        if feasible:
-            evaluate(l, h, w, ea, x, st)
-            if bounds_met(x, st, tmin, tmax):
-                t_new = largest_tension(st)
-                if t_new < t_hi:
-                    t_hi = t_new
-                    for i in range(m):
-                        x_best[i] = x[i]
-                    continue
+                    x_best[i] = x[i]
+                continue
         # infeasible (proved or not): the answer lies above t
         res = 0.0
         for k in range(n):

@@ -76,6 +76,13 @@ EPIGRAPH_MU_START = 1e-3
 EPIGRAPH_MU_FLOOR = 1e-11
 #: Step halvings of the epigraph's line search.
 EPIGRAPH_HALVINGS = 50
+#: The epigraph's answer t* is checked by one bracket step at ``t* (1 - MINMAX_CHECK)``: the
+#: problem is not convex, and the barrier can stop at a KKT point above the least largest
+#: tension (on 5- and 6-cable point-mass robots, 10 of 2,466 ok poses, up to 54 % above;
+#: docs/physics.md §5). Where that step finds a distribution, the bracket goes on from it,
+#: so an answer more than this fraction above the least is not returned unless phase one
+#: misses a distribution that exists there.
+MINMAX_CHECK = 1e-3
 
 # -- per-cable intervals and certificates -------------------------------------------------
 #: Regula falsi (Illinois) steps for an interval end; the bracket on log x closes to 1e-14.

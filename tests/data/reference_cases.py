@@ -57,6 +57,18 @@ ABSOLUTE_TENSION = 1e-9          # N
 LOWEST_Z_SCALE = 1.0             # m
 FLIP_RATE = 1e-4                 # allowed flips: max(1, ceil(FLIP_RATE * N))
 BOUND_RELATIVE = 1e-3            # "active bound" on the ok side of a flip (reported)
+
+#: Stored min-max largest tensions [N] known to be wrong, each with the value compared in its
+#: place: (robot, objective, model, pose index) -> (largest tension [N], why). The evidence is
+#: tests/test_min_max_check.py, which checks each corrected value independently of the solver.
+CORRECTIONS = {
+    ("random-5", "min-max", "catenary", 760): (
+        1395.311796664076,
+        "stored 1583.63 N: the epigraph barrier's KKT point, not the least largest tension. "
+        "A distribution with 1395.31 N exists (equilibrium to 1e-9 N and every bound met, "
+        "checked with explorer.physics.cable_state), and a multistart search finds the same "
+        "least value; corrected with the min-max check of tolerances.MINMAX_CHECK"),
+}
 NEIGHBOUR_STEPS = (1e-4, 1e-3, 1e-2)   # m for x, y, z; rad for roll, pitch, yaw
 
 
@@ -434,6 +446,9 @@ def compare_case(robot, reference_df, objective, model, name="") -> Comparison:
     t_old = _largest(old["tension_platform"], old["tension_exit"])
     t_new = _largest(new["tension_platform"], new["tension_exit"])
     if objective == "min-max":
+        for (robot_name, objective_, model_, pose), (value, _) in CORRECTIONS.items():
+            if (robot_name, objective_, model_) == (name, objective, model):
+                t_old[pose] = value
         tension = check("largest tension", np.abs(t_new - t_old), t_old)
         length = lowest = float("nan")
     else:
