@@ -61,12 +61,26 @@ def _crossing(l, h, w, ea, a, b, target, upper):
     fa = _tension_of(l, h, w, ea, a, upper) - target
     fb = _tension_of(l, h, w, ea, b, upper) - target
     side = 0
+    nudged = False
     for _ in range(INTERVAL_ITERATIONS):
-        if b - a <= 1e-14 * max(1.0, abs(a), abs(b)):
+        tol = 1e-14 * max(1.0, abs(a), abs(b))
+        if b - a <= tol:
             break
         cc = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
-        if not (min(a, b) < cc < max(a, b)) or not math.isfinite(cc):
+        if not (min(a, b) <= cc <= max(a, b)) or not math.isfinite(cc):
             cc = 0.5 * (a + b)
+        near = min(a, b) + 0.5 * tol
+        far = max(a, b) - 0.5 * tol
+        if cc < near or cc > far:
+            # the secant point is within half the tolerance of an end. Either that end is
+            # that close to the root (a step of half the tolerance inward then closes the
+            # bracket, as in Brent's method, where bisecting would halve it some twenty
+            # times), or the other end's value is so large that the secant cannot move: the
+            # first time such a step, the next time a bisection
+            cc = 0.5 * (a + b) if nudged else min(max(cc, near), far)
+            nudged = not nudged
+        else:
+            nudged = False
         fc = _tension_of(l, h, w, ea, cc, upper) - target
         if fc == 0.0:
             return cc
