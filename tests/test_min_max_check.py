@@ -63,3 +63,24 @@ def test_min_max_not_above_a_multistart_search(name, n, pose):
     best = min_max_search(PoseProblem(robot, p), starts=24)
     assert np.isfinite(best)
     assert ours <= best * (1 + 1e-3)
+
+
+def test_check_keeps_the_environments_bounds():
+    """The check and the bracket keep the lower ends that the floor's clearance raised
+    (docs/physics.md §9): on 2,000 camera poses (explorer.benchmarks.uniform_poses) with a
+    floor at 0 and 1 m clearance, min-max is ok wherever min-variance is (both solve the
+    same feasible set) and every ok answer keeps every cable 1 m clear (to 1e-6 m)."""
+    from dataclasses import replace
+
+    from explorer import load_robot
+    from explorer.benchmarks import _environments, uniform_poses
+
+    robot = replace(load_robot(rc.CAMERA_ROBOT_FILE), environment=None)
+    floor = next(e for label, e in _environments().items() if "boxes" not in label)
+    robot = replace(robot, environment=floor)
+    poses = uniform_poses(2_000)
+    mv = solve_tensions(robot, poses)
+    mm = solve_tensions(robot, poses, objective="min-max")
+    assert np.array_equal(mm.status == 0, mv.status == 0)
+    ok = mm.status == 0
+    assert np.all(mm.clearance[ok] >= 1.0 - 1e-6)

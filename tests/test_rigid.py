@@ -533,7 +533,7 @@ def test_min_max_fallback_bracket_is_feasible_and_near_the_lp(field_robot):
         lo, hi = np.empty(m), np.empty(m)
         store = allocate(m, n)
         min_max_bracket(x, l, h, np.zeros(m), np.full(m, np.inf), A, B, W, robot.min_tension,
-                        robot.max_tension, lo, hi, 50, work(store), np.empty(m))
+                        robot.max_tension, lo, hi, np.zeros(m), 50, work(store), np.empty(m))
         J, Wj = _structure(robot, pose)
         assert np.max(np.abs(J @ x - Wj)) < 1e-9 * np.max(np.abs(Wj))
         assert np.all(x >= 100.0 * (1 - 1e-9)) and np.all(x <= 15000.0)

@@ -494,27 +494,27 @@ def _min_max_refine(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, tcap, max_iter,
             x[i] = max(x[i], lo[i] * (1.0 + 1e-6) + 1e-300)
     done, total = epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, BARRIER_FACTOR * max_iter,
                            ws, K_t, r_t, d_t, x_best)
+    for i in range(m):          # lo (with any clearing tensions), hi: in r_t, d_t, free now
+        r_t[i] = lo[i]
+        d_t[i] = hi[i]
     if not done:
         for i in range(m):
             x[i] = x_keep[i]
-        total += min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws,
-                                 x_best)
-        return total
+        return total + min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, r_t,
+                                       max_iter, ws, x_best)
     # a KKT point need not be the least (MINMAX_CHECK): one bracket step below it, and the
-    # bracket from what that finds; lo, hi kept in r_t, d_t (free now) for the answer's limit
+    # bracket from what that finds; lo and hi come back for the answer's limit
     st = ws.cable
     t_star = 0.0
     for i in range(m):
         t_star = max(t_star, st[C_T_A, i], st[C_T_B, i])
         x_keep[i] = x[i]
-        r_t[i] = lo[i]
-        d_t[i] = hi[i]
     found, its = feasible_below(t_star * (1.0 - MINMAX_CHECK), x, x_keep, l, h, w, ea, A, B,
-                                W, tmin, tmax, lo, hi, max_iter, ws, np.bool_(False))
+                                W, tmin, tmax, lo, hi, r_t, max_iter, ws, np.bool_(False))
     total += its
     if found > 0:
-        total += min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws,
-                                 x_best)
+        total += min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, r_t, max_iter,
+                                 ws, x_best)
     else:
         for i in range(m):
             x[i] = x_keep[i]          # the caller evaluates the cables at x again

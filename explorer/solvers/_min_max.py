@@ -212,13 +212,15 @@ def largest_tension(st):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def feasible_below(t, x, x_from, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws,
-                   again):
+def feasible_below(t, x, x_from, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, floor, max_iter,
+                   ws, again):
     """Look for a distribution whose largest tension is at most ``t`` [N]: one bracket step.
 
-    Each cable's interval with ``min(t, T_max)`` as its upper bound (into ``lo``, ``hi``),
-    then phase one from ``x_from`` kept inside them, and (``again`` True) once more from the
-    middle of the box where a certificate does not prove its failure. Returns
+    Each cable's interval with ``min(t, T_max)`` as its upper bound (into ``lo``, ``hi``;
+    ``lo`` at least ``floor[i]`` [N], the lower ends the caller holds, which keep the
+    environment's clearing tensions), then phase one from ``x_from`` kept inside them, and
+    (``again`` True) once more from the middle of the box where a certificate does not prove
+    its failure. Returns
     ``(found, iterations)``:
     ``found`` 1 when ``x`` holds such a distribution (bounds met, ``ws.cable`` evaluated at
     it), -1 when an interval is empty (proved: none exists), 0 otherwise (``c`` then holds
@@ -230,6 +232,7 @@ def feasible_below(t, x, x_from, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_i
     for i in range(m):
         lo[i], hi[i] = cable_interval(l[i], h[i], w[i], stiffness(ea, i), tmin[i],
                                       min(t, tmax[i]))
+        lo[i] = max(lo[i], floor[i])
         if lo[i] > hi[i]:
             return -1, 0
     for i in range(m):
@@ -256,7 +259,7 @@ def feasible_below(t, x, x_from, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_i
 
 
 @numba.njit(cache=True, error_model="numpy")
-def min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws, x_best):
+def min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, floor, max_iter, ws, x_best):
     """Smallest largest tension: a bracket on ``t`` with phase one as the feasibility oracle.
 
     ``x`` enters feasible (within [tmin, tmax]) and its largest tension is the first upper
@@ -296,7 +299,7 @@ def min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, max_iter, ws, x
                 t = est
         t = min(max(t, t_lo + 0.3 * tol), t_hi - 0.3 * tol)
         found, its = feasible_below(t, x, x_best, l, h, w, ea, A, B, W, tmin, tmax, lo, hi,
-                                    max_iter, ws, np.bool_(True))
+                                    floor, max_iter, ws, np.bool_(True))
         total += its
         if found < 0:
             t_lo = t
