@@ -263,6 +263,7 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
 
     import yaml
 
+    from .runner.tasks import retain_freed_memory
     from .solvers import solve_tensions
     from .study import load_robot
 
@@ -288,6 +289,9 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
         from .study.spec import load_study
 
         spec = load_study(path)
+        # the reference keeps its freed memory too, as the workers do (warm_up): it is the
+        # kernel's rate without page faults, the fastest this process gives
+        retain_freed_memory()
         solve_tensions(robot, spec.workspace.poses(robot, 0, 1000))
         out = Path(tmp) / "out"
         cmd = [sys.executable, "-m", "explorer.cli", "run", str(path), "--out", str(out),

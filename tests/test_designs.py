@@ -199,3 +199,15 @@ def test_worst_figures_do_not_depend_on_the_chunking():
     for first, second in ((a, b), (b, a)):
         m = merge(first, second)
         assert (m["worst_tension"], m["worst_cable"]) == (a["worst_tension"], 2)
+
+
+def test_result_columns_are_declared_without_nulls(both):
+    """Format version 5 (explorer/storage/layout.py) declares every column of a chunk's
+    rows non-nullable: undefined values are NaN (clearance without an environment), never
+    null, and read back as NaN."""
+    full, _ = both
+    part = next((full / "results").glob("part-*.parquet"))
+    schema = pq.read_schema(part)
+    assert [f.name for f in schema if f.nullable] == []
+    frame = pd.read_parquet(part)
+    assert frame["clearance_1"].isna().all() and not frame["tension_exit_1"].isna().any()

@@ -44,8 +44,8 @@ def reduce_rows(result, weights=None, workspace=True) -> dict:
     """
     status = result.status
     ok = status == 0
-    out = {"counts": [int(np.sum(status == c)) for c in range(len(STATUS_NAMES))],
-           "limits": [int(np.sum(result.limit == c)) for c in range(len(LIMIT_NAMES))],
+    out = {"counts": np.bincount(status, minlength=len(STATUS_NAMES)).tolist(),
+           "limits": np.bincount(result.limit, minlength=len(LIMIT_NAMES)).tolist(),
            "poses": int(status.shape[0]) if workspace else 0,
            "feasible": int(np.sum(ok)) if workspace else 0,
            "volume": (float(np.dot(weights, ok)) if weights is not None else None)
@@ -61,23 +61,27 @@ def reduce_rows(result, weights=None, workspace=True) -> dict:
     if not np.any(ok):
         return out
     sel = slice(None) if np.all(ok) else ok        # views where every row is ok
-    upper = np.maximum(result.tension_platform[sel], result.tension_exit[sel])
-    top = np.max(upper)
+    platform = result.tension_platform[sel]
+    upper = np.maximum(platform, result.tension_exit[sel])
+    # per cable: numpy reduces an (N, m) array along axis 0 some 20 times slower than its m
+    # strided columns one by one
+    m = upper.shape[1]
+    peaks = np.array([np.max(upper[:, i]) for i in range(m)])
+    top = np.max(peaks)
     # ties (symmetric cables at symmetric poses agree to ~1e-15, not exactly) go to the
     # lowest cable, then the lowest pose (x, then y, then z), as in merge: the named cable
     # and pose do not depend on the chunking or on rounding
-    rows, cables = np.nonzero(upper >= top * (1.0 - TIE))
-    cable = int(np.min(cables))
-    at = rows[cables == cable]
+    cable = int(np.flatnonzero(peaks >= top * (1.0 - TIE))[0])
+    at = np.flatnonzero(upper[:, cable] >= top * (1.0 - TIE))
     pose = result.poses[sel][at, :3]
     k = at[np.lexsort(pose.T[::-1])[0]]
     out["worst_tension"] = float(top)
     out["worst_cable"] = cable + 1
     out["worst_pose"] = [float(v) for v in result.poses[sel][k, :3]]
-    out["worst_platform_tension"] = float(np.max(result.tension_platform[sel]))
+    out["worst_platform_tension"] = float(np.max(platform))
     length = result.length[sel]
-    out["longest"] = [float(v) for v in np.max(length, axis=0)]
-    out["shortest"] = [float(v) for v in np.min(length, axis=0)]
+    out["longest"] = [float(np.max(length[:, i])) for i in range(m)]
+    out["shortest"] = [float(np.min(length[:, i])) for i in range(m)]
     out["min_lowest_z"] = float(np.min(result.lowest_z[sel]))
     clear = result.clearance[sel]
     if np.any(np.isfinite(clear)):

@@ -17,7 +17,16 @@ from .paths import solve_path, solve_required
 from .plan import chunk_segments, trajectory_chunk_id
 from .summaries import merge, reduce_rows
 
-__all__ = ["solve_chunk", "solve_trajectory", "warm_up"]
+__all__ = ["retain_freed_memory", "solve_chunk", "solve_trajectory", "warm_up"]
+
+# glibc's mallopt parameters (malloc.h)
+_M_TRIM_THRESHOLD = -1
+_M_MMAP_THRESHOLD = -3
+#: blocks up to this size come from the heap, and freed heap memory stays in the process:
+#: the largest glibc accepts (DEFAULT_MMAP_THRESHOLD_MAX on 64-bit systems)
+_MMAP_THRESHOLD = 32 * 1024 * 1024
+#: freed memory at the heap's top is handed back only beyond this (mallopt takes an int)
+_TRIM_THRESHOLD = 2**31 - 1
 
 
 def _add_counts(total: dict, counts: dict) -> None:
@@ -90,10 +99,38 @@ def solve_trajectory(study: Study, index: int, design: int, out_dir: str) -> dic
     return summary
 
 
+def retain_freed_memory() -> bool:
+    """Keep freed memory in this process for the next chunk (glibc); False elsewhere.
+
+    Every chunk allocates the same arrays again (the kernel's outputs, the tables: about
+    40 MB for 10^5 camera-robot poses). glibc hands blocks over 128 kB to the system when
+    they are freed, and dask's nannies start workers with ``MALLOC_TRIM_THRESHOLD_=65536``,
+    so the next chunk takes every page anew from the kernel: 11,600 page faults per chunk
+    of 10^5 poses in summary mode, 22,500 with the rows stored, and about 8 % of a task's
+    CPU time in the system. With blocks up to 32 MB taken from the heap and the heap never
+    trimmed (up to 2 GiB), a worker keeps its largest chunk's memory and faults about 800
+    times a chunk.
+    """
+    import ctypes
+    import ctypes.util
+
+    name = ctypes.util.find_library("c")
+    try:
+        libc = ctypes.CDLL(name)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError, TypeError):
+        return False                                # not glibc (or no C library found)
+    mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
+    mallopt.restype = ctypes.c_int
+    return bool(mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD)
+                and mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD))
+
+
 def warm_up() -> bool:
     """Import the solvers and load their compiled kernels on a worker.
 
-    Also keeps pyarrow to one thread there: a worker is one core's worth of work.
+    Also keeps pyarrow to one thread there (a worker is one core's worth of work) and
+    freed memory in the process (:func:`retain_freed_memory`).
     """
     import tempfile
 
@@ -104,6 +141,7 @@ def warm_up() -> bool:
 
     pa.set_cpu_count(1)
     pa.set_io_thread_count(1)
+    retain_freed_memory()
     robot = Robot(exit_points=[[0, 0, 10], [10, 0, 10], [10, 10, 10], [0, 10, 10]],
                   platform_mass=1.0, cable_density=0.1, min_tension=0.0, max_tension=1e4)
     result = solve_tensions(robot, np.array([[5.0, 5.0, 5.0], [1.0, 2.0, 3.0]]))

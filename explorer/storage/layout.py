@@ -38,8 +38,9 @@ __all__ = ["CASES", "CHUNK_GLOB", "DESIGNS_CSV", "DESIGNS_TABLE", "FIGURES", "FO
 # infeasible-clearance, and the sizing table's min_lowest_z (the old min_clearance); 3: the
 # trajectories' motion columns (ax ... alpha_z, dynamics, horizontal_i, vertical_i), the
 # sizing pass's time series and its four-quadrant motor columns; 4: designs.parquet's decision
-# columns (meets_requirements, pareto, rank) and sensitivity.csv.
-FORMAT_VERSION = "4"
+# columns (meets_requirements, pareto, rank) and sensitivity.csv; 5: the result and chunk
+# tables' columns declared non-nullable (the values are unchanged).
+FORMAT_VERSION = "5"
 VERSION_KEY = b"explorer.format_version"
 
 #: The cases of an acceleration requirement (``workspace.acceleration``), in the order a

@@ -43,20 +43,20 @@ def study_chunk_table(result, design_id: int, values: dict, units: dict,
     if precision == "float32":
         table = _single_precision(table)
     n = table.num_rows
-    lead = [(pa.field("design_id", pa.int32(), metadata={"unit": "", "description":
+    lead = [(pa.field("design_id", pa.int32(), nullable=False, metadata={"unit": "", "description":
                       "index of the design point in the grid's cartesian product"}),
              pa.array(np.full(n, design_id, dtype=np.int32)))]
     for key, v in values.items():
-        lead.append((pa.field(key, pa.float64(), metadata={"unit": units[key],
+        lead.append((pa.field(key, pa.float64(), nullable=False, metadata={"unit": units[key],
                                                            "description": f"grid key {key}"}),
                      pa.array(np.full(n, v, dtype=float))))
     model = pa.DictionaryArray.from_arrays(pa.array(np.zeros(n, dtype=np.int8)),
                                            pa.array([result.model]))
-    lead.append((pa.field("model", model.type, metadata={"unit": "", "description":
+    lead.append((pa.field("model", model.type, nullable=False, metadata={"unit": "", "description":
                           "cable model"}), model))
     codes = np.zeros(n, dtype=np.int8) if case is None else np.asarray(case, dtype=np.int8)
     cases = pa.DictionaryArray.from_arrays(pa.array(codes), pa.array(CASES))
-    lead.append((pa.field("case", cases.type, metadata={
+    lead.append((pa.field("case", cases.type, nullable=False, metadata={
         "unit": "", "description": "the row's case of workspace.acceleration: static, or the "
         "corner (+x+y+z ...) with the largest upper-end tension, or the first that fails"}),
         cases))
