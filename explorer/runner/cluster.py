@@ -41,10 +41,15 @@ def embedded_cluster(workers: int):
 
     # send each worker its next chunk ahead (no root-task queuing): on a machine whose cores
     # are all solving, the scheduler's round trip is otherwise idle time for the worker; and
-    # poll the workers' memory once a second instead of ten times: on two cores every bit of
-    # the driver's CPU is taken from a worker. No HTTP routes: see the module notes.
+    # poll the workers' memory once a second instead of ten times, and the processes' system
+    # figures (for dashboards) every 5 s instead of 0.5, and tick the event loops once a
+    # second instead of every 20 ms: on two cores every bit of the driver's CPU is taken from
+    # a worker (the driver process, scheduler and nannies, took 7-9 % of a core during the
+    # solve phase, 5.4 % so). No HTTP routes: see the module notes.
     with dask.config.set({"distributed.scheduler.worker-saturation": "inf",
                           "distributed.worker.memory.monitor-interval": "1s",
+                          "distributed.admin.system-monitor.interval": "5s",
+                          "distributed.admin.tick.interval": "1s",
                           "distributed.scheduler.http.routes": [],
                           "distributed.worker.http.routes": []}):
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
