@@ -201,6 +201,7 @@ def test_worst_figures_do_not_depend_on_the_chunking():
         assert (m["worst_tension"], m["worst_cable"]) == (a["worst_tension"], 2)
 
 
+@pytest.mark.slow
 def test_result_columns_are_declared_without_nulls(both):
     """Format version 5 (explorer/storage/layout.py) declares every column of a chunk's
     rows non-nullable: undefined values are NaN (clearance without an environment), never

@@ -63,8 +63,8 @@ def reduce_rows(result, weights=None, workspace=True) -> dict:
     sel = slice(None) if np.all(ok) else ok        # views where every row is ok
     platform = result.tension_platform[sel]
     upper = np.maximum(platform, result.tension_exit[sel])
-    # per cable: numpy reduces an (N, m) array along axis 0 some 20 times slower than its m
-    # strided columns one by one
+    # per cable: numpy reduces an (N, m) array along axis 0 4-20 times slower than its m
+    # strided columns one by one (measured for m = 4 and 8)
     m = upper.shape[1]
     peaks = np.array([np.max(upper[:, i]) for i in range(m)])
     top = np.max(peaks)

@@ -22,11 +22,14 @@ __all__ = ["retain_freed_memory", "solve_chunk", "solve_trajectory", "warm_up"]
 # glibc's mallopt parameters (malloc.h)
 _M_TRIM_THRESHOLD = -1
 _M_MMAP_THRESHOLD = -3
-#: blocks up to this size come from the heap, and freed heap memory stays in the process:
-#: the largest glibc accepts (DEFAULT_MMAP_THRESHOLD_MAX on 64-bit systems)
+#: blocks up to this size come from the heap (glibc's own ceiling for its sliding
+#: threshold, DEFAULT_MMAP_THRESHOLD_MAX on 64-bit systems); larger ones are mapped and
+#: handed back when freed
 _MMAP_THRESHOLD = 32 * 1024 * 1024
-#: freed memory at the heap's top is handed back only beyond this (mallopt takes an int)
-_TRIM_THRESHOLD = 2**31 - 1
+#: free memory at the top of a heap is handed back beyond this: what a worker keeps stays
+#: far under dask's pause fraction of its memory limit (80 %), which it leaves only when
+#: its memory falls
+_TRIM_THRESHOLD = 256 * 1024 * 1024
 
 
 def _add_counts(total: dict, counts: dict) -> None:
@@ -107,9 +110,10 @@ def retain_freed_memory() -> bool:
     they are freed, and dask's nannies start workers with ``MALLOC_TRIM_THRESHOLD_=65536``,
     so the next chunk takes every page anew from the kernel: 11,600 page faults per chunk
     of 10^5 poses in summary mode, 22,500 with the rows stored, and about 8 % of a task's
-    CPU time in the system. With blocks up to 32 MB taken from the heap and the heap never
-    trimmed (up to 2 GiB), a worker keeps its largest chunk's memory and faults about 800
-    times a chunk.
+    CPU time in the system. With blocks up to 32 MB taken from the heap and up to 256 MB
+    of free heap kept, a worker reuses its last chunk's memory and faults about 800 times a
+    chunk. On any cluster (``warm_up`` runs on every worker); the setting lasts as long as
+    the worker process.
     """
     import ctypes
     import ctypes.util
