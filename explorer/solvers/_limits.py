@@ -103,7 +103,7 @@ def limit_at_optimum(x, st, l, h, w, ea, A, B, objective, is_min_max, mid, lo, h
                 idx[i] = q
                 q += 1
     else:
-        hessian(x, st, objective, mid, ws.nu, B, grad, ws.Hm)
+        hessian(x, st, objective, mid, ws.nu, B, grad, ws.Hm, np.bool_(True))
         for i in range(m):
             idx[i] = -1
     for a in range(q):

@@ -187,17 +187,20 @@ def objective_value(x, st, objective, mid):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def hessian(x, st, objective, mid, nu, B, grad, Hm):
+def hessian(x, st, objective, mid, nu, B, grad, Hm, dense):
     """Gradient and (convexified) Hessian of the Lagrangian ``f + nu . G`` in x.
 
     The constraint curvature ``(B^T nu)_i d2V_i`` (and min-norm's ``2 V_i d2V_i``) is kept
     only where it is positive, so that the Newton step is a descent step; that changes the
-    path, never the KKT point the iteration converges to.
+    path, never the KKT point the iteration converges to. ``dense`` False: only the
+    diagonal of ``Hm`` (what :func:`schur_solve` reads), the same values as the dense
+    matrix's; its other entries are left as they were.
     """
     n, m = B.shape
-    for i in range(m):
-        for j in range(m):
-            Hm[i, j] = 0.0
+    if dense:
+        for i in range(m):
+            for j in range(m):
+                Hm[i, j] = 0.0
     for i in range(m):
         nub = 0.0
         for k in range(n):
@@ -214,8 +217,11 @@ def hessian(x, st, objective, mid, nu, B, grad, Hm):
         for i in range(m):
             a = st[C_ALPHA, i]
             grad[i] = 2.0 / m * a * (st[C_H, i] - hbar)
-            for j in range(m):
-                Hm[i, j] -= 2.0 / (m * m) * a * st[C_ALPHA, j]
+            if dense:
+                for j in range(m):
+                    Hm[i, j] -= 2.0 / (m * m) * a * st[C_ALPHA, j]
+            else:
+                Hm[i, i] -= 2.0 / (m * m) * a * st[C_ALPHA, i]
             Hm[i, i] += 2.0 / m * a * a
     elif objective == MIN_NORM:
         for i in range(m):
@@ -269,13 +275,13 @@ def schur_solve(objective, st, Hm, J, free, nf, r, S):
     for k in range(n):
         jy = 0.0
         jz = 0.0
+        for j in range(n):
+            S[k, j] = 0.0
         for a in range(nf):
             jki = J[k, free[a]]
             jy += jki * S[yr, a]
             jz += jki * S[yr + 1, a]
             for j in range(n):
-                if a == 0:
-                    S[k, j] = 0.0
                 S[k, j] += jki * S[zr + j, a]
         if c != 0.0:
             S[k, n] = -c * jz
@@ -322,7 +328,6 @@ def newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, bounded, max_iter, w
     for it in range(max_iter):
         residual(x, st, A, B, W, c)
         jacobian(st, A, B, J)
-        hessian(x, st, objective, mid, nu, B, grad, Hm)
         nf = np.int64(0)    # not the literal 0: a call with it would compile schur_solve twice
         for i in range(m):
             if active[i] == 0:
@@ -335,21 +340,29 @@ def newton(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, bounded, max_iter, w
                 d[i] = hi[i] - x[i]
         if nf < n:
             return False, it
+        # the whole Hessian only where more than its diagonal is read: active cables, the
+        # bounds' multipliers, or the full solve below
+        dense = bounded or nf < m
+        hessian(x, st, objective, mid, nu, B, grad, Hm, dense)
         size = nf + n
         for a in range(nf):
             i = free[a]
             s = -grad[i]
-            for j in range(m):
-                if active[j] != 0:
-                    s -= Hm[i, j] * d[j]
+            if nf < m:                      # the active cables' fixed steps
+                for j in range(m):
+                    if active[j] != 0:
+                        s -= Hm[i, j] * d[j]
             r[a] = s
         for k in range(n):
             s = -c[k]
-            for j in range(m):
-                if active[j] != 0:
-                    s -= J[k, j] * d[j]
+            if nf < m:
+                for j in range(m):
+                    if active[j] != 0:
+                        s -= J[k, j] * d[j]
             r[nf + k] = s
         if not schur_solve(objective, st, Hm, J, free, nf, r, S):
+            if not dense:
+                hessian(x, st, objective, mid, nu, B, grad, Hm, np.bool_(True))
             for a in range(size):
                 for b in range(size):
                     K[a, b] = 0.0
@@ -629,7 +642,7 @@ def barrier(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, max_iter, ws):
     for it in range(max_iter):
         cmax = residual(x, st, A, B, W, c)
         jacobian(st, A, B, J)
-        hessian(x, st, objective, mid, nu, B, grad, Hm)
+        hessian(x, st, objective, mid, nu, B, grad, Hm, np.bool_(True))
         for a in range(size):
             for b in range(size):
                 K[a, b] = 0.0
