@@ -31,9 +31,10 @@ from ..solvers.result import PER_CABLE
 from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
 from .layout import FORMAT_VERSION, VERSION_KEY, temporary_path
 
-__all__ = ["FORMAT_VERSION", "PER_CABLE", "atomic_write_table", "read_table", "result_table"]
+__all__ = ["FORMAT_VERSION", "PER_CABLE", "atomic_write_table", "column_field", "read_table",
+           "result_table"]
 
-def _field(name, array, unit, description):
+def column_field(name, array, unit, description):
     """Return a column's field: unit and description in its metadata, declared without nulls.
 
     No result column holds a null (a value that is not defined is NaN, or a status or limit
@@ -49,7 +50,7 @@ def result_table(result, provenance: dict | None = None) -> pa.Table:
     fields, arrays = [], []
 
     def add(name, values, unit, description):
-        f, a = _field(name, values, unit, description)
+        f, a = column_field(name, values, unit, description)
         fields.append(f)
         arrays.append(a)
 

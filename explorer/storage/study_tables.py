@@ -18,7 +18,7 @@ import pyarrow.parquet as pq
 
 from ..errors import InputError
 from .layout import CASES, CHUNK_GLOB, FORMAT_VERSION, VERSION_KEY, chunk_file, temporary_path
-from .parquet import atomic_write_table, result_table
+from .parquet import atomic_write_table, column_field, result_table
 
 __all__ = ["chunk_path", "finished_chunks", "study_chunk_table", "write_chunk", "write_json"]
 
@@ -43,23 +43,19 @@ def study_chunk_table(result, design_id: int, values: dict, units: dict,
     if precision == "float32":
         table = _single_precision(table)
     n = table.num_rows
-    lead = [(pa.field("design_id", pa.int32(), nullable=False, metadata={"unit": "", "description":
-                      "index of the design point in the grid's cartesian product"}),
-             pa.array(np.full(n, design_id, dtype=np.int32)))]
+    lead = [column_field("design_id", pa.array(np.full(n, design_id, dtype=np.int32)), "",
+                         "index of the design point in the grid's cartesian product")]
     for key, v in values.items():
-        lead.append((pa.field(key, pa.float64(), nullable=False, metadata={"unit": units[key],
-                                                           "description": f"grid key {key}"}),
-                     pa.array(np.full(n, v, dtype=float))))
+        lead.append(column_field(key, pa.array(np.full(n, v, dtype=float)), units[key],
+                                 f"grid key {key}"))
     model = pa.DictionaryArray.from_arrays(pa.array(np.zeros(n, dtype=np.int8)),
                                            pa.array([result.model]))
-    lead.append((pa.field("model", model.type, nullable=False, metadata={"unit": "", "description":
-                          "cable model"}), model))
+    lead.append(column_field("model", model, "", "cable model"))
     codes = np.zeros(n, dtype=np.int8) if case is None else np.asarray(case, dtype=np.int8)
     cases = pa.DictionaryArray.from_arrays(pa.array(codes), pa.array(CASES))
-    lead.append((pa.field("case", cases.type, nullable=False, metadata={
-        "unit": "", "description": "the row's case of workspace.acceleration: static, or the "
-        "corner (+x+y+z ...) with the largest upper-end tension, or the first that fails"}),
-        cases))
+    lead.append(column_field("case", cases, "", "the row's case of workspace.acceleration: "
+                             "static, or the corner (+x+y+z ...) with the largest upper-end "
+                             "tension, or the first that fails"))
     fields = [f for f, _ in lead] + list(table.schema)
     arrays = [a for _, a in lead] + list(table.columns)
     meta = {k: v for k, v in (table.schema.metadata or {}).items()
