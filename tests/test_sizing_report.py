@@ -418,6 +418,9 @@ def test_report_renders_in_headless_chromium(paper_like_run, tmp_path):
     subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
                     "--no-first-run", "--disable-background-networking",
                     "--disable-component-update", "--disable-sync",
+                    # let the figures load before the shot: on a loaded machine the page was
+                    # once taken with its text only (41 colours)
+                    "--virtual-time-budget=10000",
                     f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1200,2400",
                     f"--screenshot={shot}", (paper_like_run / "index.html").as_uri()],
                    check=True, capture_output=True, timeout=120)
