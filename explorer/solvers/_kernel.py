@@ -68,7 +68,7 @@ from ..physics.geometry import pose_rows
 from ..physics.interference import cables_gap, cables_gap_work_size
 from ._intervals import cable_interval, lower_end
 from ._limits import limit_at_optimum, limit_of_certificate, limit_of_violation
-from ._min_max import epigraph, feasible_below, largest_tension, min_max_bracket
+from ._min_max import epigraph, feasible_below, largest_tension, min_max_bracket, proved_below
 from ._newton import (
     MID_RANGE,
     MIN_MAX,
@@ -502,14 +502,16 @@ def _min_max_refine(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, tcap, max_iter,
             x[i] = x_keep[i]
         return total + min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, r_t,
                                        max_iter, ws, x_best)
-    # a KKT point need not be the least (MINMAX_CHECK): one bracket step below it, and the
-    # bracket from what that finds; lo and hi come back for the answer's limit
+    # a KKT point need not be the least (MINMAX_CHECK): one bracket step below it (first a
+    # certificate from the epigraph's multipliers), and the bracket from what that finds
     for i in range(m):
         x_keep[i] = x[i]
-    found, its = feasible_below(largest_tension(ws.cable) * (1.0 - MINMAX_CHECK), x, x_keep,
-                                l, h, w, ea, A, B, W, tmin, tmax, lo, hi, r_t, max_iter, ws,
-                                np.bool_(False))
-    total += its
+    t_check = largest_tension(ws.cable) * (1.0 - MINMAX_CHECK)
+    found = 0
+    if not proved_below(t_check, x, l, h, w, ea, A, B, W, tmax, r_t, d_t, lo, hi, ws, x_best):
+        found, its = feasible_below(t_check, x, x_keep, l, h, w, ea, A, B, W, tmin, tmax, lo,
+                                    hi, r_t, max_iter, ws, np.bool_(False))
+        total += its
     if found > 0:
         total += min_max_bracket(x, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, r_t, max_iter,
                                  ws, x_best)

@@ -26,7 +26,8 @@ from .tolerances import (
     PHASE_ONE_FACTOR,
 )
 
-__all__ = ["epigraph", "feasible_below", "largest_tension", "min_max_bracket", "upper_tension"]
+__all__ = ["epigraph", "feasible_below", "largest_tension", "min_max_bracket", "proved_below",
+           "upper_tension"]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -256,6 +257,51 @@ def feasible_below(t, x, x_from, l, h, w, ea, A, B, W, tmin, tmax, lo, hi, floor
         if bounds_met(x, st, tmin, tmax):
             return 1, total
     return 0, total
+
+
+@numba.njit(cache=True, error_model="numpy")
+def proved_below(t, x, l, h, w, ea, A, B, W, tmax, lo_held, hi_held, lo, hi, ws, y):
+    """Return True where a certificate proves no distribution has a largest tension <= ``t``.
+
+    The min-max check's first try, at a KKT point ``x`` of :func:`epigraph` (``ws.cable``
+    evaluated at it, ``ws.nu`` its multipliers): the box ``[lo_held, y]`` (into ``lo``,
+    ``hi``) holds every cable's interval at ``min(t, T_max)``. ``lo_held`` are the lower
+    ends the caller holds, at most the new ones; ``y`` lies above each new upper end: two
+    Newton steps from ``x`` on ``U_i(y_i) = min(t, T_max_i)`` (``U_i`` the largest tension),
+    raised by 1e-9 and confirmed by an evaluation, ``U_i(y_i)`` at least the target with
+    ``U_i' > 0`` (past the interval, as ``U_i`` is quasi-convex). The certificate then uses
+    the multipliers ``-nu``. False, nothing proved, where a step or a confirmation fails.
+    ``ws.grad`` and ``y`` (m,) are work space; ``ws.cable`` is left evaluated at ``y``.
+    """
+    st = ws.cable
+    n, m = A.shape
+    for i in range(m):
+        y[i] = x[i]
+    for sweep in range(3):
+        for i in range(m):
+            target = min(t, tmax[i])
+            u, du, _ = upper_tension(st, i, h[i], w[i])
+            if not (du > 0.0):
+                return False
+            if sweep == 2:
+                if not (u >= target):
+                    return False
+                lo[i] = lo_held[i]
+                hi[i] = min(y[i], hi_held[i])
+                if not (lo[i] < hi[i]):
+                    return False
+                continue
+            y[i] -= (u - target) / du
+            if sweep == 1:
+                y[i] *= 1.0 + 1e-9
+            if not (y[i] > 0.0):
+                return False
+        if sweep < 2:
+            evaluate(l, h, w, ea, y, st)
+    lam = ws.grad
+    for k in range(n):
+        lam[k] = -ws.nu[k]
+    return certificate(l, h, w, ea, A, B, W, lo, hi, lam)
 
 
 @numba.njit(cache=True, error_model="numpy")
