@@ -30,39 +30,70 @@ def _v(l, h, w, ea, x):
     return (cable_kernel(l, h, w, x) if ea is None else elastic_kernel(l, h, w, ea, x)).V_A
 
 
-def test_max_1d_is_the_maximum_to_round_off():
-    """On 300 random cables (slack to taut, exits above and below, inextensible and elastic)
-    and random terms ``p x + q V(x)``, ``_max_1d`` is at least the oracle's maximum and at
-    most 1e-9 above it, relative to the terms' size (the certificate's own tolerance)."""
-    rng = np.random.default_rng(11)
-    skipped = 0
+def _dense_max(l, h, w, ea, p, q, a, b):
+    """The oracle: 2,001 points on log x, the best refined by scipy's bounded search."""
+    xs = np.geomspace(a, b, 2001)
+    vs = np.array([_v(l, h, w, ea, x) for x in xs])
+    gs = p * xs + q * vs
+    j = int(np.nanargmax(gs))
+    best = gs[j]
+    left, right = xs[max(j - 1, 0)], xs[min(j + 1, len(xs) - 1)]
+    if right > left:
+        r = minimize_scalar(lambda x: -(p * x + q * _v(l, h, w, ea, x)), bounds=(left, right),
+                            method="bounded", options={"xatol": 1e-13 * right})
+        best = max(best, -r.fun)
+    return best, vs, j
+
+
+@pytest.mark.parametrize("elastic", [False, True])
+def test_max_1d_is_the_maximum_to_round_off(elastic):
+    """On 300 random cables (slack to taut, exits above and below) and terms
+    ``p x + q V(x)``, ``_max_1d`` is at least the oracle's maximum and at most 1e-9 above it,
+    relative to the terms' size (the certificate's own tolerance). For inextensible cables
+    half the terms put a stationary point of g inside [a, b] (``p = -q V'(x*)``), so that the
+    concave piece's search is exercised, not only the endpoints; elastic cables get random
+    terms only (their known defect: test_max_1d_elastic_spanning_both_inflections). Elastic
+    cables with no finite solution on the grid (a few slack ones) are left out."""
+    rng = np.random.default_rng(11 + elastic)
+    interior = skipped = 0
     for k in range(300):
-        l, h, w, ea = _cable(rng, k)
+        l, h, w, ea = _cable(rng, 2 * k + elastic)
         a = math.exp(rng.uniform(math.log(0.5 * w + 1.0), math.log(50 * w * (l + abs(h)) + 10)))
         b = a * math.exp(rng.uniform(0.0, 4.0))
-        p = rng.normal()
         q = rng.normal() * rng.choice([0.1, 1.0, 10.0])
-        xs = np.geomspace(a, b, 2001)
-        vs = np.array([_v(l, h, w, ea, x) for x in xs])
+        if k % 2 and not elastic:
+            x_star = a * (b / a) ** rng.uniform(0.05, 0.95)
+            dv = (cable_kernel(l, h, w, x_star) if ea is None
+                  else elastic_kernel(l, h, w, ea, x_star)).dV
+            p = -q * dv
+        else:
+            p = rng.normal()
+        best, vs, j = _dense_max(l, h, w, ea, p, q, a, b)
+        bound = _max_1d(l, h, w, ea, p, q, a, b)
         if not np.all(np.isfinite(vs)):
-            # an elastic cable so slack that its solution does not exist in floating point:
-            # a NaN bound, which proves nothing
+            assert elastic
             skipped += 1
             continue
-        gs = p * xs + q * vs
-        j = int(np.argmax(gs))
-        best = gs[j]
-        left, right = xs[max(j - 1, 0)], xs[min(j + 1, len(xs) - 1)]
-        if right > left:
-            r = minimize_scalar(lambda x: -(p * x + q * _v(l, h, w, ea, x)),
-                                bounds=(left, right), method="bounded",
-                                options={"xatol": 1e-13 * right})
-            best = max(best, -r.fun)
-        bound = _max_1d(l, h, w, ea, p, q, a, b)
+        interior += 0 < j < len(vs) - 1
         size = abs(p) * b + abs(q) * np.abs(vs).max()
         assert bound >= best - 1e-12 * size, (k, bound, best)
         assert bound <= best + 1e-9 * size, (k, bound, best)
-    assert skipped < 15
+    assert skipped < 30                     # 17 of the 300 elastic cables
+    assert interior > (5 if elastic else 30)
+
+
+def test_max_1d_elastic_second_inflection():
+    """An elastic cable's V turns concave again where its stretch takes over (a second
+    inflection: here V' turns near 670 and 1,800 N), so its search must not rely on the
+    inextensible ``d2V`` that the elastic kernel returns for curvature. Case from a review:
+    (l, h, w, EA) = (50 m, 30 m, 10 N/m, 1e4 N) on [3,000, 1e5] N, p = -0.52, q = 1, whose
+    maximum (-198.22 N, near x = 12,975 N) the dense search gives."""
+    l, h, w, ea, p, q, a, b = 50.0, 30.0, 10.0, 1e4, -0.52, 1.0, 3000.0, 1e5
+    best, vs, _ = _dense_max(l, h, w, ea, p, q, a, b)
+    assert best == pytest.approx(-198.22, abs=0.01)
+    bound = _max_1d(l, h, w, ea, p, q, a, b)
+    size = abs(p) * b + abs(q) * np.abs(vs).max()
+    assert best - 1e-12 * size <= bound <= best + 1e-9 * size
 
 
 @pytest.mark.parametrize("elastic", [False, True])
@@ -94,3 +125,17 @@ def test_certificate_never_proves_a_reachable_wrench(elastic):
         size = np.abs(lam) @ (np.abs(W) + 1.0) + abs(total)
         beyond = W + lam * ((total - lam @ W) + 1e-6 * size) / (lam @ lam)
         assert certificate(l, h, w, ea, A, B, beyond, lo, hi, lam)
+
+
+@pytest.mark.xfail(strict=True, reason="known defect: the elastic search assumes one inflection")
+def test_max_1d_elastic_spanning_both_inflections():
+    """KNOWN DEFECT, open. The elastic search (golden section on V', as before this version)
+    assumes one inflection; on [700, 1e5] N, which holds both of this cable's turning points
+    of V' (near 670 and 1,800 N), it returns a bound about 9 N below the maximum that the
+    dense search finds, so a certificate could call a reachable wrench infeasible. Case from
+    a review; strict, so that a fix turns this test red until the mark is removed."""
+    l, h, w, ea, p, q, a, b = 50.0, 30.0, 10.0, 1e4, -0.528, 1.0, 700.0, 1e5
+    best, vs, _ = _dense_max(l, h, w, ea, p, q, a, b)
+    bound = _max_1d(l, h, w, ea, p, q, a, b)
+    size = abs(p) * b + abs(q) * np.abs(vs).max()
+    assert bound >= best - 1e-12 * size

@@ -298,7 +298,7 @@ def proved_below(t, x, l, h, w, ea, A, B, W, tmax, lo_held, hi_held, lo, hi, ws,
                 return False
         if sweep < 2:
             evaluate(l, h, w, ea, y, st)
-    lam = ws.grad
+    lam = ws.grad                       # (m,), and m >= n (explorer.robot checks it)
     for k in range(n):
         lam[k] = -ws.nu[k]
     return certificate(l, h, w, ea, A, B, W, lo, hi, lam)

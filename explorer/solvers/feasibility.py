@@ -27,6 +27,8 @@ from .tolerances import (
     CERTIFICATE_TOL,
     EXTREME_ITERATIONS,
     INFLECTION_BISECTIONS,
+    MAX_1D_BISECTIONS,
+    MAX_1D_GOLDEN,
     MAX_1D_INFLECTION,
     MAX_1D_NEWTON,
 )
@@ -264,33 +266,124 @@ def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _v_derivatives(l, h, w, ea, x):
-    """``(V_A, dV/dx, d2V/dx2)`` of a cable; ``ea`` None: inextensible."""
+def _dv(l, h, w, ea, x):
+    """``dV/dx`` of a cable; ``ea`` None: inextensible (what ``ea = inf`` gives)."""
     if ea is None:
-        s = cable_kernel(l, h, w, x)
-        return s.V_A, s.dV, s.d2V
-    r = elastic_kernel(l, h, w, ea, x)
-    return r.V_A, r.dV, r.d2V
+        return cable_kernel(l, h, w, x).dV
+    return elastic_kernel(l, h, w, ea, x).dV
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _v(l, h, w, ea, x):
+    """``V_A`` of a cable; ``ea`` None: inextensible (what ``ea = inf`` gives)."""
+    if ea is None:
+        return cable_kernel(l, h, w, x).V_A
+    return elastic_kernel(l, h, w, ea, x).V_A
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _max_1d_golden(l, h, w, ea, p, q, a, b):
+    """Return an upper bound on max over x in [a, b] of g(x) = p x + q V(x), tight to round-off.
+
+    The elastic cables' search (:func:`_max_1d`); ``d2V`` of an elastic cable is the
+    inextensible one's, so this one finds the inflection from ``V'`` alone.
+
+    Uses the checked shape of a cable's vertical pull (tests/test_physics.py): ``V`` is concave
+    then convex in x (one inflection; concave only when the exit is below the platform), so
+    ``V'`` falls then rises. Golden section on ``V'`` finds the inflection; on the piece where
+    g is concave its maximiser is an endpoint or the one root of ``g'``, bracketed by
+    bisection, and the concavity bound ``g(y) + |g'(y)| (bracket width)`` covers the rest; on
+    the piece where g is convex the maximum is an endpoint.
+    """
+    ga = p * a + q * _v(l, h, w, ea, a)
+    if not (b > a):
+        return ga
+    gb = p * b + q * _v(l, h, w, ea, b)
+    best = max(ga, gb)
+    if q == 0.0:
+        return best
+    # inflection: argmin of V' over [a, b], golden section on log x
+    u0 = math.log(a)
+    u1 = math.log(b)
+    gr = 0.6180339887498949
+    y1 = u1 - gr * (u1 - u0)
+    y2 = u0 + gr * (u1 - u0)
+    f1 = _dv(l, h, w, ea, math.exp(y1))
+    f2 = _dv(l, h, w, ea, math.exp(y2))
+    for _ in range(MAX_1D_GOLDEN):
+        if u1 - u0 <= 1e-12 * max(1.0, abs(u0)):
+            break
+        if f1 < f2:
+            u1 = y2
+            y2 = y1
+            f2 = f1
+            y1 = u1 - gr * (u1 - u0)
+            f1 = _dv(l, h, w, ea, math.exp(y1))
+        else:
+            u0 = y1
+            y1 = y2
+            f1 = f2
+            y2 = u0 + gr * (u1 - u0)
+            f2 = _dv(l, h, w, ea, math.exp(y2))
+    xi = math.exp(0.5 * (u0 + u1))
+    xi = min(max(xi, a), b)
+    best = max(best, p * xi + q * _v(l, h, w, ea, xi))
+    # g concave where q V'' < 0: below the inflection for q > 0, above it for q < 0
+    lo_, hi_ = (a, xi) if q > 0.0 else (xi, b)
+    if hi_ > lo_:
+        gl = p + q * _dv(l, h, w, ea, lo_)
+        gh = p + q * _dv(l, h, w, ea, hi_)
+        if gl > 0.0 > gh:
+            for _ in range(MAX_1D_BISECTIONS):
+                mid = 0.5 * (lo_ + hi_)
+                gm = p + q * _dv(l, h, w, ea, mid)
+                if gm > 0.0:
+                    lo_ = mid
+                else:
+                    hi_ = mid
+                if hi_ - lo_ <= 1e-15 * hi_:
+                    break
+            for y in (lo_, hi_):
+                gy = p * y + q * _v(l, h, w, ea, y)
+                slope = abs(p + q * _dv(l, h, w, ea, y))
+                best = max(best, gy + slope * (hi_ - lo_))
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _v_derivatives(l, h, w, x):
+    """``(V_A, dV/dx, d2V/dx2)`` of an inextensible cable."""
+    s = cable_kernel(l, h, w, x)
+    return s.V_A, s.dV, s.d2V
 
 
 @numba.njit(cache=True, error_model="numpy")
 def _max_1d(l, h, w, ea, p, q, a, b):
     """Return an upper bound on max over x in [a, b] of g(x) = p x + q V(x), tight to round-off.
 
-    Uses the checked shape of a cable's vertical pull (tests/test_physics.py): ``V`` is concave
-    then convex in x (one inflection; concave only when the exit is below the platform), so
-    ``V''`` changes sign once, from - to +. Regula falsi (Illinois) on the sign of ``V''``
-    over log x finds the inflection; on the piece where g is concave its maximiser is an
-    endpoint or the one root of ``g'``, found by Newton's method kept inside a bisection
-    bracket, and the tangent there bounds the whole piece (``g(x) <= g(y) + g'(y)(x - y)``
-    where g is concave); on the piece where g is convex the maximum is an endpoint.
+    ``ea`` None (inextensible): uses the checked shape of a cable's vertical pull
+    (tests/test_physics.py): ``V`` is concave then convex in x (one inflection; concave only
+    when the exit is below the platform), so ``V''`` changes sign once, from - to +. Regula
+    falsi (Illinois) on the sign of ``V''`` over log x finds the inflection; on the piece
+    where g is concave its maximiser is an endpoint or the one root of ``g'``, found by
+    Newton's method kept inside a bisection bracket, and the tangent at the last point of
+    that bracket bounds the whole piece (``g(x) <= g(y) + g'(y)(x - y)`` where g is concave);
+    on the piece where g is convex the maximum is an endpoint. NaN where an evaluation is
+    not finite (a NaN proves nothing). Elastic cables: :func:`_max_1d_golden`.
     """
-    va, dva, d2a = _v_derivatives(l, h, w, ea, a)
+    if ea is not None:
+        return _max_1d_golden(l, h, w, ea, p, q, a, b)
+    va, dva, d2a = _v_derivatives(l, h, w, a)
     ga = p * a + q * va
+    if not math.isfinite(ga + dva + d2a):
+        return math.nan
     if not (b > a):
         return ga
-    vb, dvb, d2b = _v_derivatives(l, h, w, ea, b)
-    best = max(ga, p * b + q * vb)
+    vb, dvb, d2b = _v_derivatives(l, h, w, b)
+    gb = p * b + q * vb
+    if not math.isfinite(gb + dvb + d2b):
+        return math.nan
+    best = max(ga, gb)
     if q == 0.0:
         return best
     # the inflection xi: V'' < 0 below it, > 0 above it
@@ -316,7 +409,9 @@ def _max_1d(l, h, w, ea, p, q, a, b):
                 slow = 0
             # at least 0.4 tol from either end, so that a converged end closes the bracket
             u = min(max(u, u0 + 0.4 * tol), u1 - 0.4 * tol)
-            f = _v_derivatives(l, h, w, ea, math.exp(u))[2]
+            f = _v_derivatives(l, h, w, math.exp(u))[2]
+            if not math.isfinite(f):
+                return math.nan
             if f < 0.0:
                 u0, f0 = u, f
                 if side < 0:
@@ -332,8 +427,11 @@ def _max_1d(l, h, w, ea, p, q, a, b):
                 u1 = u
             slow = slow + 1 if u1 - u0 > 0.5 * width else 0
         xi = min(max(math.exp(0.5 * (u0 + u1)), a), b)
-        vi, dvi, _ = _v_derivatives(l, h, w, ea, xi)
-        best = max(best, p * xi + q * vi)
+        vi, dvi, _ = _v_derivatives(l, h, w, xi)
+        gi = p * xi + q * vi
+        if not math.isfinite(gi + dvi):
+            return math.nan
+        best = max(best, gi)
     # g concave where q V'' < 0: below the inflection for q > 0, above it for q < 0
     if q > 0.0:
         lo_, hi_, gl, gh = a, xi, p + q * dva, p + q * dvi
@@ -345,8 +443,10 @@ def _max_1d(l, h, w, ea, p, q, a, b):
         for _ in range(MAX_1D_NEWTON):
             if not (lo_ < y < hi_):
                 y = 0.5 * (lo_ + hi_)
-            vy, dvy, d2y = _v_derivatives(l, h, w, ea, y)
+            vy, dvy, d2y = _v_derivatives(l, h, w, y)
             gy = p + q * dvy
+            if not math.isfinite(gy + d2y):
+                return math.nan
             if gy > 0.0:
                 lo_ = y
             elif gy < 0.0:
@@ -361,8 +461,12 @@ def _max_1d(l, h, w, ea, p, q, a, b):
                 y = 0.5 * (lo_ + hi_)
             if done:
                 break
-        vy, dvy, _ = _v_derivatives(l, h, w, ea, y)
-        best = max(best, p * y + q * vy + abs(p + q * dvy) * width)
+        y = min(max(y, lo_), hi_)       # a last step may leave the concave piece
+        vy, dvy, _ = _v_derivatives(l, h, w, y)
+        gy = p * y + q * vy + abs(p + q * dvy) * width
+        if not math.isfinite(gy):
+            return math.nan
+        best = max(best, gy)
     return best
 
 

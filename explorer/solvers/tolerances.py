@@ -93,11 +93,16 @@ GOLDEN_ITERATIONS = 200
 INFLECTION_BISECTIONS = 60
 #: Safeguarded Newton steps for a 1-D extreme of a certificate.
 EXTREME_ITERATIONS = 60
-#: Regula falsi (Illinois) steps for the inflection of V in the general certificate's 1-D
-#: maxima (the bracket on log x closes to 1e-12 in about ten), and Newton steps, kept in a
-#: bisection bracket, for the stationary point of its concave piece (to 1e-15 relative).
+#: Inextensible cables: regula falsi (Illinois) steps for the inflection of V in the general
+#: certificate's 1-D maxima (the bracket on log x closes to 1e-12 in about ten), and Newton
+#: steps, kept in a bisection bracket, for the stationary point of its concave piece (to
+#: 1e-15 relative).
 MAX_1D_INFLECTION = 80
 MAX_1D_NEWTON = 200
+#: Elastic cables: golden-section steps for the inflection (the bracket on log x closes to
+#: 1e-12 long before), and bisections for the stationary point (to 1e-15 relative).
+MAX_1D_GOLDEN = 80
+MAX_1D_BISECTIONS = 200
 #: Compass-search steps refining the multipliers of the pairwise certificate.
 COMPASS_STEPS = 80
 #: A certificate proves infeasibility only by more than this fraction of its own size.
