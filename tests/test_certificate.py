@@ -139,3 +139,62 @@ def test_max_1d_elastic_spanning_both_inflections():
     bound = _max_1d(l, h, w, ea, p, q, a, b)
     size = abs(p) * b + abs(q) * np.abs(vs).max()
     assert bound >= best - 1e-12 * size
+
+
+@pytest.mark.parametrize("elastic", [False, True])
+def test_min_max_check_box_holds_every_interval(elastic):
+    """``_min_max.proved_below`` (min-max's first check) may prove only on a box that holds
+    each cable's exact interval at the check's bound, ``cable_interval(T_min, min(t, T_max))``
+    (explorer.solvers._intervals, tested against its definition in tests/test_intervals.py)
+    above the lower ends held: 200 random 4-cable sets at random chord tensions, t just
+    below their largest tension as in the check. Where it builds the box, the box's upper ends
+    are at least the exact ones; and where an equilibrium lies inside the exact intervals,
+    it proves nothing, whatever the multipliers."""
+    from explorer.solvers._intervals import cable_interval
+    from explorer.solvers._min_max import largest_tension, proved_below
+    from explorer.solvers._newton import evaluate
+    from explorer.solvers._work import Work, allocate
+
+    rng = np.random.default_rng(31 + elastic)
+    n, m = 3, 4
+    built = 0
+    for k in range(200):
+        cables = [_cable(rng, 2 * i + elastic) for i in range(m)]
+        l, h, w = (np.array([c[j] for c in cables]) for j in range(3))
+        h = np.abs(h) + 1.0
+        ea = np.array([c[3] for c in cables]) if elastic else None
+        ws = Work(*allocate(m, n))
+        x = w * np.hypot(l, h) * np.exp(rng.uniform(1.0, 4.0, m))
+        evaluate(l, h, w, ea, x, ws.cable)
+        t = largest_tension(ws.cable) * (1.0 - 1e-3)
+        tmin = np.full(m, 1.0)
+        tmax = np.full(m, 2.0 * t)
+        held = np.array([cable_interval(l[i], h[i], w[i], np.inf if ea is None else ea[i],
+                                        tmin[i], tmax[i])[0] for i in range(m)])
+        hi_held = np.full(m, np.inf)
+        exact = [cable_interval(l[i], h[i], w[i], np.inf if ea is None else ea[i], tmin[i], t)
+                 for i in range(m)]
+        A = rng.normal(size=(n, m))
+        B = rng.normal(size=(n, m))
+        # an equilibrium inside the exact intervals, where they are not empty
+        inside = all(lo_i < hi_i for lo_i, hi_i in exact)
+        if inside:
+            x0 = np.array([lo_i + rng.uniform(0.1, 0.9) * (hi_i - lo_i) for lo_i, hi_i in exact])
+            v0 = np.array([_v(l[i], h[i], w[i], None if ea is None else ea[i], x0[i])
+                           for i in range(m)])
+            W = A @ x0 + B @ v0
+        else:
+            W = rng.normal(size=n)
+        ws.nu[:] = rng.normal(size=n)
+        lo = np.full(m, np.nan)
+        hi = np.full(m, np.nan)
+        proved = proved_below(t, x, l, h, w, ea, A, B, W, tmax, held, hi_held, lo, hi, ws,
+                              np.empty(m))
+        if inside:
+            assert not proved, k
+        if np.all(np.isfinite(hi)):
+            built += 1
+            for i in range(m):
+                assert lo[i] == held[i]
+                assert hi[i] >= exact[i][1], (k, i, hi[i], exact[i][1])
+    assert built > 100
