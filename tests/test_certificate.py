@@ -35,6 +35,8 @@ def _dense_max(l, h, w, ea, p, q, a, b):
     xs = np.geomspace(a, b, 2001)
     vs = np.array([_v(l, h, w, ea, x) for x in xs])
     gs = p * xs + q * vs
+    if not np.any(np.isfinite(gs)):
+        return math.nan, vs, -1
     j = int(np.nanargmax(gs))
     best = gs[j]
     left, right = xs[max(j - 1, 0)], xs[min(j + 1, len(xs) - 1)]
@@ -49,19 +51,19 @@ def _dense_max(l, h, w, ea, p, q, a, b):
 def test_max_1d_is_the_maximum_to_round_off(elastic):
     """On 300 random cables (slack to taut, exits above and below) and terms
     ``p x + q V(x)``, ``_max_1d`` is at least the oracle's maximum and at most 1e-9 above it,
-    relative to the terms' size (the certificate's own tolerance). For inextensible cables
-    half the terms put a stationary point of g inside [a, b] (``p = -q V'(x*)``), so that the
-    concave piece's search is exercised, not only the endpoints; elastic cables get random
-    terms only (their known defect: test_max_1d_elastic_spanning_both_inflections). Elastic
-    cables with no finite solution on the grid (a few slack ones) are left out."""
+    relative to the terms' size (the certificate's own tolerance). Half the terms put a
+    stationary point of g inside [a, b] (``p = -q V'(x*)``), so that the concave pieces'
+    search is exercised, not only the endpoints; elastic boxes reach up to e^7 times their
+    lower end, so that many hold both of the pull's inflections. Elastic cables with no
+    finite solution on the grid (a few slack ones) are left out."""
     rng = np.random.default_rng(11 + elastic)
     interior = skipped = 0
     for k in range(300):
         l, h, w, ea = _cable(rng, 2 * k + elastic)
         a = math.exp(rng.uniform(math.log(0.5 * w + 1.0), math.log(50 * w * (l + abs(h)) + 10)))
-        b = a * math.exp(rng.uniform(0.0, 4.0))
+        b = a * math.exp(rng.uniform(0.0, 7.0 if elastic else 4.0))
         q = rng.normal() * rng.choice([0.1, 1.0, 10.0])
-        if k % 2 and not elastic:
+        if k % 2:
             x_star = a * (b / a) ** rng.uniform(0.05, 0.95)
             dv = (cable_kernel(l, h, w, x_star) if ea is None
                   else elastic_kernel(l, h, w, ea, x_star)).dV
@@ -79,7 +81,7 @@ def test_max_1d_is_the_maximum_to_round_off(elastic):
         assert bound >= best - 1e-12 * size, (k, bound, best)
         assert bound <= best + 1e-9 * size, (k, bound, best)
     assert skipped < 30                     # 17 of the 300 elastic cables
-    assert interior > (5 if elastic else 30)
+    assert interior > 30
 
 
 def test_max_1d_elastic_second_inflection():
@@ -127,18 +129,17 @@ def test_certificate_never_proves_a_reachable_wrench(elastic):
         assert certificate(l, h, w, ea, A, B, beyond, lo, hi, lam)
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: the elastic search assumes one inflection")
 def test_max_1d_elastic_spanning_both_inflections():
-    """KNOWN DEFECT, open. The elastic search (golden section on V', as before this version)
-    assumes one inflection; on [700, 1e5] N, which holds both of this cable's turning points
-    of V' (near 670 and 1,800 N), it returns a bound about 9 N below the maximum that the
-    dense search finds, so a certificate could call a reachable wrench infeasible. Case from
-    a review; strict, so that a fix turns this test red until the mark is removed."""
+    """An elastic cable's pull V is concave, convex, then concave again (V' turns near 670
+    and 1,800 N for this cable), so a search that assumes one inflection misses a maximum on
+    a box that holds both: on [700, 1e5] N, p = -0.528, q = 1, the golden-section search on
+    V' that elastic cables used before ``elastic_pull`` gave a bound about 9 N below the
+    maximum the dense search finds (case from a review). The bound must hold."""
     l, h, w, ea, p, q, a, b = 50.0, 30.0, 10.0, 1e4, -0.528, 1.0, 700.0, 1e5
     best, vs, _ = _dense_max(l, h, w, ea, p, q, a, b)
     bound = _max_1d(l, h, w, ea, p, q, a, b)
     size = abs(p) * b + abs(q) * np.abs(vs).max()
-    assert bound >= best - 1e-12 * size
+    assert best - 1e-12 * size <= bound <= best + 1e-9 * size
 
 
 @pytest.mark.parametrize("elastic", [False, True])

@@ -1,5 +1,7 @@
 """One cable: the test vectors and identities of docs/physics.md §6, MoorPy, limits, derivatives."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -152,6 +154,72 @@ def test_vertical_pull_shape():
             assert changes <= 1 and sign[0] < 0
         else:
             assert changes == 0 and sign[0] < 0
+
+
+def test_elastic_vertical_pull_shape():
+    """The property the certificates rely on for elastic cables (explorer.solvers.feasibility,
+    docs/physics.md §5), with ``elastic_pull``'s exact second derivative: for an exit above the
+    platform the sign of V_A'' runs -, +, - in the chord tension (the stretch makes V_A concave
+    again at high tension), any part possibly absent, and a convex piece is at least 0.15 wide
+    in log x (the certificates' scan steps 0.05); for an exit below, V_A is concave. Values
+    of V_A'' within 1e-10 (|V'| + 1) / x of zero are round-off (the two ends' terms cancel)
+    and are not counted. Up to x = EA (100 % strain), on 300 random cables with EA / (w c)
+    from 3 to 1e6."""
+    from explorer.physics.elastic import elastic_pull
+
+    rng = np.random.default_rng(8)
+    humps = 0
+    for _ in range(300):
+        l = 10 ** rng.uniform(-2, 2.5)
+        h = rng.uniform(-1, 1) * 10 ** rng.uniform(-2, 2.5)
+        w = 10 ** rng.uniform(-2, 1.5)
+        c = np.hypot(l, h)
+        ea = w * c * 10 ** rng.uniform(0.5, 6)
+        xs = np.geomspace(0.2 * w * c, min(1e6 * w * c, ea), 1500)
+        r = np.array([elastic_pull(l, h, w, ea, x) for x in xs])
+        assert np.all(np.isfinite(r))
+        floor = 1e-10 * (np.abs(r[:, 1]) + 1.0) / xs
+        d2 = np.where(np.abs(r[:, 2]) > floor, r[:, 2], 0.0)
+        sign = np.sign(d2)
+        sign = sign[sign != 0]
+        runs = tuple(sign[np.r_[True, sign[1:] != sign[:-1]]])
+        if h > 0:
+            assert runs in ((-1,), (1,), (-1, 1), (1, -1), (-1, 1, -1)), (l, h, w, ea, runs)
+            if 1 in runs:
+                humps += 1
+                i = np.nonzero(d2 > 0)[0]
+                assert math.log(xs[i[-1]] / xs[i[0]]) >= 0.15
+        else:
+            assert runs == (-1,), (l, h, w, ea, runs)
+    assert humps > 50
+
+
+def test_elastic_pull_second_derivative():
+    """``elastic_pull``'s V_A'' against central differences of the kernel's exact V_A' (the
+    best of steps 1e-2 ... 1e-5 x; the kernel's V_A' carries round-off near 1e-12, so they
+    agree to about 1e-4), and as EA grows (1e12 w c) against the inextensible cable's closed
+    form (docs/physics.md §2) to 1e-6; its V_A, V_A' are the kernel's. 500 random elastic
+    cables, slack to taut."""
+    from explorer.physics.elastic import elastic_kernel, elastic_pull
+
+    rng = np.random.default_rng(9)
+    for _ in range(500):
+        l = 10 ** rng.uniform(-1, 2.5)
+        h = rng.uniform(-1, 1) * 10 ** rng.uniform(-1, 2.5)
+        w = 10 ** rng.uniform(-2, 1.5)
+        c = np.hypot(l, h)
+        ea = w * c * 10 ** rng.uniform(1, 6)
+        x = w * c * 10 ** rng.uniform(-0.5, 3)
+        v, dv, d2 = elastic_pull(l, h, w, ea, x)
+        k = elastic_kernel(l, h, w, ea, x)
+        assert (v, dv) == (k.V_A, k.dV)
+        floor = 1e-9 * (abs(dv) + abs(h) / c) / x
+        fd = [(elastic_kernel(l, h, w, ea, x * (1 + e)).dV
+               - elastic_kernel(l, h, w, ea, x * (1 - e)).dV) / (2 * e * x)
+              for e in (1e-2, 1e-3, 1e-4, 1e-5)]
+        assert min(abs(d2 - f) for f in fd) <= 1e-3 * abs(d2) + floor, (l, h, w, ea, x)
+        stiff = elastic_pull(l, h, w, 1e12 * w * c, x)[2]
+        assert stiff == pytest.approx(cable_kernel(l, h, w, x).d2V, rel=1e-6, abs=floor)
 
 
 def test_bad_parameters_raise():

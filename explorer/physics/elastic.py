@@ -20,7 +20,7 @@ import numpy as np
 
 from .catenary import cable_kernel
 
-__all__ = ["ElasticEval", "ElasticState", "elastic_catenary", "elastic_kernel"]
+__all__ = ["ElasticEval", "ElasticState", "elastic_catenary", "elastic_kernel", "elastic_pull"]
 
 #: One elastic cable evaluated at a chord tension (what :func:`elastic_kernel` returns): the
 #: fields of :data:`explorer.physics.catenary.CableEval` (``L0`` unstretched), then the
@@ -213,7 +213,8 @@ def elastic_kernel(l, h, w, ea, x):
     -------
     ElasticEval
         The 11 values of :func:`~explorer.physics.catenary.cable_kernel` (``L0`` unstretched;
-        ``d2V`` is the inextensible cable's, used only as curvature by the solvers), the
+        ``d2V`` is the inextensible cable's, used only as curvature by the solvers; the exact
+        one is :func:`elastic_pull`'s), the
         stretched length ``L`` [m] and ``dL0 = dL0/dx`` [m/N] (NaN where the tensions are the
         inextensible cable's, so that ``T_B - T_A = w h`` holds exactly).
 
@@ -293,3 +294,54 @@ def elastic_kernel(l, h, w, ea, x):
     stretch = (vb * tb - va * ta + H * H * (math.asinh(b) - math.asinh(a))) / (2.0 * w * ea)
     return ElasticEval(H, va, vb, ta, tb, t_low, L0, z_low, alpha * dva_dh, d2v, alpha,
                        L0 + stretch, alpha * dl0_dh)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _curvature_terms(v, H, ea, dv):
+    """One end's ``d2/dH2`` of Irvine's two potentials along the solution, (r1, r2).
+
+    With ``T = sqrt(H^2 + v^2)``, Irvine's equations [1]_ are ``(P(v_B) - P(v_A)) / w = (l, h)``
+    for ``P1(v, H) = H asinh(v / H) + H v / EA`` and ``P2(v, H) = T + v^2 / (2 EA)``; this is
+    ``P_HH + 2 P_vH v' + P_vv v'^2`` at one end, ``v' = dv/dH``.
+    """
+    t3 = (H * H + v * v) ** 1.5
+    r1 = -v * v * v / (H * t3) + 2.0 * (v * v / t3 + 1.0 / ea) * dv - H * v / t3 * dv * dv
+    r2 = v * v / t3 - 2.0 * v * H / t3 * dv + (H * H / t3 + 1.0 / ea) * dv * dv
+    return r1, r2
+
+
+@numba.njit(cache=True, error_model="numpy")
+def elastic_pull(l, h, w, ea, x):
+    """``(V_A, dV_A/dx, d2V_A/dx2)`` of one elastic cable at chord tension ``x``, all exact.
+
+    [N], [-], [1/N]. :func:`elastic_kernel` returns the same ``V_A`` and ``dV``; its ``d2V`` is
+    the inextensible cable's (Newton's curvature). Here ``d2V`` is the second derivative of
+    Irvine's equations [1]_ at fixed geometry, by implicit differentiation in the unknowns
+    ``(V_A, V_B)``: ``J u'' = -(r(V_B) - r(V_A))`` with ``J`` their Jacobian and ``r`` from
+    :func:`_curvature_terms`, ``u' = (V_A', V_A' + w L0')`` from the kernel. The certificates
+    use it: an elastic cable's ``V`` turns concave again where the stretch takes over
+    (docs/physics.md §5). Vertical, massless or ``ea = inf`` cables: the kernel's values,
+    exact there.
+    """
+    r = elastic_kernel(l, h, w, ea, x)
+    if not math.isfinite(ea) or w == 0.0 or l == 0.0:
+        return r.V_A, r.dV, r.d2V
+    H = r.H
+    va = r.V_A
+    vb = r.V_B
+    da = r.dV / r.alpha                 # dV_A/dH
+    db = da + w * r.dL0 / r.alpha       # dV_B/dH
+    ta = math.sqrt(H * H + va * va)
+    tb = math.sqrt(H * H + vb * vb)
+    # J = d(P(v_B) - P(v_A))/d(v_A, v_B), rows P1, P2 (the common 1/w cancels)
+    j11 = -(H / ta + H / ea)
+    j12 = H / tb + H / ea
+    j21 = -(va / ta + va / ea)
+    j22 = vb / tb + vb / ea
+    det = j11 * j22 - j12 * j21
+    a1, a2 = _curvature_terms(va, H, ea, da)
+    b1, b2 = _curvature_terms(vb, H, ea, db)
+    r1 = b1 - a1
+    r2 = b2 - a2
+    dda = (-r1 * j22 + r2 * j12) / det
+    return va, r.dV, r.alpha * r.alpha * dda

@@ -9,9 +9,10 @@ Every verdict here is a proof, never a guess (docs/physics.md §5):
 - :func:`certificate` (any platform, elastic too): weak duality on all rows for given
   multipliers (phase one's least residual gives them).
 
-Both certificates rest on a checked property of a cable's vertical pull ``V(x)``: concave,
-then convex in the chord tension, with one inflection (concave only when the exit is below
-the platform), so that every 1-D extreme they need is exact.
+Both certificates rest on a checked property of a cable's vertical pull ``V(x)``: the sign
+of ``V''`` in the chord tension runs -, +, - (concave, convex, concave; an inextensible cable
+has no second -, a cable whose exit is below the platform is concave), so that every 1-D
+extreme they need is exact (:func:`_max_1d`, docs/physics.md §5).
 """
 
 from __future__ import annotations
@@ -21,16 +22,14 @@ import math
 import numba
 
 from ..physics.catenary import cable_kernel
-from ..physics.elastic import elastic_kernel
+from ..physics.elastic import elastic_pull
 from ._newton import stiffness
 from .tolerances import (
     CERTIFICATE_TOL,
-    EXTREME_ITERATIONS,
-    INFLECTION_BISECTIONS,
-    MAX_1D_BISECTIONS,
-    MAX_1D_GOLDEN,
     MAX_1D_INFLECTION,
     MAX_1D_NEWTON,
+    MAX_1D_SCAN,
+    MAX_1D_SCAN_STEP,
 )
 
 __all__ = ["certificate", "pairwise_certificate", "reach_verdict"]
@@ -101,74 +100,229 @@ def reach_verdict(ux, uy, l, h, wx, wy, wz, angles):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _inflection(l, h, w, lo, hi):
-    """Chord tension in [lo, hi] where d2V/dx2 changes sign (hi if it stays negative).
+def _pull(l, h, w, ea, x):
+    """Return a cable's vertical pull ``(V, dV/dx, d2V/dx2)`` [N, -, 1/N], exact.
 
-    Checked property of the catenary (tests/test_physics.py): for an exit above the platform
-    ``V`` is concave, then convex, with one inflection; for an exit below it, concave.
+    The pull on the platform and its derivatives in the chord tension; ``ea`` None:
+    inextensible.
     """
-    if w == 0.0:
-        return hi
-    if cable_kernel(l, h, w, hi).d2V <= 0.0:
-        return hi
-    if cable_kernel(l, h, w, lo).d2V >= 0.0:
-        return lo
-    a = math.log(lo)
-    b = math.log(hi)
-    for _ in range(INFLECTION_BISECTIONS):
-        mid = 0.5 * (a + b)
-        if cable_kernel(l, h, w, math.exp(mid))[9] < 0.0:
-            a = mid
-        else:
-            b = mid
-        if b - a < 1e-10:
-            break
-    return math.exp(0.5 * (a + b))
+    if ea is None:
+        s = cable_kernel(l, h, w, x)
+        return s.V_A, s.dV, s.d2V
+    return elastic_pull(l, h, w, ea, x)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _extreme_1d(l, h, w, s, a, b, find_max):
-    """Return max (or min) over x in [a, b] of phi(x) = V(x) - s x.
+def _sign_change(l, h, w, ea, a, b, fa, fb):
+    """Return the x in [a, b] where ``V''`` changes sign; NaN if an evaluation is not finite.
 
-    ``phi`` must be concave (``find_max``) or convex (not ``find_max``) on [a, b]; the extreme
-    is an endpoint, or the root of ``phi' = dV - s`` found by safeguarded Newton
-    (``phi'' = d2V``), whose final bracket is evaluated too.
+    ``V''(a) = fa`` and ``V''(b) = fb`` have opposite signs. Regula falsi (Illinois) on log
+    x, with a bisection where the bracket does not halve in two steps (``V''`` spans decades:
+    regula falsi alone can crawl), and every trial at least 0.4 of the tolerance (1e-12 in
+    log x) from both ends, so that a converged end closes the bracket.
     """
-    ra = cable_kernel(l, h, w, a)
-    if not (b > a):
-        return ra.V_A - s * a
-    rb = cable_kernel(l, h, w, b)
-    ga = ra.dV - s
-    gb = rb.dV - s
-    sign = 1.0 if find_max else -1.0
-    # phi' falls (concave) when maximising, rises (convex) when minimising
-    if sign * ga <= 0.0:
-        return ra.V_A - s * a
-    if sign * gb >= 0.0:
-        return rb.V_A - s * b
-    lo_ = a
-    hi_ = b
-    x = 0.5 * (a + b)
-    for _ in range(EXTREME_ITERATIONS):
-        r = cable_kernel(l, h, w, x)
-        g = r.dV - s
-        if sign * g > 0.0:
-            lo_ = x
+    sign = 1.0 if fa < 0.0 else -1.0        # sign * V'' rises through zero
+    u0 = math.log(a)
+    u1 = math.log(b)
+    f0 = sign * fa
+    f1 = sign * fb
+    side = 0
+    slow = 0
+    for _ in range(MAX_1D_INFLECTION):
+        width = u1 - u0
+        tol = 1e-12 * max(1.0, abs(u0))
+        if width <= tol:
+            break
+        u = (u0 * f1 - u1 * f0) / (f1 - f0)
+        if slow >= 2 or not (u0 < u < u1):
+            u = 0.5 * (u0 + u1)
+            slow = 0
+        u = min(max(u, u0 + 0.4 * tol), u1 - 0.4 * tol)
+        f = sign * _pull(l, h, w, ea, math.exp(u))[2]
+        if not math.isfinite(f):
+            return math.nan
+        if f < 0.0:
+            u0, f0 = u, f
+            if side < 0:
+                f1 *= 0.5
+            side = -1
+        elif f > 0.0:
+            u1, f1 = u, f
+            if side > 0:
+                f0 *= 0.5
+            side = 1
         else:
-            hi_ = x
-        xn = x - g / r.d2V if r.d2V != 0.0 else 0.5 * (lo_ + hi_)
-        if not (lo_ < xn < hi_):
-            xn = 0.5 * (lo_ + hi_)
-        done = abs(xn - x) <= 1e-13 * x or hi_ - lo_ <= 1e-13 * hi_
-        x = xn
+            u0 = u
+            u1 = u
+        slow = slow + 1 if u1 - u0 > 0.5 * width else 0
+    return min(max(math.exp(0.5 * (u0 + u1)), a), b)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _convex_piece(l, h, w, ea, a, b, fa, fb):
+    """Return ``(x1, x2)``, the part of [a, b] where the vertical pull V is convex.
+
+    ``x1 = x2 = b``: none. ``V''(a) = fa``, ``V''(b) = fb``; NaN where an evaluation is not
+    finite.
+
+    Rests on the checked shape of ``V''`` in the chord tension (tests/test_physics.py,
+    docs/physics.md §5): its sign runs -, +, -, any part possibly absent. An inextensible cable
+    has no second - (V is concave, then convex); a cable whose exit is not above the platform
+    is concave throughout. So only an elastic cable with its exit above can hide a convex piece
+    between two ends where ``V'' < 0`` (a slack lower end, an upper end past the stretch's
+    inflection): there a scan of ``V''`` on log x, in steps of at most MAX_1D_SCAN_STEP, stops
+    at the first positive value, and the two sign changes either side of it bound the piece.
+    ``V''`` itself is not unimodal there (it has a minimum past the second sign change), so a
+    search for its largest value could miss the piece; the scan misses only a piece narrower
+    than its step, and the shape test finds none narrower than 0.15 in log x (a piece
+    vanishes with its curvature).
+    """
+    if fa >= 0.0 and fb >= 0.0:
+        return a, b
+    if fa < 0.0 and fb > 0.0:
+        return _sign_change(l, h, w, ea, a, b, fa, fb), b
+    if fa > 0.0 and fb < 0.0:
+        return a, _sign_change(l, h, w, ea, a, b, fa, fb)
+    if ea is None or not (h > 0.0):
+        return b, b
+    # scan log x for a point of the convex piece, from a up
+    u0 = math.log(a)
+    k = min(MAX_1D_SCAN, int(math.ceil((math.log(b) - u0) / MAX_1D_SCAN_STEP)))
+    left = a
+    fl = fa
+    mid = math.nan
+    fm = 0.0
+    for j in range(1, k):
+        x = math.exp(u0 + (math.log(b) - u0) * j / k)
+        f = _pull(l, h, w, ea, x)[2]
+        if not math.isfinite(f):
+            return math.nan, math.nan
+        if f > 0.0:
+            mid = x
+            fm = f
+            break
+        left = x
+        fl = f
+    if not (mid > 0.0):
+        return b, b
+    return (_sign_change(l, h, w, ea, left, mid, fl, fm),
+            _sign_change(l, h, w, ea, mid, b, fm, fb))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _concave_max(l, h, w, ea, p, q, lo, hi, gl, gh):
+    """Return an upper bound on g = p x + q V(x) over [lo, hi], where g is concave.
+
+    ``g'`` is ``gl`` at lo and ``gh`` at hi; -inf where the maximum is an endpoint (the
+    caller has those), NaN where an evaluation is not finite.
+    The stationary point by Newton's method (``g'' = q V''``) kept inside a bisection bracket;
+    the tangent at a point y of the last bracket bounds the whole piece,
+    ``g(x) <= g(y) + |g'(y)| (hi - lo)``, since g is concave there.
+    """
+    if not (hi > lo and gl > 0.0 > gh):
+        return -math.inf
+    width = hi - lo
+    y = lo + width * gl / (gl - gh)
+    for _ in range(MAX_1D_NEWTON):
+        if not (lo < y < hi):
+            y = 0.5 * (lo + hi)
+        _, dvy, d2y = _pull(l, h, w, ea, y)
+        gy = p + q * dvy
+        if not math.isfinite(gy + d2y):
+            return math.nan
+        if gy > 0.0:
+            lo = y
+        elif gy < 0.0:
+            hi = y
+        done = gy == 0.0 or hi - lo <= 1e-15 * hi
+        curv = q * d2y
+        if curv < 0.0:
+            step = -gy / curv
+            done = done or abs(step) <= 1e-15 * y
+            y += step
+        else:
+            y = 0.5 * (lo + hi)
         if done:
             break
-    best = cable_kernel(l, h, w, x).V_A - s * x
-    for y in (lo_, hi_):
-        v = cable_kernel(l, h, w, y).V_A - s * y
-        if (find_max and v > best) or (not find_max and v < best):
-            best = v
-    return best
+    y = min(max(y, lo), hi)                 # a last step may leave the concave piece
+    vy, dvy, _ = _pull(l, h, w, ea, y)
+    return p * y + q * vy + abs(p + q * dvy) * width
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _piecewise_max(l, h, w, ea, p, q, a, va, da, b, vb, db, x1, x2):
+    """Return an upper bound on g = p x + q V(x) over [a, b], tight to round-off.
+
+    V is concave but on [x1, x2], where it is convex; V and V' at a and b are given. NaN
+    where an evaluation is not finite. g is convex where ``q V'' > 0``, with its maximum at an
+    end of that piece; on the pieces where it is concave (:func:`_concave_max`) the maximum
+    may be inside.
+    """
+    best = max(p * a + q * va, p * b + q * vb)
+    if q == 0.0:
+        return best
+    if x1 == a:
+        v1, d1 = va, da
+    elif x1 == b:
+        v1, d1 = vb, db
+    else:
+        v1, d1, _ = _pull(l, h, w, ea, x1)
+    if x2 == b:
+        v2, d2 = vb, db
+    else:
+        v2, d2, _ = _pull(l, h, w, ea, x2)
+    if not math.isfinite(v1 + d1 + v2 + d2):
+        return math.nan
+    best = max(best, p * x1 + q * v1, p * x2 + q * v2)
+    if q > 0.0:
+        c1 = _concave_max(l, h, w, ea, p, q, a, x1, p + q * da, p + q * d1)
+        c2 = _concave_max(l, h, w, ea, p, q, x2, b, p + q * d2, p + q * db)
+    else:
+        c1 = _concave_max(l, h, w, ea, p, q, x1, x2, p + q * d1, p + q * d2)
+        c2 = -math.inf
+    if math.isnan(c1) or math.isnan(c2):
+        return math.nan
+    return max(best, c1, c2)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _max_1d(l, h, w, ea, p, q, a, b):
+    """Return an upper bound on max over x in [a, b] of g(x) = p x + q V(x), tight to round-off.
+
+    ``ea`` None: inextensible. NaN where an evaluation is not finite (a NaN proves nothing).
+
+    The convex piece of V (:func:`_convex_piece`) splits [a, b] into pieces where g is concave
+    or convex (:func:`_piecewise_max`).
+    """
+    va, da, fa = _pull(l, h, w, ea, a)
+    ga = p * a + q * va
+    if not math.isfinite(ga + da + fa):
+        return math.nan
+    if not (b > a):
+        return ga
+    vb, db, fb = _pull(l, h, w, ea, b)
+    gb = p * b + q * vb
+    if not math.isfinite(gb + db + fb):
+        return math.nan
+    if q == 0.0:
+        return max(ga, gb)
+    x1, x2 = _convex_piece(l, h, w, ea, a, b, fa, fb)
+    if not math.isfinite(x1 + x2):
+        return math.nan
+    return _piecewise_max(l, h, w, ea, p, q, a, va, da, b, vb, db, x1, x2)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _inflection(l, h, w, lo, hi):
+    """Return the chord tension in [lo, hi] above which an inextensible cable's V is convex.
+
+    hi: concave throughout, lo: convex throughout; NaN where an evaluation is not finite.
+    """
+    fa = _pull(l, h, w, None, lo)[2]
+    fb = _pull(l, h, w, None, hi)[2]
+    if not math.isfinite(fa + fb):
+        return math.nan
+    return _convex_piece(l, h, w, None, lo, hi, fa, fb)[0]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -178,19 +332,19 @@ def _dual_bound(l, h, w, ax, ay, lo, hi, infl, lam0, lam1, W, upper):
     For any multipliers lam of the two horizontal equations,
     ``max_Q sum V_i <= lam.W_xy + sum_i max_{x_i} (V_i(x_i) - lam.a_i x_i)`` (``upper``), and
     ``min_Q sum V_i >= lam.W_xy + sum_i min_{x_i} (V_i(x_i) - lam.a_i x_i)``; each 1-D extreme
-    is exact because ``V_i - s x`` is concave below the inflection and convex above it.
+    is :func:`_piecewise_max` of ``+-(V_i - s x)``, V_i convex above ``infl[i]``. NaN (no
+    proof) where an evaluation is not finite.
     """
     total = lam0 * W[0] + lam1 * W[1]
     for i in range(l.shape[0]):
         s = lam0 * ax[i] + lam1 * ay[i]
-        cut = min(max(infl[i], lo[i]), hi[i])
-        if upper:
-            v = _extreme_1d(l[i], h[i], w[i], s, lo[i], cut, upper)
-            v = max(v, cable_kernel(l[i], h[i], w[i], hi[i]).V_A - s * hi[i])
-        else:
-            v = _extreme_1d(l[i], h[i], w[i], s, cut, hi[i], upper)
-            v = min(v, cable_kernel(l[i], h[i], w[i], lo[i]).V_A - s * lo[i])
-        total += v
+        q = 1.0 if upper else -1.0
+        a = lo[i]
+        b = hi[i]
+        va, da, _ = _pull(l[i], h[i], w[i], None, a)
+        vb, db, _ = _pull(l[i], h[i], w[i], None, b)
+        v = _piecewise_max(l[i], h[i], w[i], None, -q * s, q, a, va, da, b, vb, db, infl[i], b)
+        total += q * v
     return total
 
 
@@ -263,211 +417,6 @@ def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay
                 if step < 1e-9 * (abs(b0) + abs(b1) + 1e-3):
                     break
     return False
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _dv(l, h, w, ea, x):
-    """``dV/dx`` of a cable; ``ea`` None: inextensible (what ``ea = inf`` gives)."""
-    if ea is None:
-        return cable_kernel(l, h, w, x).dV
-    return elastic_kernel(l, h, w, ea, x).dV
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _v(l, h, w, ea, x):
-    """``V_A`` of a cable; ``ea`` None: inextensible (what ``ea = inf`` gives)."""
-    if ea is None:
-        return cable_kernel(l, h, w, x).V_A
-    return elastic_kernel(l, h, w, ea, x).V_A
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _max_1d_golden(l, h, w, ea, p, q, a, b):
-    """Return an upper bound on max over x in [a, b] of g(x) = p x + q V(x), tight to round-off.
-
-    The elastic cables' search (:func:`_max_1d`); ``d2V`` of an elastic cable is the
-    inextensible one's, so this one finds the inflection from ``V'`` alone.
-
-    Uses the checked shape of a cable's vertical pull (tests/test_physics.py): ``V`` is concave
-    then convex in x (one inflection; concave only when the exit is below the platform), so
-    ``V'`` falls then rises. Golden section on ``V'`` finds the inflection; on the piece where
-    g is concave its maximiser is an endpoint or the one root of ``g'``, bracketed by
-    bisection, and the concavity bound ``g(y) + |g'(y)| (bracket width)`` covers the rest; on
-    the piece where g is convex the maximum is an endpoint.
-    """
-    ga = p * a + q * _v(l, h, w, ea, a)
-    if not (b > a):
-        return ga
-    gb = p * b + q * _v(l, h, w, ea, b)
-    best = max(ga, gb)
-    if q == 0.0:
-        return best
-    # inflection: argmin of V' over [a, b], golden section on log x
-    u0 = math.log(a)
-    u1 = math.log(b)
-    gr = 0.6180339887498949
-    y1 = u1 - gr * (u1 - u0)
-    y2 = u0 + gr * (u1 - u0)
-    f1 = _dv(l, h, w, ea, math.exp(y1))
-    f2 = _dv(l, h, w, ea, math.exp(y2))
-    for _ in range(MAX_1D_GOLDEN):
-        if u1 - u0 <= 1e-12 * max(1.0, abs(u0)):
-            break
-        if f1 < f2:
-            u1 = y2
-            y2 = y1
-            f2 = f1
-            y1 = u1 - gr * (u1 - u0)
-            f1 = _dv(l, h, w, ea, math.exp(y1))
-        else:
-            u0 = y1
-            y1 = y2
-            f1 = f2
-            y2 = u0 + gr * (u1 - u0)
-            f2 = _dv(l, h, w, ea, math.exp(y2))
-    xi = math.exp(0.5 * (u0 + u1))
-    xi = min(max(xi, a), b)
-    best = max(best, p * xi + q * _v(l, h, w, ea, xi))
-    # g concave where q V'' < 0: below the inflection for q > 0, above it for q < 0
-    lo_, hi_ = (a, xi) if q > 0.0 else (xi, b)
-    if hi_ > lo_:
-        gl = p + q * _dv(l, h, w, ea, lo_)
-        gh = p + q * _dv(l, h, w, ea, hi_)
-        if gl > 0.0 > gh:
-            for _ in range(MAX_1D_BISECTIONS):
-                mid = 0.5 * (lo_ + hi_)
-                gm = p + q * _dv(l, h, w, ea, mid)
-                if gm > 0.0:
-                    lo_ = mid
-                else:
-                    hi_ = mid
-                if hi_ - lo_ <= 1e-15 * hi_:
-                    break
-            for y in (lo_, hi_):
-                gy = p * y + q * _v(l, h, w, ea, y)
-                slope = abs(p + q * _dv(l, h, w, ea, y))
-                best = max(best, gy + slope * (hi_ - lo_))
-    return best
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _v_derivatives(l, h, w, x):
-    """``(V_A, dV/dx, d2V/dx2)`` of an inextensible cable."""
-    s = cable_kernel(l, h, w, x)
-    return s.V_A, s.dV, s.d2V
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _max_1d(l, h, w, ea, p, q, a, b):
-    """Return an upper bound on max over x in [a, b] of g(x) = p x + q V(x), tight to round-off.
-
-    ``ea`` None (inextensible): uses the checked shape of a cable's vertical pull
-    (tests/test_physics.py): ``V`` is concave then convex in x (one inflection; concave only
-    when the exit is below the platform), so ``V''`` changes sign once, from - to +. Regula
-    falsi (Illinois) on the sign of ``V''`` over log x finds the inflection; on the piece
-    where g is concave its maximiser is an endpoint or the one root of ``g'``, found by
-    Newton's method kept inside a bisection bracket, and the tangent at the last point of
-    that bracket bounds the whole piece (``g(x) <= g(y) + g'(y)(x - y)`` where g is concave);
-    on the piece where g is convex the maximum is an endpoint. NaN where an evaluation is
-    not finite (a NaN proves nothing). Elastic cables: :func:`_max_1d_golden`.
-    """
-    if ea is not None:
-        return _max_1d_golden(l, h, w, ea, p, q, a, b)
-    va, dva, d2a = _v_derivatives(l, h, w, a)
-    ga = p * a + q * va
-    if not math.isfinite(ga + dva + d2a):
-        return math.nan
-    if not (b > a):
-        return ga
-    vb, dvb, d2b = _v_derivatives(l, h, w, b)
-    gb = p * b + q * vb
-    if not math.isfinite(gb + dvb + d2b):
-        return math.nan
-    best = max(ga, gb)
-    if q == 0.0:
-        return best
-    # the inflection xi: V'' < 0 below it, > 0 above it
-    if not (d2a < 0.0):
-        xi, dvi = a, dva                # convex on [a, b]
-    elif not (d2b > 0.0):
-        xi, dvi = b, dvb                # concave on [a, b]
-    else:
-        u0 = math.log(a)
-        u1 = math.log(b)
-        f0 = d2a
-        f1 = d2b
-        side = 0
-        slow = 0
-        for _ in range(MAX_1D_INFLECTION):
-            width = u1 - u0
-            tol = 1e-12 * max(1.0, abs(u0))
-            if width <= tol:
-                break
-            u = (u0 * f1 - u1 * f0) / (f1 - f0)
-            if slow >= 2 or not (u0 < u < u1):
-                u = 0.5 * (u0 + u1)     # V'' spans decades: regula falsi alone can crawl
-                slow = 0
-            # at least 0.4 tol from either end, so that a converged end closes the bracket
-            u = min(max(u, u0 + 0.4 * tol), u1 - 0.4 * tol)
-            f = _v_derivatives(l, h, w, math.exp(u))[2]
-            if not math.isfinite(f):
-                return math.nan
-            if f < 0.0:
-                u0, f0 = u, f
-                if side < 0:
-                    f1 *= 0.5
-                side = -1
-            elif f > 0.0:
-                u1, f1 = u, f
-                if side > 0:
-                    f0 *= 0.5
-                side = 1
-            else:
-                u0 = u
-                u1 = u
-            slow = slow + 1 if u1 - u0 > 0.5 * width else 0
-        xi = min(max(math.exp(0.5 * (u0 + u1)), a), b)
-        vi, dvi, _ = _v_derivatives(l, h, w, xi)
-        gi = p * xi + q * vi
-        if not math.isfinite(gi + dvi):
-            return math.nan
-        best = max(best, gi)
-    # g concave where q V'' < 0: below the inflection for q > 0, above it for q < 0
-    if q > 0.0:
-        lo_, hi_, gl, gh = a, xi, p + q * dva, p + q * dvi
-    else:
-        lo_, hi_, gl, gh = xi, b, p + q * dvi, p + q * dvb
-    if hi_ > lo_ and gl > 0.0 > gh:
-        width = hi_ - lo_
-        y = lo_ + width * gl / (gl - gh)
-        for _ in range(MAX_1D_NEWTON):
-            if not (lo_ < y < hi_):
-                y = 0.5 * (lo_ + hi_)
-            vy, dvy, d2y = _v_derivatives(l, h, w, y)
-            gy = p + q * dvy
-            if not math.isfinite(gy + d2y):
-                return math.nan
-            if gy > 0.0:
-                lo_ = y
-            elif gy < 0.0:
-                hi_ = y
-            done = gy == 0.0 or hi_ - lo_ <= 1e-15 * hi_
-            curv = q * d2y
-            if curv < 0.0:
-                step = -gy / curv
-                done = done or abs(step) <= 1e-15 * y
-                y += step
-            else:
-                y = 0.5 * (lo_ + hi_)
-            if done:
-                break
-        y = min(max(y, lo_), hi_)       # a last step may leave the concave piece
-        vy, dvy, _ = _v_derivatives(l, h, w, y)
-        gy = p * y + q * vy + abs(p + q * dvy) * width
-        if not math.isfinite(gy):
-            return math.nan
-        best = max(best, gy)
-    return best
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")

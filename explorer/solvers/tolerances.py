@@ -89,20 +89,17 @@ MINMAX_CHECK = 1e-3
 INTERVAL_ITERATIONS = 100
 #: Golden-section steps for the smallest largest tension of one cable.
 GOLDEN_ITERATIONS = 200
-#: Bisections for the inflection of a cable's vertical pull (to 1e-10 in log x).
-INFLECTION_BISECTIONS = 60
-#: Safeguarded Newton steps for a 1-D extreme of a certificate.
-EXTREME_ITERATIONS = 60
-#: Inextensible cables: regula falsi (Illinois) steps for the inflection of V in the general
-#: certificate's 1-D maxima (the bracket on log x closes to 1e-12 in about ten), and Newton
-#: steps, kept in a bisection bracket, for the stationary point of its concave piece (to
-#: 1e-15 relative).
+#: The certificates' 1-D maxima: regula falsi (Illinois) steps for a sign change of V''
+#: (the bracket on log x closes to 1e-12 in about ten), and Newton steps, kept in a bisection
+#: bracket, for the stationary point of a concave piece (to 1e-15 relative).
 MAX_1D_INFLECTION = 80
 MAX_1D_NEWTON = 200
-#: Elastic cables: golden-section steps for the inflection (the bracket on log x closes to
-#: 1e-12 long before), and bisections for the stationary point (to 1e-15 relative).
-MAX_1D_GOLDEN = 80
-MAX_1D_BISECTIONS = 200
+#: The scan of V'' on log x for the convex piece of an elastic cable between two concave ends
+#: (exit above the platform): its step, a third of the narrowest convex piece the shape test
+#: allows (0.15 in log x; 0.17 the narrowest seen, EA / (w c) near 30), and at most this many
+#: points (a box of e^12.8 at that step; wider boxes get a wider step).
+MAX_1D_SCAN_STEP = 0.05
+MAX_1D_SCAN = 256
 #: Compass-search steps refining the multipliers of the pairwise certificate.
 COMPASS_STEPS = 80
 #: A certificate proves infeasibility only by more than this fraction of its own size.
