@@ -156,6 +156,16 @@ def test_vertical_pull_shape():
             assert changes == 0 and sign[0] < 0
 
 
+def _random_elastic(rng, decade, stiff):
+    """A random elastic cable: span and |rise| from 10^decade to 10^2.5 m (rise of either
+    sign), w from 0.01 to 30 N/m, EA / (w c) from 10^stiff to 1e6; (l, h, w, c, EA)."""
+    l = 10 ** rng.uniform(decade, 2.5)
+    h = rng.uniform(-1, 1) * 10 ** rng.uniform(decade, 2.5)
+    w = 10 ** rng.uniform(-2, 1.5)
+    c = np.hypot(l, h)
+    return l, h, w, c, w * c * 10 ** rng.uniform(stiff, 6)
+
+
 def test_elastic_vertical_pull_shape():
     """The property the certificates rely on for elastic cables (explorer.solvers.feasibility,
     docs/physics.md §5), with ``elastic_pull``'s exact second derivative: for an exit above the
@@ -170,11 +180,7 @@ def test_elastic_vertical_pull_shape():
     rng = np.random.default_rng(8)
     humps = 0
     for _ in range(300):
-        l = 10 ** rng.uniform(-2, 2.5)
-        h = rng.uniform(-1, 1) * 10 ** rng.uniform(-2, 2.5)
-        w = 10 ** rng.uniform(-2, 1.5)
-        c = np.hypot(l, h)
-        ea = w * c * 10 ** rng.uniform(0.5, 6)
+        l, h, w, c, ea = _random_elastic(rng, -2.0, 0.5)
         xs = np.geomspace(0.2 * w * c, min(1e6 * w * c, ea), 1500)
         r = np.array([elastic_pull(l, h, w, ea, x) for x in xs])
         assert np.all(np.isfinite(r))
@@ -204,11 +210,7 @@ def test_elastic_pull_second_derivative():
 
     rng = np.random.default_rng(9)
     for _ in range(500):
-        l = 10 ** rng.uniform(-1, 2.5)
-        h = rng.uniform(-1, 1) * 10 ** rng.uniform(-1, 2.5)
-        w = 10 ** rng.uniform(-2, 1.5)
-        c = np.hypot(l, h)
-        ea = w * c * 10 ** rng.uniform(1, 6)
+        l, h, w, c, ea = _random_elastic(rng, -1.0, 1.0)
         x = w * c * 10 ** rng.uniform(-0.5, 3)
         v, dv, d2 = elastic_pull(l, h, w, ea, x)
         k = elastic_kernel(l, h, w, ea, x)
