@@ -142,6 +142,30 @@ def test_max_1d_elastic_spanning_both_inflections():
     assert best - 1e-12 * size <= bound <= best + 1e-9 * size
 
 
+@pytest.mark.parametrize("l, h, w, ea, p, q, a, b", [
+    # a stiff, short cable (EA / (w c) = 2.2e7): V'' is round-off past about 100 N, where
+    # regula falsi once closed on a false sign change and missed the convex piece
+    (0.3, 0.4, 0.007, 7.85e4, 0.799996748280896, -1.0, 0.0019, 131.07626807023422),
+    # a soft cable (EA = w c) near the slope where its convex piece vanishes: the piece is
+    # 0.046 wide in log x, narrower than the first scan's step
+    (0.659485791031272, 0.7517170288265774, 1.0, 1.0, 0.8747950950637766, -1.0,
+     0.5628900588078821, 0.5898197256149971),
+])
+def test_max_1d_elastic_review_cases(l, h, w, ea, p, q, a, b):
+    """Two elastic cases from a review where the bound fell below the maximum (by 1.4e-6 and
+    8e-8 of the terms' size) and the certificate proved a reachable wrench infeasible; the
+    oracle is the dense search. With ``elastic_pull``'s round-off estimate (values within it
+    read as concave) and the scan's step of 0.02 the bound holds, and the certificate does
+    not prove W = g(x) at the maximiser."""
+    best, vs, j = _dense_max(l, h, w, ea, p, q, a, b)
+    bound = _max_1d(l, h, w, ea, p, q, a, b)
+    size = abs(p) * b + abs(q) * np.abs(vs).max()
+    assert best - 1e-12 * size <= bound <= best + 1e-9 * size
+    one = np.ones(1)
+    assert not certificate(l * one, h * one, w * one, ea * one, np.array([[p]]),
+                           np.array([[q]]), np.array([best]), a * one, b * one, one)
+
+
 @pytest.mark.parametrize("elastic", [False, True])
 def test_min_max_check_box_holds_every_interval(elastic):
     """``_min_max.proved_below`` (min-max's first check) may prove only on a box that holds

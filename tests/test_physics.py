@@ -1,6 +1,5 @@
 """One cable: the test vectors and identities of docs/physics.md §6, MoorPy, limits, derivatives."""
 
-import math
 
 import numpy as np
 import pytest
@@ -170,11 +169,10 @@ def test_elastic_vertical_pull_shape():
     """The property the certificates rely on for elastic cables (explorer.solvers.feasibility,
     docs/physics.md §5), with ``elastic_pull``'s exact second derivative: for an exit above the
     platform the sign of V_A'' runs -, +, - in the chord tension (the stretch makes V_A concave
-    again at high tension), any part possibly absent, and a convex piece is at least 0.15 wide
-    in log x (the certificates' scan steps 0.05); for an exit below, V_A is concave. Values
-    of V_A'' within 1e-10 (|V'| + 1) / x of zero are round-off (the two ends' terms cancel)
-    and are not counted. Up to x = EA (100 % strain), on 300 random cables with EA / (w c)
-    from 3 to 1e6."""
+    again at high tension), any part possibly absent; for an exit below, V_A is concave. Values
+    of V_A'' within ``elastic_pull``'s round-off estimate of zero (the certificates read them
+    as concave) are not counted. Up to x = EA (100 % strain), on 300 random cables with
+    EA / (w c) from 3 to 1e6."""
     from explorer.physics.elastic import elastic_pull
 
     rng = np.random.default_rng(8)
@@ -184,17 +182,13 @@ def test_elastic_vertical_pull_shape():
         xs = np.geomspace(0.2 * w * c, min(1e6 * w * c, ea), 1500)
         r = np.array([elastic_pull(l, h, w, ea, x) for x in xs])
         assert np.all(np.isfinite(r))
-        floor = 1e-10 * (np.abs(r[:, 1]) + 1.0) / xs
-        d2 = np.where(np.abs(r[:, 2]) > floor, r[:, 2], 0.0)
+        d2 = np.where(np.abs(r[:, 2]) > r[:, 3], r[:, 2], 0.0)  # within e: sign unknown
         sign = np.sign(d2)
         sign = sign[sign != 0]
         runs = tuple(sign[np.r_[True, sign[1:] != sign[:-1]]])
         if h > 0:
             assert runs in ((-1,), (1,), (-1, 1), (1, -1), (-1, 1, -1)), (l, h, w, ea, runs)
-            if 1 in runs:
-                humps += 1
-                i = np.nonzero(d2 > 0)[0]
-                assert math.log(xs[i[-1]] / xs[i[0]]) >= 0.15
+            humps += 1 in runs
         else:
             assert runs == (-1,), (l, h, w, ea, runs)
     assert humps > 50
@@ -212,7 +206,7 @@ def test_elastic_pull_second_derivative():
     for _ in range(500):
         l, h, w, c, ea = _random_elastic(rng, -1.0, 1.0)
         x = w * c * 10 ** rng.uniform(-0.5, 3)
-        v, dv, d2 = elastic_pull(l, h, w, ea, x)
+        v, dv, d2, _ = elastic_pull(l, h, w, ea, x)
         k = elastic_kernel(l, h, w, ea, x)
         assert (v, dv) == (k.V_A, k.dV)
         floor = 1e-9 * (abs(dv) + abs(h) / c) / x

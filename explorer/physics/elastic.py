@@ -312,20 +312,26 @@ def _curvature_terms(v, H, ea, dv):
 
 @numba.njit(cache=True, error_model="numpy")
 def elastic_pull(l, h, w, ea, x):
-    """``(V_A, dV_A/dx, d2V_A/dx2)`` of one elastic cable at chord tension ``x``, all exact.
+    """``(V_A, dV_A/dx, d2V_A/dx2, e)`` of one elastic cable at chord tension ``x``.
 
-    [N], [-], [1/N]. :func:`elastic_kernel` returns the same ``V_A`` and ``dV``; its ``d2V`` is
-    the inextensible cable's (Newton's curvature). Here ``d2V`` is the second derivative of
-    Irvine's equations [1]_ at fixed geometry, by implicit differentiation in the unknowns
-    ``(V_A, V_B)``: ``J u'' = -(r(V_B) - r(V_A))`` with ``J`` their Jacobian and ``r`` from
-    :func:`_curvature_terms`, ``u' = (V_A', V_A' + w L0')`` from the kernel. The certificates
-    use it: an elastic cable's ``V`` turns concave again where the stretch takes over
-    (docs/physics.md §5). Vertical, massless or ``ea = inf`` cables: the kernel's values,
-    exact there.
+    [N], [-], [1/N], [1/N]. :func:`elastic_kernel` returns the same ``V_A`` and ``dV``; its
+    ``d2V`` is the inextensible cable's (Newton's curvature). Here ``d2V`` is the second
+    derivative of Irvine's equations [1]_ at fixed geometry, by implicit differentiation in the
+    unknowns ``(V_A, V_B)``: ``J u'' = -(r(V_B) - r(V_A))`` with ``J`` their Jacobian and ``r``
+    from :func:`_curvature_terms`, ``u' = (V_A', V_A' + w L0')`` from the kernel. The
+    certificates use it: an elastic cable's ``V`` turns concave again where the stretch takes
+    over (docs/physics.md §5).
+
+    ``e`` estimates the round-off of ``d2V``: the two ends' terms nearly cancel on a taut
+    cable (``V_B - V_A = w L0`` is small against the tension), so that past about 10^4 times
+    the cable's weight a stiff cable's ``d2V`` has no correct digit. It is first-order error
+    propagation through the 2x2 solve with a relative error of 1e-13 in each term (the
+    kernel's geometric tolerance); where ``|d2V| <= e`` its sign is unknown. Vertical,
+    massless or ``ea = inf`` cables: the kernel's values, exact there (``e = 0``).
     """
     r = elastic_kernel(l, h, w, ea, x)
     if not math.isfinite(ea) or w == 0.0 or l == 0.0:
-        return r.V_A, r.dV, r.d2V
+        return r.V_A, r.dV, r.d2V, 0.0
     H = r.H
     va = r.V_A
     vb = r.V_B
@@ -344,4 +350,7 @@ def elastic_pull(l, h, w, ea, x):
     r1 = b1 - a1
     r2 = b2 - a2
     dda = (-r1 * j22 + r2 * j12) / det
-    return va, r.dV, r.alpha * r.alpha * dda
+    err = 1e-11 * ((abs(a1) + abs(b1)) * abs(j22) + (abs(a2) + abs(b2)) * abs(j12)
+                   + abs(dda) * (abs(j11 * j22) + abs(j12 * j21))) / abs(det)
+    scale = r.alpha * r.alpha
+    return va, r.dV, scale * dda, scale * err

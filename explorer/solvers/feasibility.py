@@ -104,12 +104,19 @@ def _pull(l, h, w, ea, x):
     """Return a cable's vertical pull ``(V, dV/dx, d2V/dx2)`` [N, -, 1/N], exact.
 
     The pull on the platform and its derivatives in the chord tension; ``ea`` None:
-    inextensible.
+    inextensible. An elastic cable's ``V''`` within its round-off estimate of zero is returned
+    as minus that estimate.
     """
     if ea is None:
         s = cable_kernel(l, h, w, x)
         return s.V_A, s.dV, s.d2V
-    return elastic_pull(l, h, w, ea, x)
+    v, dv, d2v, err = elastic_pull(l, h, w, ea, x)
+    if math.isfinite(d2v) and not (abs(d2v) > err):
+        # round-off alone (a taut, stiff cable): read as concave, the true |V''| being at
+        # most 2 err there, so that a stretch of such values is one of the shape's concave
+        # pieces (docs/physics.md §5)
+        d2v = -err
+    return v, dv, d2v
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -170,12 +177,11 @@ def _convex_piece(l, h, w, ea, a, b, fa, fb):
     has no second - (V is concave, then convex); a cable whose exit is not above the platform
     is concave throughout. So only an elastic cable with its exit above can hide a convex piece
     between two ends where ``V'' < 0`` (a slack lower end, an upper end past the stretch's
-    inflection): there a scan of ``V''`` on log x, in steps of at most MAX_1D_SCAN_STEP, stops
-    at the first positive value, and the two sign changes either side of it bound the piece.
-    ``V''`` itself is not unimodal there (it has a minimum past the second sign change), so a
-    search for its largest value could miss the piece; the scan misses only a piece narrower
-    than its step, and the shape test finds none narrower than 0.15 in log x (a piece
-    vanishes with its curvature).
+    inflection): there a scan of ``V''`` on log x, in steps of MAX_1D_SCAN_STEP (wider on
+    boxes past MAX_1D_SCAN steps), stops at the first positive value, and the two sign changes
+    either side of it bound the piece. ``V''`` itself is not unimodal there (it has a minimum
+    past the second sign change), so a search for its largest value could miss the piece; the
+    scan misses only a piece narrower than its step (docs/physics.md §5: the sizes).
     """
     if fa >= 0.0 and fb >= 0.0:
         return a, b

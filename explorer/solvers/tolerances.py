@@ -95,11 +95,12 @@ GOLDEN_ITERATIONS = 200
 MAX_1D_INFLECTION = 80
 MAX_1D_NEWTON = 200
 #: The scan of V'' on log x for the convex piece of an elastic cable between two concave ends
-#: (exit above the platform): its step, a third of the narrowest convex piece the shape test
-#: allows (0.15 in log x; 0.17 the narrowest seen, EA / (w c) near 30), and at most this many
-#: points (a box of e^12.8 at that step; wider boxes get a wider step).
-MAX_1D_SCAN_STEP = 0.05
-MAX_1D_SCAN = 256
+#: (exit above the platform): its step, and at most this many points (a box of e^12.8 at that
+#: step; wider boxes get a wider step). A piece narrower than the step can be missed; such
+#: pieces exist only near the slope where the piece vanishes, and the bound's shortfall there
+#: falls as the fourth power of the step (docs/physics.md §5 gives the measured sizes).
+MAX_1D_SCAN_STEP = 0.02
+MAX_1D_SCAN = 640
 #: Compass-search steps refining the multipliers of the pairwise certificate.
 COMPASS_STEPS = 80
 #: A certificate proves infeasibility only by more than this fraction of its own size.
