@@ -4,10 +4,14 @@ The public API, listed once here (docs/api.md). ``load_study``, ``run_study`` an
 ``build_report`` are imported on first use, so that ``import explorer`` stays light.
 """
 
-from .errors import ExplorerWarning, InputError
-from .physics import Robot, cable_state, catenary, catenary_from_length, straight
-from .solvers import STATUS_NAMES, TensionResult, equilibrium_residual, solve_tensions
-from .study import load_robot, read_poses
+from . import _numba_cache
+
+_numba_cache.configure()     # before any compiled module: see explorer/_numba_cache.py
+
+from .errors import ExplorerWarning, InputError  # noqa: E402
+from .physics import Robot, cable_state, catenary, catenary_from_length, straight  # noqa: E402
+from .solvers import STATUS_NAMES, TensionResult, equilibrium_residual, solve_tensions  # noqa: E402
+from .study import load_robot, read_poses  # noqa: E402
 
 __all__ = ["ExplorerWarning", "InputError", "Robot", "STATUS_NAMES", "TensionResult",
            "build_report", "cable_state", "catenary", "catenary_from_length",
