@@ -6,11 +6,15 @@ The public API, listed once here (docs/api.md). ``load_study``, ``run_study`` an
 
 from . import _numba_cache
 
-_numba_cache.configure()     # before any compiled module: see explorer/_numba_cache.py
+# the kernels' own cache folder while their modules are imported (explorer/_numba_cache.py)
+_previous_cache = _numba_cache.configure()
+try:
+    from .physics import Robot, cable_state, catenary, catenary_from_length, straight
+    from .solvers import STATUS_NAMES, TensionResult, equilibrium_residual, solve_tensions
+finally:
+    _numba_cache.restore(_previous_cache)
 
 from .errors import ExplorerWarning, InputError  # noqa: E402
-from .physics import Robot, cable_state, catenary, catenary_from_length, straight  # noqa: E402
-from .solvers import STATUS_NAMES, TensionResult, equilibrium_residual, solve_tensions  # noqa: E402
 from .study import load_robot, read_poses  # noqa: E402
 
 __all__ = ["ExplorerWarning", "InputError", "Robot", "STATUS_NAMES", "TensionResult",

@@ -5,8 +5,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from explorer import load_robot
+from explorer import _numba_cache, load_robot
 from explorer.physics import Robot
+
+# The tests' own kernels (tests/point_mass_kernel.py, ...) compile explorer's kernels into
+# theirs: cache them with explorer's, in the folder of its source (explorer/_numba_cache.py).
+_numba_cache.configure()
 
 ROOT = Path(__file__).resolve().parents[1]
 CAMERA_ROBOT = ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml"
