@@ -363,8 +363,10 @@ def test_sizing_figures_equal_the_stored_samples(paper_like_run):
 def test_report_shows_the_winch_and_the_cables_mass(paper_like_run):
     """The report's sizing section lists the new columns with their units and draws the
     governing design's motor torque and power per model; its summary gives the cables'
-    total mass, Σ density x each cable's longest unstretched length over the stored ok
-    workspace rows and trajectory samples (recomputed here), beside the platform's."""
+    total mass beside the platform's per design, Σ density x each cable's longest unstretched
+    length over the design's stored ok workspace rows and trajectory samples (recomputed
+    here), each design with its own platform mass (25 and 50 kg): the largest and smallest
+    ratio."""
     page = (paper_like_run / "index.html").read_text()
     sizing = page.split("<h2>Sizing</h2>")[1]
     for header in ("holding_torque [N m]", "motor_torque_braking [N m]",
@@ -374,14 +376,24 @@ def test_report_shows_the_winch_and_the_cables_mass(paper_like_run):
     assert "figures/sizing-winch-catenary.png" in sizing
     assert "figures/sizing-winch-straight.png" in sizing
     cols = [f"length_{i}" for i in range(1, 5)]
-    results = pd.read_parquet(paper_like_run / "results", columns=cols + ["status"])
-    traj = pd.read_parquet(paper_like_run / "trajectories.parquet", columns=cols + ["status"])
+    keep = cols + ["status", "design_id", "platform.mass"]
+    results = pd.read_parquet(paper_like_run / "results", columns=keep)
+    traj = pd.read_parquet(paper_like_run / "trajectories.parquet", columns=keep)
     both = pd.concat([results, traj])
-    longest = both[both["status"].astype(str) == "ok"][cols].max().to_numpy()
+    both = both[both["status"].astype(str) == "ok"]
     study = json.loads((paper_like_run / "study.json").read_text())
-    mass = float(np.sum(np.asarray(study["robot"]["per_cable"]["density"]) * longest))
+    density = np.asarray(study["robot"]["per_cable"]["density"])
+    ratios = []
+    for design, rows in both.groupby("design_id"):
+        mass = float(np.sum(density * rows[cols].max().to_numpy()))
+        platform = float(rows["platform.mass"].iloc[0])
+        ratios.append((mass / platform, int(design), mass, platform))
+    assert sorted(r[3] for r in ratios) == [25.0, 50.0]
+    top, low = max(ratios), min(ratios)
     summary = page.split("<h2>Summary</h2>")[1].split("<h2>")[0]
-    assert f"Cables' total mass {mass:,.1f} kg" in summary
+    assert (f"at most {100 * top[0]:.1f} % (design {top[1]}: {top[2]:,.1f} kg of cable, "
+            f"platform {top[3]:g} kg)") in summary
+    assert f"at least {100 * low[0]:.1f} % (design {low[1]}: {low[2]:,.1f} kg" in summary
     assert "neglect the cables' own inertia" in summary
 
 
@@ -472,3 +484,25 @@ def test_designs_carry_the_sizing_columns(paper_like_run):
         pd.testing.assert_series_equal(a.reset_index(drop=True), b.reset_index(drop=True),
                                        check_names=False)
     assert "count_ok" in designs and "sizing_count_ok" not in designs
+
+
+@pytest.mark.slow
+def test_recommendation_says_whether_the_rope_chosen_was_re_solved(tmp_path):
+    """With ``select_cable: false`` the sizing pass names the lightest rope whose breaking
+    load covers the safety factor x the worst tension of the cables as solved, without
+    re-solving with it (explorer/runner/sizing.py): the Recommendation must not say its rows
+    come from a re-solve, must say they use the solved cables' tensions (here 0.188 kg/m
+    against the 4 mm rope's 0.064 kg/m: expected on the safe side), and must not label the solved
+    cables' figures "with it" (a report reviewed by a designer said the opposite)."""
+    data = dict(BASE, grid={"platform.mass": [25, 50]}, workspace=SMALL_WS,
+                sizing={"catalogue": str(STEEL), "select_cable": False, "drum_radius": 0.1,
+                        "gear_ratio": 10, "efficiency": 0.9})
+    out = tmp_path / "out"
+    assert main(["run", str(write_study(tmp_path, data)), "--out", str(out),
+                 "--workers", "1"]) == 0
+    page = (out / "index.html").read_text()
+    section = page.split("<h2>Recommendation</h2>")[1].split("<h2>")[0]
+    assert "Recommended: design" in section
+    assert "from the sizing pass's re-solve" not in section and " with it<" not in section
+    assert "did not re-solve" in section and "expected to err on the safe side" in section
+    assert "worst-case tension (0.188 kg/m cables, as solved)" in section

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import html
 import json
+import math
 
 import numpy as np
 import pandas as pd
@@ -25,6 +26,7 @@ RUNNERS_UP = 4
 RANKED_ROWS = 10
 NEAR_BEST = 0.05          # designs within this fraction of the best's first column
 EDGE = 0.03               # a parameter this close (fraction of its range) to a bound
+EDGE_GAIN = 0.01          # below this, the objective is nearly flat towards a range's end
 #: the best design's figures shown, by group: (designs.parquet column, label); "as solved"
 #: is with the study's own cables, "sized" with the rope the sizing pass chose
 _FIGURES = {
@@ -167,22 +169,43 @@ def _ranges(study) -> dict:
     return {k: (min(v), max(v)) for k, v in study["grid"] if len(v) > 1}
 
 
-def _edges(study, best, units) -> str:
-    """Say which of the best design's parameters sit at an end of their range."""
-    notes = []
+def _edges(study, best, units, ranked=None, first=None) -> str:
+    """Say which of the best design's parameters sit at an end of their range.
+
+    With ``ranked`` (the ranked designs) and ``first`` (the first minimised column): by how
+    much the best design away from that end is worse.
+    """
+    steep = []
+    flat = []
     for k, (lo, hi) in _ranges(study).items():
         v, span = float(best[k]), hi - lo
         unit = units.get(k, "")
         for end, bound, near in (("low", lo, v - lo <= EDGE * span),
                                  ("high", hi, hi - v <= EDGE * span)):
-            if near:
-                notes.append(f"{html.escape(k)} = {_v(v, unit)} is at the {end} end of its "
-                             f"range [{lo:g}, {hi:g}]{(' ' + html.escape(unit)) if unit else ''}")
-    if not notes:
-        return ""
-    return ("<p>" + "; ".join(notes) + ": the objective still falls towards that end, so "
-            "where the parameter is the designer's to choose, a better design may lie beyond "
-            "the range studied.</p>")
+            if not near:
+                continue
+            text = (f"{html.escape(k)} = {_v(v, unit)} is at the {end} end of its range "
+                    f"[{lo:g}, {hi:g}]{(' ' + html.escape(unit)) if unit else ''}")
+            gain = math.nan
+            if ranked is not None and first is not None:
+                away = ranked[np.abs(ranked[k].to_numpy(dtype=float) - bound) > EDGE * span]
+                b = float(best[first])
+                if len(away) and b != 0:
+                    gain = (float(away[first].min()) - b) / abs(b)
+            if math.isfinite(gain):
+                text += (f" (the best design away from it has <code>{html.escape(first)}"
+                         f"</code> {100 * gain:.2g} % higher)")
+            (flat if math.isfinite(gain) and gain < EDGE_GAIN else steep).append(text)
+    out = ""
+    if steep:
+        out += ("<p>" + "; ".join(steep) + ": the objective still falls towards that end, so "
+                "where the parameter is the designer's to choose, a better design may lie "
+                "beyond the range studied.</p>")
+    if flat:
+        out += ("<p>" + "; ".join(flat) + f": less than {100 * EDGE_GAIN:g} %, so the "
+                "objective is nearly flat towards that end, and going beyond the range studied "
+                "would gain little.</p>")
+    return out
 
 
 def _near_best(study, ranked, best, minimise, units) -> str:
@@ -230,11 +253,15 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
         parts.append(f"<p><b>Recommended: design {int(best['design_id'])}</b> ({params}).</p>")
         sized = "sizing_cable" in best.index
         density = _density(study, best)
+        resolved = bool((study.get("sizing") or {}).get("select_cable"))
         rows = []
         for group, items in _FIGURES.items():
             label = (f"as solved ({density:g} kg/m cables)" if group == "as solved" and sized
                      else group)
             for column, name in items:
+                if not resolved and name.endswith(" with it"):
+                    # no re-solve with the rope chosen: these are the solved cables' figures
+                    name = name[:-len(" with it")] + f" ({density:g} kg/m cables, as solved)"
                 if column in best.index and not (
                         isinstance(best[column], float) and np.isnan(best[column])):
                     rows.append({"": label, "quantity": name,
@@ -245,13 +272,31 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
                          "motor is chosen.</p>")
         elif best.get("sizing_cable_density") is not None and \
                 float(best["sizing_cable_density"]) != density:
-            parts.append(f"<p>The workspace was solved with {density:g} kg/m cables; the rope "
-                         f"chosen weighs {float(best['sizing_cable_density']):g} kg/m, and the "
-                         "rope, drum and motor rows are from the sizing pass's re-solve with "
-                         "it (the ranking uses the columns named above).</p>")
+            chosen = float(best["sizing_cable_density"])
+            if resolved:
+                parts.append(f"<p>The workspace was solved with {density:g} kg/m cables; the "
+                             f"rope chosen weighs {chosen:g} kg/m, and the rope, drum and motor "
+                             "rows are from the sizing pass's re-solve with it, its breaking "
+                             "load over the safety factor as its upper bound (the ranking uses "
+                             "the columns named above).</p>")
+            else:
+                safe = ("those cables are no lighter than the rope chosen, so these rows are "
+                        "expected to err on the safe side (a lighter rope sags less and carries "
+                        "less of its own weight), but only a re-solve shows it"
+                        if chosen <= density else
+                        "those cables are lighter than the rope chosen, whose own sag and "
+                        "tensions are larger: these rows underestimate them")
+                tag = "<p>" if chosen <= density else "<p class='bad'>"
+                parts.append(f"{tag}The "
+                             f"workspace was solved with {density:g} kg/m cables; the rope "
+                             f"chosen weighs {chosen:g} kg/m. The sizing pass did not re-solve "
+                             "with it (<code>sizing.select_cable</code> is false): the rope, "
+                             f"drum and motor rows use the tensions of the {density:g} kg/m "
+                             f"cables, and {safe}. Set <code>select_cable: true</code> to "
+                             "re-solve with each candidate rope, lightest first.</p>")
         parts.append(tables.table(pd.DataFrame(rows)))
         sags = [(f"as solved ({density:g} kg/m)", float(best.get("min_lowest_z", np.nan)))]
-        if sized:
+        if sized and resolved:
             sags.append(("with the rope chosen", float(best.get("sizing_min_lowest_z", np.nan))))
         below = [(w, z) for w, z in sags if np.isfinite(z) and z < 0]
         if not (study["robot"].get("environment") or {}) and below:
@@ -261,7 +306,7 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
                          "<code>environment</code> section, so no floor bounds them. Give "
                          "<code>environment.floor</code> and <code>clearance</code> to make "
                          "clearance part of feasibility (docs/physics.md §9).</p>")
-        parts.append(_edges(study, best, units))
+        parts.append(_edges(study, best, units, ranked, minimise[0]))
         others = ranked.iloc[1:1 + RUNNERS_UP]
         if len(others):
             parts.append("<p>Why the runners-up lost:</p><ul>" + "".join(

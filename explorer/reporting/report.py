@@ -437,28 +437,59 @@ def _claims_section(study, ref, traj, base, m) -> str:
             + tables.table(table) + claims.note_html(comparisons, omega, estimate))
 
 
-def _cable_mass(study, longest, m, traj) -> str:
+def _cable_mass(study, longest, m, traj, designs=None) -> str:
     """Say the cables' total mass beside the platform's, and what neglecting it means.
 
-    ``longest``: each cable's longest unstretched length over the workspace's ok rows (m,)
-    [m]; the trajectories' ok samples are added here.
+    Per design where the designs table is there (``designs``: its cables' densities and
+    platform mass, each cable's longest unstretched length over its rows of either model and
+    its trajectories' ok samples), the largest and smallest ratio; else (a run that did not
+    finish) ``longest``, each cable's longest length over the stored ok rows of every design
+    (m,) [m], beside the robot file's platform.
     """
     robot = study["robot"]
     per = robot.get("per_cable") or {}
     density = np.asarray(per.get("density") or [robot["density"]] * m, float)
-    if traj is not None:
-        cols = [f"length_{i}" for i in range(1, m + 1)]
-        ok = traj["status"].astype(str).to_numpy() == "ok"
-        if np.any(ok):
-            longest = np.maximum(longest, np.max(traj[cols].to_numpy()[ok], axis=0))
-    mass = float(np.sum(density[np.isfinite(longest)] * longest[np.isfinite(longest)]))
-    ratio = mass / robot["mass"]
-    return (f"<p>Cables' total mass {mass:,.1f} kg (Σ density × each cable's longest "
-            "unstretched length over the stored workspace poses and trajectory samples, with "
-            f"the robot file's densities) beside the platform's {robot['mass']:g} kg: "
-            f"{100 * ratio:.1f} %. The dynamics neglect the cables' own inertia (the cables "
-            "are quasi-static; only the platform's inertia enters); the assumption weakens as "
-            "this ratio grows.</p>")
+    cols = [f"length_{i}" for i in range(1, m + 1)]
+    ok = (traj["status"].astype(str).to_numpy() == "ok") if traj is not None else None
+    rows = []
+    if designs is not None and len(designs):
+        for design, group in designs.groupby("design_id"):
+            lengths = group[[f"longest_{i}" for i in range(1, m + 1)]].max(axis=0)
+            lengths = lengths.to_numpy(float)
+            if traj is not None:
+                mine = ok & (traj["design_id"].to_numpy() == design)
+                if np.any(mine):
+                    lengths = np.fmax(lengths, np.max(traj[cols].to_numpy()[mine], axis=0))
+            rho = (np.full(m, float(group["cable.density"].iloc[0]))
+                   if "cable.density" in group else density)
+            platform = (float(group["platform.mass"].iloc[0]) if "platform.mass" in group
+                        else float(robot["mass"]))
+            finite = np.isfinite(lengths)
+            mass = float(np.sum(rho[finite] * lengths[finite]))
+            rows.append((int(design), mass, platform, mass / platform))
+    tail = (" The dynamics neglect the cables' own inertia (the cables are quasi-static; only "
+            "the platform's inertia enters); the assumption weakens as this ratio grows.</p>")
+    how = ("Σ density × each cable's longest unstretched length over the stored workspace "
+           "poses and trajectory samples")
+    if len(rows) > 1:
+        top = max(rows, key=lambda r: r[3])
+        low = min(rows, key=lambda r: r[3])
+        return (f"<p>Cables' total mass beside the platform's, per design ({how} of the "
+                f"design, with its densities): at most {100 * top[3]:.1f} % (design "
+                f"{top[0]}: {top[1]:,.1f} kg of cable, platform {top[2]:g} kg), at least "
+                f"{100 * low[3]:.1f} % (design {low[0]}: {low[1]:,.1f} kg, platform "
+                f"{low[2]:g} kg)." + tail)
+    if rows:
+        _, mass, platform, ratio = rows[0]
+        return (f"<p>Cables' total mass {mass:,.1f} kg ({how}) beside the platform's "
+                f"{platform:g} kg: {100 * ratio:.1f} %." + tail)
+    if traj is not None and np.any(ok):
+        longest = np.fmax(longest, np.max(traj[cols].to_numpy()[ok], axis=0))
+    finite = np.isfinite(longest)
+    mass = float(np.sum(density[finite] * longest[finite]))
+    return (f"<p>Cables' total mass up to {mass:,.1f} kg ({how} of every design stored so far, "
+            f"with the robot file's densities) beside the robot file's platform of "
+            f"{robot['mass']:g} kg: {100 * mass / robot['mass']:.1f} %." + tail)
 
 
 def _winch_figures(out_dir, sizing, figure) -> str:
@@ -575,7 +606,7 @@ def build_report(out_dir) -> Path:
         worst, failures, longest = _from_designs(designs, m)
     else:                               # a run that did not finish: read what is stored
         worst, failures, longest = _worst_by_design(out_dir / layout.RESULTS, m)
-    summary.insert(1, _cable_mass(study, longest, m, traj))
+    summary.insert(1, _cable_mass(study, longest, m, traj, designs))
     if designs is not None and "rank" in designs:
         sections.append(("Recommendation", recommendation.recommendation_section(
             study, designs, designs_units, figure)))
