@@ -394,6 +394,8 @@ def test_report_shows_the_winch_and_the_cables_mass(paper_like_run):
     assert (f"at most {100 * top[0]:.1f} % (design {top[1]}: {top[2]:,.1f} kg of cable, "
             f"platform {top[3]:g} kg)") in summary
     assert f"at least {100 * low[0]:.1f} % (design {low[1]}: {low[2]:,.1f} kg" in summary
+    # the small paper-like robot's cables outweigh its platform (more than 100 %)
+    assert top[0] > 1.0 and "The cables outweigh the platform" in summary
     assert "neglect the cables' own inertia" in summary
 
 

@@ -469,20 +469,26 @@ def _cable_mass(study, longest, m, traj, designs=None) -> str:
             rows.append((int(design), mass, platform, mass / platform))
     tail = (" The dynamics neglect the cables' own inertia (the cables are quasi-static; only "
             "the platform's inertia enters); the assumption weakens as this ratio grows.</p>")
+    heavy = (" <b>The cables outweigh the platform</b>: their own inertia, which the model "
+             "leaves out, is then of the order of the platform's, and what the trajectories "
+             "add to the static figures (their tensions beyond the static ones, the motors' "
+             "torque and power beyond holding) is not reliable; the static workspace's are.</p>")
     how = ("Σ density × each cable's longest unstretched length over the stored workspace "
            "poses and trajectory samples")
     if len(rows) > 1:
         top = max(rows, key=lambda r: r[3])
         low = min(rows, key=lambda r: r[3])
-        return (f"<p>Cables' total mass beside the platform's, per design ({how} of the "
+        text = (f"<p>Cables' total mass beside the platform's, per design ({how} of the "
                 f"design, with its densities): at most {100 * top[3]:.1f} % (design "
                 f"{top[0]}: {top[1]:,.1f} kg of cable, platform {top[2]:g} kg), at least "
                 f"{100 * low[3]:.1f} % (design {low[0]}: {low[1]:,.1f} kg, platform "
                 f"{low[2]:g} kg)." + tail)
+        return text[:-4] + heavy if top[3] > 1.0 else text
     if rows:
         _, mass, platform, ratio = rows[0]
-        return (f"<p>Cables' total mass {mass:,.1f} kg ({how}) beside the platform's "
+        text = (f"<p>Cables' total mass {mass:,.1f} kg ({how}) beside the platform's "
                 f"{platform:g} kg: {100 * ratio:.1f} %." + tail)
+        return text[:-4] + heavy if ratio > 1.0 else text
     if traj is not None and np.any(ok):
         longest = np.fmax(longest, np.max(traj[cols].to_numpy()[ok], axis=0))
     finite = np.isfinite(longest)
