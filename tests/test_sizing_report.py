@@ -507,4 +507,27 @@ def test_recommendation_says_whether_the_rope_chosen_was_re_solved(tmp_path):
     assert "Recommended: design" in section
     assert "from the sizing pass's re-solve" not in section and " with it<" not in section
     assert "did not re-solve" in section and "expected to err on the safe side" in section
-    assert "worst-case tension (0.188 kg/m cables, as solved)" in section
+    assert "worst-case tension (sizing pass, the cables as solved)" in section
+
+
+def test_range_end_sentences_give_the_gain_in_plain_digits():
+    """A best design at a range's end: the gain of the best design away from that end in
+    plain digits (129 %, 1,000 %, 0.999 %: never 1.3e+02), 'nearly flat' only below 1 %, and
+    no claim at all where no ranked design lies away from the end (a designer's audit found
+    "still falls" said of 0.008 % and of nothing)."""
+    from explorer.reporting import recommendation as rec
+
+    assert [rec._percent(g) for g in (1.294, 10.0, 0.00999, 0.0000800)] == \
+        ["129", "1,000", "0.999", "0.008"]
+    study = {"grid": [["platform.mass", [25.0, 50.0, 100.0]]]}
+    ranked = pd.DataFrame({"platform.mass": [25.0, 50.0, 100.0],
+                           "worst_tension": [1000.0, 1005.0, 1500.0]})
+    best = ranked.iloc[0]
+    text = rec._edges(study, best, {"platform.mass": "kg"}, ranked, "worst_tension")
+    assert "0.5 % higher" in text and "nearly flat" in text and "still falls" not in text
+    ranked.loc[1, "worst_tension"] = 2294.0
+    text = rec._edges(study, best, {}, ranked, "worst_tension")
+    assert "50 % higher" in text and "still falls" in text
+    text = rec._edges(study, best, {}, ranked.iloc[:1], "worst_tension")
+    assert "no design that meets the requirements lies away" in text
+    assert "still falls" not in text and "nearly flat" not in text

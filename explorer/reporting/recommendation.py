@@ -80,6 +80,12 @@ def _pct(a, b) -> str:
     return f"{100 * (a - b) / abs(b):+.1f} %" if b else "-"
 
 
+def _percent(fraction) -> str:
+    """Format a fraction as a percentage in plain digits, three significant below 100 %."""
+    v = 100 * fraction
+    return f"{v:,.0f}" if abs(v) >= 100 else f"{v:.3g}"
+
+
 def _runner_up(row, best, minimise, units) -> str:
     """Say why ``row`` ranks after ``best``: the first minimised column it is worse in."""
     for c in minimise:
@@ -177,6 +183,7 @@ def _edges(study, best, units, ranked=None, first=None) -> str:
     """
     steep = []
     flat = []
+    alone = []
     for k, (lo, hi) in _ranges(study).items():
         v, span = float(best[k]), hi - lo
         unit = units.get(k, "")
@@ -187,6 +194,7 @@ def _edges(study, best, units, ranked=None, first=None) -> str:
             text = (f"{html.escape(k)} = {_v(v, unit)} is at the {end} end of its range "
                     f"[{lo:g}, {hi:g}]{(' ' + html.escape(unit)) if unit else ''}")
             gain = math.nan
+            away = None
             if ranked is not None and first is not None:
                 away = ranked[np.abs(ranked[k].to_numpy(dtype=float) - bound) > EDGE * span]
                 b = float(best[first])
@@ -194,8 +202,12 @@ def _edges(study, best, units, ranked=None, first=None) -> str:
                     gain = (float(away[first].min()) - b) / abs(b)
             if math.isfinite(gain):
                 text += (f" (the best design away from it has <code>{html.escape(first)}"
-                         f"</code> {100 * gain:.2g} % higher)")
-            (flat if math.isfinite(gain) and gain < EDGE_GAIN else steep).append(text)
+                         f"</code> {_percent(gain)} % higher)")
+                (flat if gain < EDGE_GAIN else steep).append(text)
+            elif away is not None and not len(away):
+                alone.append(text)
+            else:
+                steep.append(text)
     out = ""
     if steep:
         out += ("<p>" + "; ".join(steep) + ": the objective still falls towards that end, so "
@@ -203,8 +215,12 @@ def _edges(study, best, units, ranked=None, first=None) -> str:
                 "beyond the range studied.</p>")
     if flat:
         out += ("<p>" + "; ".join(flat) + f": less than {100 * EDGE_GAIN:g} %, so the "
-                "objective is nearly flat towards that end, and going beyond the range studied "
-                "would gain little.</p>")
+                "objective is nearly flat towards that end: the end gains little over the rest "
+                "of the range studied.</p>")
+    if alone:
+        out += ("<p>" + "; ".join(alone) + ": no design that meets the requirements lies away "
+                "from that end, so the range studied says nothing of how the objective runs "
+                "there.</p>")
     return out
 
 
@@ -261,7 +277,7 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
             for column, name in items:
                 if not resolved and name.endswith(" with it"):
                     # no re-solve with the rope chosen: these are the solved cables' figures
-                    name = name[:-len(" with it")] + f" ({density:g} kg/m cables, as solved)"
+                    name = name[:-len(" with it")] + " (sizing pass, the cables as solved)"
                 if column in best.index and not (
                         isinstance(best[column], float) and np.isnan(best[column])):
                     rows.append({"": label, "quantity": name,
@@ -273,6 +289,9 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
         elif best.get("sizing_cable_density") is not None and \
                 float(best["sizing_cable_density"]) != density:
             chosen = float(best["sizing_cable_density"])
+            per = (study["robot"].get("per_cable") or {}).get("density")
+            lightest = (float(min(per)) if per and "cable.density" not in best.index
+                        else density)
             if resolved:
                 parts.append(f"<p>The workspace was solved with {density:g} kg/m cables; the "
                              f"rope chosen weighs {chosen:g} kg/m, and the rope, drum and motor "
@@ -280,20 +299,25 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
                              "load over the safety factor as its upper bound (the ranking uses "
                              "the columns named above).</p>")
             else:
-                safe = ("those cables are no lighter than the rope chosen, so these rows are "
+                safe = ("none of those cables is lighter than the rope chosen, so these rows are "
                         "expected to err on the safe side (a lighter rope sags less and carries "
                         "less of its own weight), but only a re-solve shows it"
-                        if chosen <= density else
-                        "those cables are lighter than the rope chosen, whose own sag and "
-                        "tensions are larger: these rows underestimate them")
-                tag = "<p>" if chosen <= density else "<p class='bad'>"
+                        if chosen <= lightest else
+                        "some are lighter than the rope chosen, whose own sag and tensions are "
+                        "larger: these rows underestimate them")
+                tag = "<p>" if chosen <= lightest else "<p class='bad'>"
+                solved = (f"{density:g} kg/m cables" if lightest == density else
+                          f"cables of {lightest:g} to {density:g} kg/m")
+                drop = (" (and drop the grid over <code>cable.density</code>, which "
+                        "<code>select_cable</code> cannot be combined with)"
+                        if "cable.density" in study.get("design_keys", []) else "")
                 parts.append(f"{tag}The "
-                             f"workspace was solved with {density:g} kg/m cables; the rope "
+                             f"workspace was solved with {solved}; the rope "
                              f"chosen weighs {chosen:g} kg/m. The sizing pass did not re-solve "
                              "with it (<code>sizing.select_cable</code> is false): the rope, "
-                             f"drum and motor rows use the tensions of the {density:g} kg/m "
-                             f"cables, and {safe}. Set <code>select_cable: true</code> to "
-                             "re-solve with each candidate rope, lightest first.</p>")
+                             f"drum and motor rows use the tensions of those cables, and {safe}"
+                             f". Set <code>select_cable: true</code>{drop} to re-solve with "
+                             "each candidate rope, lightest first.</p>")
         parts.append(tables.table(pd.DataFrame(rows)))
         sags = [(f"as solved ({density:g} kg/m)", float(best.get("min_lowest_z", np.nan)))]
         if sized and resolved:

@@ -452,50 +452,70 @@ def _cable_mass(study, longest, m, traj, designs=None) -> str:
     cols = [f"length_{i}" for i in range(1, m + 1)]
     ok = (traj["status"].astype(str).to_numpy() == "ok") if traj is not None else None
     rows = []
+    skipped = []
     if designs is not None and len(designs):
+        sampled = {}                    # design -> each cable's longest ok trajectory sample
+        if traj is not None and np.any(ok):
+            for design, group in traj.loc[ok, ["design_id", *cols]].groupby("design_id"):
+                sampled[int(design)] = group[cols].max(axis=0).to_numpy(float)
         for design, group in designs.groupby("design_id"):
             lengths = group[[f"longest_{i}" for i in range(1, m + 1)]].max(axis=0)
             lengths = lengths.to_numpy(float)
-            if traj is not None:
-                mine = ok & (traj["design_id"].to_numpy() == design)
-                if np.any(mine):
-                    lengths = np.fmax(lengths, np.max(traj[cols].to_numpy()[mine], axis=0))
+            if int(design) in sampled:
+                lengths = np.fmax(lengths, sampled[int(design)])
             rho = (np.full(m, float(group["cable.density"].iloc[0]))
                    if "cable.density" in group else density)
             platform = (float(group["platform.mass"].iloc[0]) if "platform.mass" in group
                         else float(robot["mass"]))
-            finite = np.isfinite(lengths)
-            mass = float(np.sum(rho[finite] * lengths[finite]))
+            if not np.all(np.isfinite(lengths)):
+                skipped.append(int(design))      # a cable with no ok row: no mass to give
+                continue
+            mass = float(np.sum(rho * lengths))
             rows.append((int(design), mass, platform, mass / platform))
-    tail = (" The dynamics neglect the cables' own inertia (the cables are quasi-static; only "
-            "the platform's inertia enters); the assumption weakens as this ratio grows.</p>")
-    heavy = (" <b>The cables outweigh the platform</b>: their own inertia, which the model "
-             "leaves out, is then of the order of the platform's, and what the trajectories "
-             "add to the static figures (their tensions beyond the static ones, the motors' "
-             "torque and power beyond holding) is not reliable; the static workspace's are.</p>")
+    tail = (" The sum takes each cable at its longest, which the cables do not all reach at "
+            "one pose: an upper bound of the mass hanging at any pose. The dynamics neglect the "
+            "cables' own inertia (the cables are quasi-static; only the platform's inertia "
+            "enters); the assumption weakens as this ratio grows.")
     how = ("Σ density × each cable's longest unstretched length over the stored workspace "
            "poses and trajectory samples")
+    note = (f" Designs {', '.join(map(str, skipped))} are left out: a cable of theirs has no "
+            "ok pose." if skipped else "")
+    heavy = [r for r in rows if r[3] > 1.0]
+    warn = ""
+    if heavy:
+        names = ", ".join(str(r[0]) for r in heavy)
+        warn = (f" <b>The cables outweigh the platform</b> by this bound in design"
+                f"{'s' * (len(heavy) > 1)} {names}: their own inertia, which the model leaves "
+                "out, is then of the order of the platform's, and what the trajectories add to "
+                "the static figures (their tensions beyond the static ones, the motors' torque "
+                "and power beyond holding) is not reliable there; the static workspace's "
+                "figures are. (With the densities solved; a lighter rope chosen by the sizing "
+                "pass weighs less.)")
     if len(rows) > 1:
         top = max(rows, key=lambda r: r[3])
         low = min(rows, key=lambda r: r[3])
-        text = (f"<p>Cables' total mass beside the platform's, per design ({how} of the "
+        return (f"<p>Cables' total mass beside the platform's, per design ({how} of the "
                 f"design, with its densities): at most {100 * top[3]:.1f} % (design "
                 f"{top[0]}: {top[1]:,.1f} kg of cable, platform {top[2]:g} kg), at least "
                 f"{100 * low[3]:.1f} % (design {low[0]}: {low[1]:,.1f} kg, platform "
-                f"{low[2]:g} kg)." + tail)
-        return text[:-4] + heavy if top[3] > 1.0 else text
+                f"{low[2]:g} kg)." + tail + note + warn + "</p>")
     if rows:
         _, mass, platform, ratio = rows[0]
-        text = (f"<p>Cables' total mass {mass:,.1f} kg ({how}) beside the platform's "
-                f"{platform:g} kg: {100 * ratio:.1f} %." + tail)
-        return text[:-4] + heavy if ratio > 1.0 else text
+        return (f"<p>Cables' total mass {mass:,.1f} kg ({how}) beside the platform's "
+                f"{platform:g} kg: {100 * ratio:.1f} %." + tail + note + warn + "</p>")
+    if designs is not None:
+        return "<p>No design has an ok pose for every cable: no cable mass to give.</p>"
     if traj is not None and np.any(ok):
         longest = np.fmax(longest, np.max(traj[cols].to_numpy()[ok], axis=0))
     finite = np.isfinite(longest)
+    if not np.any(finite):
+        return "<p>No ok pose is stored yet: no cable mass to give.</p>"
     mass = float(np.sum(density[finite] * longest[finite]))
-    return (f"<p>Cables' total mass up to {mass:,.1f} kg ({how} of every design stored so far, "
-            f"with the robot file's densities) beside the robot file's platform of "
-            f"{robot['mass']:g} kg: {100 * mass / robot['mass']:.1f} %." + tail)
+    return (f"<p>The run has not finished: the heaviest cables stored so far weigh {mass:,.1f} "
+            f"kg ({how} of every design, with the robot file's densities), "
+            f"{100 * mass / robot['mass']:.1f} % of the robot file's platform of "
+            f"{robot['mass']:g} kg; the designs' own platform masses and the ratio per design "
+            "come with the designs table, once the run has finished." + tail + "</p>")
 
 
 def _winch_figures(out_dir, sizing, figure) -> str:

@@ -13,7 +13,7 @@ stored results show). Selection changes a rope's density and upper bound, not it
 the catalogue gives no EA, so an elastic robot keeps the EA of its robot file. Without it,
 the lightest rope whose breaking load covers ``safety_factor`` x the worst tension is
 named, and ``density_ok`` says whether that rope is no heavier than the density the design
-was solved with.
+was solved with (its lightest cable's, where the cables differ).
 
 The winch figures (docs/physics.md §8, arithmetic in :mod:`.winch`) come from the accepted
 solve's trajectory samples, with the four-quadrant motor torque (τ/η motoring or holding, τη
@@ -184,9 +184,10 @@ def _row(study, design, model, solved, cable, shortfall, series):
     stroke = _stroke(results)
     winding = drum_winding(stroke, r, sizing.dead_wraps, diameter, sizing.drum_length,
                            sizing.max_layers)
-    # the rope's density must not exceed the one the design was solved with, or its sag (and
-    # so its worst tension) was underestimated; a selected rope was solved with its own
-    density_ok = (bool(cable.density <= float(np.max(study.design_robot(design).cable_density))
+    # the rope's density must not exceed the one the design was solved with (the lightest
+    # cable's, with per-cable densities), or its sag (and so its worst tension) was
+    # underestimated; a selected rope was solved with its own
+    density_ok = (bool(cable.density <= float(np.min(study.design_robot(design).cable_density))
                        * (1 + 1e-12)) or sizing.select_cable) if cable else None
     row.update(figures)
     row.update(cable=cable.name if cable else None,
