@@ -289,6 +289,8 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
         elif best.get("sizing_cable_density") is not None and \
                 float(best["sizing_cable_density"]) != density:
             chosen = float(best["sizing_cable_density"])
+            # the sizing pass's own verdict: no heavier than the lightest cable solved
+            safe_side = bool(best["sizing_density_ok"])
             per = (study["robot"].get("per_cable") or {}).get("density")
             lightest = (float(min(per)) if per and "cable.density" not in best.index
                         else density)
@@ -302,10 +304,10 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
                 safe = ("none of those cables is lighter than the rope chosen, so these rows are "
                         "expected to err on the safe side (a lighter rope sags less and carries "
                         "less of its own weight), but only a re-solve shows it"
-                        if chosen <= lightest else
+                        if safe_side else
                         "some are lighter than the rope chosen, whose own sag and tensions are "
                         "larger: these rows underestimate them")
-                tag = "<p>" if chosen <= lightest else "<p class='bad'>"
+                tag = "<p>" if safe_side else "<p class='bad'>"
                 solved = (f"{density:g} kg/m cables" if lightest == density else
                           f"cables of {lightest:g} to {density:g} kg/m")
                 drop = (" (and drop the grid over <code>cable.density</code>, which "
