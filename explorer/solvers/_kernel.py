@@ -99,7 +99,12 @@ from ._work import (
     borrowed_or_none,
     work,
 )
-from .feasibility import certificate, pairwise_certificate, reach_verdict
+from .feasibility import (
+    certificate,
+    pairwise_certificate,
+    reach_verdict,
+    split_certificate,
+)
 from .status import (
     INFEASIBLE_BOUNDS,
     INFEASIBLE_CLEARANCE,
@@ -116,12 +121,12 @@ from .status import (
 from .tolerances import (
     BARRIER_FACTOR,
     CLEARANCE_TOL,
-    COMPASS_STEPS,
     EQ_TOL,
     FINAL_RESIDUAL_FACTOR,
     MINMAX_CHECK,
     PHASE_ONE_FACTOR,
     POLISH_GAP,
+    SPLIT_BOXES,
 )
 
 __all__ = ["KernelOutput", "kernel_for", "solve_batch_active_set", "solve_batch_interior",
@@ -392,9 +397,8 @@ def _solve_interior(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tmax,
     if ok:
         return OK, total, _NO_PROOF
     evaluate(l, h, w, ea, hint, st)
-    if pairwise_certificate(l, h, w, st[C_ALPHA], scratch[4], scratch[5], lo, hi, W, hint,
-                            scratch[0], scratch[1], scratch[2], scratch[3], lam,
-                            np.int64(COMPASS_STEPS)):
+    if split_certificate(l, h, w, st[C_ALPHA], scratch[4], scratch[5], lo, hi, W, hint,
+                         scratch[0], scratch[1], scratch[2], scratch[3], lam, scratch[8:]):
         return INFEASIBLE_BOUNDS, total, _CERTIFICATE
     return NOT_CONVERGED, total, _NO_PROOF
 
@@ -446,9 +450,8 @@ def _solve_active_set(x, l, h, w, ea, A, B, W, objective, mid, lo, hi, tmin, tma
             ones = scratch[6]
             for i in range(m):
                 ones[i] = 1.0
-            if pairwise_certificate(l, h, w, ones, A[0], A[1], lo, hi, W, x, scratch[0],
-                                    scratch[1], scratch[2], scratch[3], lam,
-                                    np.int64(COMPASS_STEPS)):
+            if split_certificate(l, h, w, ones, A[0], A[1], lo, hi, W, x, scratch[0],
+                                 scratch[1], scratch[2], scratch[3], lam, scratch[8:]):
                 return INFEASIBLE_BOUNDS, total, _CERTIFICATE
         return NOT_CONVERGED, total, _NO_PROOF
     if feasible_only:
@@ -556,7 +559,9 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     m = exits.shape[0]
     n = 6 if rigid else 3
     size_t = m + 1 + n
-    owned = (np.empty((18, m)), np.empty((8, m)), np.empty((2, n, m)), np.empty((3, n)),
+    # scratch (8 + the split certificate's stack, m)
+    owned = (np.empty((18, m)), np.empty((8 + 2 * SPLIT_BOXES + 2, m)), np.empty((2, n, m)),
+             np.empty((3, n)),
              np.empty((m, 3)), np.empty((3, 3)), np.empty((size_t, size_t)),
              np.empty(size_t), np.empty(size_t), np.empty(cables_gap_work_size(m)),
              np.zeros(2, dtype=np.int64))

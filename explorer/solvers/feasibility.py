@@ -6,6 +6,8 @@ Every verdict here is a proof, never a guess (docs/physics.md §5):
   test on the cables' horizontal directions), or every exit is at or below the platform;
 - :func:`pairwise_certificate` (point mass, inextensible cables): weak duality on the
   vertical pull, with multipliers of the two horizontal equations from pairs of cables;
+  :func:`split_certificate` the same on the pieces of a bisected box, where the duality gap
+  of the whole box leaves no proof;
 - :func:`certificate` (any platform, elastic too): weak duality on all rows for given
   multipliers (phase one's least residual gives them).
 
@@ -20,19 +22,22 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 from ..physics.catenary import cable_kernel
 from ..physics.elastic import elastic_pull
 from ._newton import stiffness
 from .tolerances import (
     CERTIFICATE_TOL,
+    COMPASS_STEPS,
     MAX_1D_INFLECTION,
     MAX_1D_NEWTON,
     MAX_1D_SCAN,
     MAX_1D_SCAN_STEP,
+    SPLIT_BOXES,
 )
 
-__all__ = ["certificate", "pairwise_certificate", "reach_verdict"]
+__all__ = ["certificate", "pairwise_certificate", "reach_verdict", "split_certificate"]
 
 _TWO_PI = 2.0 * math.pi
 
@@ -423,6 +428,54 @@ def pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay
                 if step < 1e-9 * (abs(b0) + abs(b1) + 1e-3):
                     break
     return False
+
+
+@numba.njit(cache=True, error_model="numpy")
+def split_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, slope,
+                      lam_out, stack):
+    """Return True when :func:`pairwise_certificate` proves every piece of a bisection empty.
+
+    Weak duality bounds the pull over the convex hull of what the cables can give, so near
+    the edge of the feasible set a box may hold no equilibrium and yet no multipliers prove
+    it. On a smaller box each cable's pull is nearer a straight line: depth first, a box that one
+    certificate does not prove is halved on log x along its widest finite interval, at most
+    SPLIT_BOXES boxes in all. The union of the pieces is the box, so all proved is a proof.
+    ``stack`` (2 SPLIT_BOXES + 2, m) is work space; ``lam_out`` keeps the multipliers of the
+    last piece proved (the limit names the bound from them, docs/physics.md §9).
+    """
+    m = l.shape[0]
+    for i in range(m):
+        stack[0, i] = lo[i]
+        stack[1, i] = hi[i]
+    top = 1
+    tested = 0
+    while top > 0:
+        top -= 1
+        a = stack[2 * top]
+        b = stack[2 * top + 1]
+        if tested == SPLIT_BOXES:
+            return False
+        tested += 1
+        if pairwise_certificate(l, h, w, alpha, ux, uy, a, b, W, x_hint, infl, ax, ay, slope,
+                                lam_out, np.int64(COMPASS_STEPS)):
+            continue
+        k = -1
+        widest = 0.0
+        for i in range(m):
+            if a[i] > 0.0 and math.isfinite(b[i]) and math.log(b[i] / a[i]) > widest:
+                widest = math.log(b[i] / a[i])
+                k = i
+        if k < 0 or widest < 1e-6:
+            return False
+        # the lower half stays in place, the upper half is pushed above it
+        middle = math.sqrt(a[k]) * math.sqrt(b[k])
+        for i in range(m):
+            stack[2 * top + 2, i] = a[i]
+            stack[2 * top + 3, i] = b[i]
+        stack[2 * top + 1, k] = middle
+        stack[2 * top + 2, k] = middle
+        top += 2
+    return True
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")

@@ -103,6 +103,12 @@ MAX_1D_SCAN_STEP = 0.02
 MAX_1D_SCAN = 640
 #: Compass-search steps refining the multipliers of the pairwise certificate.
 COMPASS_STEPS = 80
+#: Boxes the split certificate may test: where one pairwise certificate cannot prove a box
+#: empty (weak duality sees only the convex hull of the cables' pulls, which near the edge of
+#: the feasible set can hold the wrench although no equilibrium does), the box is bisected on
+#: log x and each piece tested, at most this many in all (each up to ~0.5 ms). 3-13 boxes
+#: proved the poses of the camera robot over its ground that one certificate left unproved.
+SPLIT_BOXES = 32
 #: A certificate proves infeasibility only by more than this fraction of its own size.
 CERTIFICATE_TOL = 1e-9
 
