@@ -12,10 +12,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..physics.catenary import cable_state
+from ..physics.clearance import ALL_BOXES, cable_clearance
 from ..physics.geometry import cable_geometry, equilibrium_residual
 from ..physics.robot import ANGLES
 from .status import (
     INFEASIBLE_REACH,
+    LIMIT_CLEARANCE,
     LIMIT_NAMES,
     LIMIT_NONE,
     LIMIT_REACH,
@@ -23,7 +25,7 @@ from .status import (
     OK,
     STATUS_NAMES,
 )
-from .tolerances import BOUND_TOL, RESIDUAL_LIMIT
+from .tolerances import BOUND_TOL, CLEARANCE_TOL, RESIDUAL_LIMIT
 
 __all__ = ["PER_CABLE", "TensionResult", "result_from_chord"]
 
@@ -201,11 +203,44 @@ def result_from_chord(robot, poses, model, x, status, iterations, objective, met
                 & np.all(t_up <= robot.max_tension + tol, axis=1))
         status[ok & ~good] = NOT_CONVERGED
         ok = status == OK
+    # these methods prove no bound infeasible; reach is the one limit they know
+    limit = np.where(status == INFEASIBLE_REACH, LIMIT_REACH, LIMIT_NONE).astype(np.int8)
+    limit_cable = np.zeros(poses.shape[0], dtype=np.int16)
+    if robot.environment is not None:
+        fields["clearance"] = _clearances(robot, poses, span, rise, w, st, ok)
+        # the distribution found does not clear (docs/physics.md §9): these methods do not
+        # search for one that does, so the pose is not-converged, not proved infeasible
+        short = np.where(ok[:, None], fields["clearance"], np.inf) < (
+            robot.environment.clearance - CLEARANCE_TOL)
+        failed = short.any(axis=1)
+        status[failed] = NOT_CONVERGED
+        limit[failed] = LIMIT_CLEARANCE
+        limit_cable[failed] = np.argmax(short[failed], axis=1) + 1
+        ok = status == OK
     for k in fields:
         fields[k] = np.where(ok[:, None], fields[k], np.nan)
     residual = np.where(ok, residual, np.nan)
-    # these methods prove no bound infeasible; reach is the one limit they know
-    limit = np.where(status == INFEASIBLE_REACH, LIMIT_REACH, LIMIT_NONE).astype(np.int8)
     return TensionResult(poses=poses, status=status.astype(np.int8), residual=residual,
                          iterations=iterations, model=model, objective=objective, method=method,
-                         limit=limit, **fields)
+                         limit=limit, limit_cable=limit_cable, **fields)
+
+
+def _clearances(robot, poses, span, rise, w, st, ok):
+    """Every cable's clearance [m] (physics.clearance, floor and every box) on ``ok`` rows.
+
+    A point-mass platform (the frozen-structure-matrix methods take no other): every cable
+    leaves the pose itself.
+    """
+    env = robot.environment
+    exits = robot.exit_points
+    clear = np.full(span.shape, np.nan)
+    for p in np.flatnonzero(ok):
+        a = poses[p, :3]
+        for i in range(span.shape[1]):
+            l = span[p, i]
+            ux, uy = ((exits[i, :2] - a[:2]) / l) if l > 0 else (1.0, 0.0)
+            clear[p, i] = cable_clearance(
+                a[0], a[1], a[2], ux, uy, l, rise[p, i], w[p, i], np.inf,
+                st.horizontal_tension[p, i], st.vertical_platform[p, i],
+                st.unstretched_length[p, i], env.floor, env.radius, env.boxes, ALL_BOXES)
+    return clear

@@ -166,16 +166,19 @@ def method_refusal(robot: Robot, objective: str, method: str) -> str | None:
     """Why ``method`` cannot solve this robot with this objective (None when it can).
 
     The paper's algorithm (``liu-qiu-2015``) takes a point-mass platform, inextensible
-    cables and min-variance or min-norm only, and no environment (it has no way to honour a
-    clearance).
+    cables and min-variance or min-norm only. It does not know a robot's environment: its
+    distribution is checked against the floor and the obstacles afterwards (a pose whose
+    distribution does not clear is ``not-converged``, limit ``clearance``), and a
+    ``cable_gap``, which needs every pair of curves, it does not take.
     """
     if method != "newton-kkt" and (robot.rigid or robot.elastic
                                    or objective not in ("min-variance", "min-norm")):
         return (f"method {method} is the paper's algorithm: it takes a point-mass platform, "
                 "inextensible cables and min-variance or min-norm")
-    if method != "newton-kkt" and robot.environment is not None:
-        return (f"method {method} is the paper's algorithm: it cannot honour the robot's "
-                "environment (clearance from the floor and obstacles); use newton-kkt")
+    if (method != "newton-kkt" and robot.environment is not None
+            and robot.environment.cable_gap is not None):
+        return (f"method {method} is the paper's algorithm: it does not check "
+                "environment.cable_gap; use newton-kkt")
     return None
 
 
