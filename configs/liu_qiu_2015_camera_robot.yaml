@@ -14,3 +14,6 @@ exits:                  # m, Table 1: where each cable leaves its pulley
   - [100, 0, 23]
   - [100, 90, 23]
   - [0, 90, 23]
+environment:            # not in the paper: its heights are heights above the ground (z = 0)
+  floor: 0.0            # m, the ground under the robot
+  clearance: 0.5        # m, a margin chosen here: no cable within 0.5 m of the ground

@@ -13,13 +13,16 @@ from explorer.physics import Robot
 _numba_cache.configure()
 
 ROOT = Path(__file__).resolve().parents[1]
-CAMERA_ROBOT = ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml"
+# The paper's robot as published, without the ground that configs/liu_qiu_2015_camera_robot.yaml
+# adds under it (tests/test_sanity.py checks that the two files agree on everything else).
+CAMERA_ROBOT = ROOT / "tests" / "data" / "liu_qiu_2015_camera_robot.yaml"
+CONFIG_CAMERA_ROBOT = ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml"
 PAPER_PATH = ROOT / "configs" / "liu_qiu_2015_path.csv"
 
 
 @pytest.fixture(scope="session")
 def camera_robot() -> Robot:
-    """The paper's robot (docs/physics.md §7; Table 1 of Liu & Qiu)."""
+    """The paper's robot as published (docs/physics.md §7; Table 1 of Liu & Qiu), no ground."""
     return load_robot(CAMERA_ROBOT)
 
 

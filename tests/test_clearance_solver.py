@@ -6,22 +6,26 @@ H and V_A, distances to the floor and to boxes computed point by point, and scip
 over the chord tensions.
 """
 
-from dataclasses import replace
+import math
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
-from scipy.optimize import minimize
+from scipy.optimize import least_squares, minimize
 
 from explorer.physics import Environment, Obstacle
 from explorer.physics.catenary import cable_state
 from explorer.physics.geometry import cable_geometry
 from explorer.solvers import solve_tensions
+from explorer.solvers._intervals import cable_interval
+from explorer.solvers.feasibility import pairwise_certificate, split_certificate
+from explorer.solvers.tolerances import COMPASS_STEPS, SPLIT_BOXES
 from explorer.study import load_robot
 
-from .conftest import ROOT
+from .conftest import CAMERA_ROBOT, CONFIG_CAMERA_ROBOT, ROOT
 
 PITCH = load_robot(ROOT / "configs" / "pitch_camera_4_cable.yaml")
-CAMERA = load_robot(ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml")
+CAMERA = load_robot(CAMERA_ROBOT)
 MM = 1e-3
 
 
@@ -316,3 +320,116 @@ def test_limit_of_ok_poses_is_the_bound_that_binds():
             assert np.all(upper < 450.0 * (1 - 1e-7)) and np.all(res.clearance[k] > 2.0)
         seen.add(names[k])
     assert {"none", "clearance", "max_tension"} <= seen, seen
+
+
+def test_the_configs_camera_robot_is_the_papers_over_the_ground():
+    """configs/liu_qiu_2015_camera_robot.yaml is the paper's robot as published (Table 1 of
+    Liu & Qiu, the copy in tests/data) with the ground under it: the floor at z = 0 and a
+    0.5 m clearance, which the paper does not give (its heights are heights above the
+    ground); nothing else differs."""
+    config = load_robot(CONFIG_CAMERA_ROBOT)
+    assert config.environment == Environment(floor=0.0, clearance=0.5)
+    assert CAMERA.environment is None
+    for field in fields(CAMERA):
+        if field.name != "environment":
+            np.testing.assert_array_equal(getattr(config, field.name),
+                                          getattr(CAMERA, field.name), err_msg=field.name)
+
+
+def test_the_papers_method_checks_its_distribution_against_the_environment():
+    """The paper's method does not know the environment (docs/physics.md §9): on the camera
+    robot with a floor and a 12 m tower under cable 1, a pose whose distribution leaves a
+    cable closer than the clearance to the floor or the tower (by the brute-force sampled
+    clearance of this file, 20,000 points, 1 mm) is not-converged with limit clearance and
+    that cable; every other pose keeps the distribution and the status of the robot without
+    an environment, with clearance_i the stored minimum (1 cm of the samples). Poses around
+    the middle, where the paper's fixed point converges."""
+    env = Environment(floor=0.0, clearance=0.5, obstacles=(
+        Obstacle("tower", np.array([20.0, 17.5, 0.0]), np.array([30.0, 27.5, 12.0])),))
+    robot = replace(CAMERA, environment=env)
+    grid = np.stack(np.meshgrid(np.linspace(40.0, 60.0, 5), np.linspace(35.0, 55.0, 5),
+                                [4.0, 8.0, 12.0]), axis=-1).reshape(-1, 3)
+    free = solve_tensions(CAMERA, grid, method="liu-qiu-2015")
+    res = solve_tensions(robot, grid, method="liu-qiu-2015")
+    w = CAMERA.weight_per_length
+    flagged = kept = 0
+    for k in np.flatnonzero(free.status == 0):
+        sampled = _sampled(robot, grid[k], free.horizontal[k], free.vertical[k], w, 20000)
+        if np.all(sampled >= 0.5 + MM):
+            kept += 1
+            assert res.status[k] == 0
+            np.testing.assert_array_equal(res.tension_exit[k], free.tension_exit[k])
+            np.testing.assert_allclose(res.clearance[k], sampled, atol=1e-2)
+        elif np.any(sampled < 0.5 - MM):
+            flagged += 1
+            assert res.status_names[k] == "not-converged"
+            assert res.limit_names[k] == "clearance"
+            assert sampled[res.limit_cable[k] - 1] < 0.5
+            assert np.all(np.isnan(res.tension_exit[k]))
+    assert flagged >= 10 and kept >= 10
+    np.testing.assert_array_equal(res.status[free.status != 0], free.status[free.status != 0])
+
+
+# the camera robot's design of 25 kg under pulleys 30 m up, over its ground: at (10, 20) m the
+# poses up to z = 10.2 m cannot keep cable 3 clear of the ground, and from about 10.21 m they
+# can (a multistart search, below); one weak-duality certificate leaves a band of ~0.25 m
+# below that edge unproved (its convex hull holds the wrench there)
+EDGE = replace(CAMERA, platform_mass=25.0, exit_points=CAMERA.exit_points + [0.0, 0.0, 7.0],
+               environment=Environment(floor=0.0, clearance=0.5))
+
+
+def _edge_box(pose):
+    """The raised box: each cable's tension interval (tension bounds), its lower end lifted
+    to the cable's clearance bound (bisection on the sampled curve, _chord_clear_bound)."""
+    span, rise, ux, uy = cable_geometry(EDGE.exit_points, np.asarray(pose, float)[None, :])
+    lo = np.empty(4)
+    hi = np.empty(4)
+    for i in range(4):
+        lo[i], hi[i] = cable_interval(span[0, i], rise[0, i], EDGE.weight_per_length[i],
+                                      math.inf, EDGE.min_tension[i], EDGE.max_tension[i])
+        lo[i] = max(lo[i], _chord_clear_bound(EDGE, pose, i, 0.5))
+    return span[0], rise[0], ux[0], uy[0], lo, hi
+
+
+@pytest.mark.parametrize("z", [10.0, 10.1, 10.2])
+def test_a_box_that_one_certificate_cannot_prove_is_proved_in_pieces(z):
+    """Below the edge of the feasible set one pairwise certificate (with its full compass
+    search) proves nothing, while the split certificate (docs/physics.md §5) proves every
+    piece of a bisection; the solver then calls the pose infeasible-clearance, for
+    min-variance and min-max, where it was not-converged. The verdict is confirmed by a
+    multistart least-squares search for an equilibrium in the raised box (tension bounds and
+    the sampled clearance bounds, as in test_infeasible_clearance_is_confirmed_by_a_...):
+    its residual stays above 1e-4 m g."""
+    pose = [10.0, 20.0, z]
+    l, h, ux, uy, lo, hi = _edge_box(pose)
+    w = EDGE.weight_per_length.copy()
+    alpha = l / np.hypot(l, h)
+    work = [np.empty(4) for _ in range(5)]
+    hint = np.sqrt(lo * hi)
+    assert not pairwise_certificate(l, h, w, alpha, ux, uy, lo, hi, EDGE.wrench, hint,
+                                    *work[:4], np.empty(3), np.int64(COMPASS_STEPS))
+    stack = np.empty((2 * SPLIT_BOXES + 2, 4))
+    assert split_certificate(l, h, w, alpha, ux, uy, lo, hi, EDGE.wrench, hint, *work[:4],
+                             np.empty(3), stack)
+    for objective in ("min-variance", "min-max"):
+        res = solve_tensions(EDGE, np.array([pose]), objective=objective)
+        assert res.status_names[0] == "infeasible-clearance", objective
+        assert res.limit_names[0] == "clearance"
+    state, rows, _ = _equilibrium(EDGE, pose)
+    rng = np.random.default_rng(2)
+    best = np.inf
+    for _ in range(40):
+        x0 = np.exp(rng.uniform(np.log(lo), np.log(np.minimum(hi, 3e3))))
+        r = least_squares(rows, x0, bounds=(lo, hi), x_scale="jac", xtol=1e-15, ftol=1e-15,
+                          gtol=1e-15)
+        best = min(best, np.linalg.norm(r.fun))
+    assert best > 1e-4 * EDGE.wrench[2], best
+
+
+def test_just_above_the_edge_the_pose_is_solved():
+    """At z = 10.3 m, above the edge of the test before, the solver's answer is ok and keeps
+    cable 3 at the clearance (its limit), and the multistart search finds an equilibrium."""
+    res = solve_tensions(EDGE, np.array([[10.0, 20.0, 10.3]]))
+    assert res.status_names[0] == "ok"
+    assert res.limit_names[0] == "clearance" and res.limit_cable[0] == 3
+    assert abs(res.clearance[0, 2] - 0.5) < 1e-6

@@ -20,9 +20,11 @@ from explorer.physics.interference import cables_gap, cables_gap_work_size, pair
 from explorer.solvers import solve_tensions
 from explorer.study import load_robot
 
+from .conftest import CAMERA_ROBOT
+
 ROOT = Path(__file__).resolve().parents[1]
 FIELD = ROOT / "tests" / "data" / "field_robot_8_cable_rigid.yaml"
-CAMERA = ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml"
+CAMERA = CAMERA_ROBOT
 N_BRUTE = 1000
 # the test's promise: the module agrees with the brute force to 1 cm (the module itself aims
 # at 1 mm; the refined brute force is good to about 0.1 mm)

@@ -10,11 +10,11 @@ from explorer.physics.geometry import rotation_matrices
 from explorer.solvers import solve_tensions
 from explorer.study import load_robot
 
-from .conftest import ROOT
+from .conftest import CAMERA_ROBOT, ROOT
 
 OLD = replace(load_robot(ROOT / "tests" / "data" / "field_robot_8_cable_rigid.yaml"),
               cable_stiffness=np.inf)
-CAMERA = load_robot(ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml")
+CAMERA = load_robot(CAMERA_ROBOT)
 
 
 def _curves(robot, pose, res_H, res_V, n=1000):

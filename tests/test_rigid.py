@@ -15,7 +15,7 @@ from explorer.physics.elastic import elastic_catenary, elastic_kernel
 from explorer.solvers import solve_tensions
 from explorer.solvers.status import INFEASIBLE_BOUNDS, OK
 
-from .conftest import ROOT, random_robot
+from .conftest import CAMERA_ROBOT, ROOT, random_robot
 
 FIELD_ROBOT = ROOT / "tests" / "data" / "field_robot_8_cable_rigid.yaml"  # the retired layout
 CROSSED_ROBOT = ROOT / "configs" / "field_robot_8_cable_crossed.yaml"
@@ -429,7 +429,7 @@ def test_bad_rigid_robot_files(tmp_path, patch, message):
 
     from explorer.cli import main
 
-    data = yaml.safe_load((ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml").read_text())
+    data = yaml.safe_load((CAMERA_ROBOT).read_text())
     data.update(patch)
     path = tmp_path / "robot.yaml"
     path.write_text(yaml.safe_dump(data))

@@ -13,10 +13,10 @@ from explorer.runner.estimate import cost_lines, estimate_cost
 from explorer.study.sanity import unit_slip_warnings
 from explorer.study.spec import load_study
 
-from .conftest import ROOT
+from .conftest import CAMERA_ROBOT, ROOT
 from .test_study import BASE, write_study
 
-CAMERA = yaml.safe_load((ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml").read_text())
+CAMERA = yaml.safe_load((CAMERA_ROBOT).read_text())
 
 
 def _robot(tmp_path, **changes):

@@ -19,7 +19,7 @@ from explorer.runner.sizing import size_design
 from explorer.solvers import solve_tensions
 from explorer.study.spec import load_study
 
-from .conftest import ROOT
+from .conftest import CAMERA_ROBOT, ROOT
 from .test_study import BASE, write_study
 
 STEEL = ROOT / "configs" / "cables" / "steel_6x19_iwrc_1960.yaml"
@@ -86,7 +86,7 @@ def test_select_cable_takes_the_lightest_acceptable_and_is_stable(tmp_path):
 
 
 def _robot_with_density(tmp_path, density):
-    data = yaml.safe_load((ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml").read_text())
+    data = yaml.safe_load((CAMERA_ROBOT).read_text())
     data["cable"]["density"] = density
     path = tmp_path / "robot-feedback.yaml"
     path.write_text(yaml.safe_dump(data))

@@ -19,7 +19,7 @@ from explorer.solvers._newton import MID_RANGE, MIN_NORM, MIN_VARIANCE, newton, 
 from explorer.solvers._work import allocate
 from explorer.study import load_robot
 
-from .conftest import ROOT, random_robot
+from .conftest import CAMERA_ROBOT, ROOT, random_robot
 
 OBJECTIVES = [MIN_VARIANCE, MIN_NORM, MID_RANGE]
 
@@ -68,7 +68,7 @@ def _compare(robot, poses, objective):
 @pytest.mark.parametrize("objective", OBJECTIVES)
 def test_camera_robot(objective):
     """200 camera-robot poses (the bench's box): every one solved in closed form, equal."""
-    robot = load_robot(ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml")
+    robot = load_robot(CAMERA_ROBOT)
     assert _compare(robot, uniform_poses(200), objective) == 200
 
 
@@ -96,7 +96,7 @@ def test_rank_deficient_rows_fall_back():
     """Exits in one vertical plane with the platform (every cable's plan direction along x)
     leave the y row of J zero: M is singular, the factorisation refuses it, and x and nu
     are left as they were (the fallback after work has begun)."""
-    robot = load_robot(ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml")
+    robot = load_robot(CAMERA_ROBOT)
     exits = robot.exit_points.copy()
     exits[:, 1] = 45.0
     flat = replace(robot, exit_points=exits)
@@ -114,7 +114,7 @@ def test_rank_deficient_rows_fall_back():
 def test_vertical_cable_falls_back():
     """A cable right under its exit has no horizontal tension to take the variance of: the
     closed form declines (False), leaving x at its start for newton."""
-    robot = load_robot(ROOT / "configs" / "liu_qiu_2015_camera_robot.yaml")
+    robot = load_robot(CAMERA_ROBOT)
     pose = robot.exit_points[0] - np.array([0.0, 0.0, 10.0])
     l, h, chord, A, B, W = _rows(robot, pose)
     x = np.ones(robot.n_cables)
