@@ -9,6 +9,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +33,17 @@ def _environments():
     return {"floor 0 m, clearance 1 m": floor,
             "floor and 2 boxes (camera tower [90, 40, 0]-[95, 45, 12] m, scoreboard "
             "[45, 85, 10]-[55, 88, 16] m)": boxes}
+
+
+def _plain_robot_file(robot_path, folder):
+    """Write a copy of the robot file without its ``environment`` into ``folder``; its path."""
+    import yaml
+
+    data = yaml.safe_load(Path(robot_path).read_text())
+    data.pop("environment", None)
+    path = Path(folder) / "robot.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
 
 
 def uniform_poses(n, seed=20150101):
@@ -93,8 +105,6 @@ def rigid_poses(n, seed=6):
 
 def _rigid_rows(rows, rigid_robot_path, n_poses):
     """Rows for the 8-cable rigid platform (default configs/field_robot_8_cable_crossed.yaml)."""
-    from dataclasses import replace
-
     from .solvers import solve_tensions
     from .study import load_robot
 
@@ -174,7 +184,9 @@ def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1
     from .study import load_robot
 
     environments = _environments()
-    robot = load_robot(robot_path)
+    # the rows are the robot without its environment (the camera robot's file has its
+    # ground); the environment rows then add the bench's own
+    robot = replace(load_robot(robot_path), environment=None)
     poses = uniform_poses(n_poses)
     solve_tensions(robot, poses[:1000])                      # load the compiled kernels
     rows = []
@@ -225,8 +237,9 @@ def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1
             src = Path(tmp) / "poses.parquet"
             pq.write_table(pa.table({k: poses[:, i] for i, k in enumerate("xyz")}), src)
             out = Path(tmp) / "out.parquet"
-            cmd = [sys.executable, "-m", "explorer.cli", "solve", str(robot_path), "--poses",
-                   str(src), "--out", str(out)]
+            cmd = [sys.executable, "-m", "explorer.cli", "solve",
+                   str(_plain_robot_file(robot_path, tmp)), "--poses", str(src), "--out",
+                   str(out)]
             start = time.perf_counter()
             subprocess.run(cmd, check=True, capture_output=True)
             e2e = time.perf_counter() - start
@@ -268,7 +281,8 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
     from .study import load_robot
 
     workers = workers or os.cpu_count() or 1
-    robot = load_robot(robot_path)
+    # the robot without its environment, as the kernel rows take it
+    robot = replace(load_robot(robot_path), environment=None)
     masses = [25.0, 37.5, 50.0, 62.5, 75.0, 87.5, 100.0, 112.5]
     per_design = -(-n_rows // len(masses))
     nx = 50
@@ -276,7 +290,7 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
     nz = -(-per_design // (nx * ny))
     rows = len(masses) * nx * ny * nz
     with tempfile.TemporaryDirectory() as tmp:
-        study = {"name": "bench-sweep", "robot": str(Path(robot_path).resolve()),
+        study = {"name": "bench-sweep", "robot": str(_plain_robot_file(robot_path, tmp)),
                  "models": ["catenary"], "objective": "min-variance",
                  "grid": {"platform.mass": masses},
                  "workspace": {"x": {"min": 15, "max": 85, "num": nx},

@@ -33,6 +33,10 @@ sizing:
   efficiency: 0.9
   motor_inertia: 2.0e-4            # kg m^2
   drum_inertia: 2.0e-3             # kg m^2
+decision:                          # a design is built with the rope the sizing chooses:
+  require:
+    sizing_meets_workspace: true   # every workspace pose and sample ok with that rope
+  minimise: [sizing_power, sizing_worst_tension]   # in priority order, with that rope
 reference:
   source: "Liu & Qiu, cable tension distributions of a cable-driven parallel robot with non-negligible cable mass, section 4.2"
   trajectory: sloping-line
