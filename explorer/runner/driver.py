@@ -158,7 +158,7 @@ def _run_locked(study, out_dir, hashes, scheduler, workers, stream, in_flight_pe
     try:
         if todo:
             client, cluster = connect(scheduler, workers)
-            client.run(warm_up)                       # import and load compiled kernels
+            client.run(warm_up, study)                # import and load compiled kernels
             n_workers = max(1, len(client.scheduler_info()["workers"]))
             limit = max(2, in_flight_per_worker * n_workers)
             run.startup_seconds = time.perf_counter() - t0

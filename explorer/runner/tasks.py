@@ -130,11 +130,15 @@ def retain_freed_memory() -> bool:
                 and mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD))
 
 
-def warm_up() -> bool:
+def warm_up(study: Study | None = None) -> bool:
     """Import the solvers and load their compiled kernels on a worker.
 
-    Also keeps pyarrow to one thread there (a worker is one core's worth of work) and
-    freed memory in the process (:func:`retain_freed_memory`).
+    With a ``study``, the kernel family its solves take (its first design's robot, with its
+    environment, its first model and its objective), so that a worker compiles, on first
+    use, only what the study needs (a robot with an environment takes another family than
+    one without: ~25-40 s each here); else a small robot's. Also keeps pyarrow to one
+    thread there (a worker is one core's worth of work) and freed memory in the process
+    (:func:`retain_freed_memory`).
     """
     import tempfile
 
@@ -146,9 +150,15 @@ def warm_up() -> bool:
     pa.set_cpu_count(1)
     pa.set_io_thread_count(1)
     retain_freed_memory()
-    robot = Robot(exit_points=[[0, 0, 10], [10, 0, 10], [10, 10, 10], [0, 10, 10]],
-                  platform_mass=1.0, cable_density=0.1, min_tension=0.0, max_tension=1e4)
-    result = solve_tensions(robot, np.array([[5.0, 5.0, 5.0], [1.0, 2.0, 3.0]]))
+    if study is None:
+        robot = Robot(exit_points=[[0, 0, 10], [10, 0, 10], [10, 10, 10], [0, 10, 10]],
+                      platform_mass=1.0, cable_density=0.1, min_tension=0.0, max_tension=1e4)
+        result = solve_tensions(robot, np.array([[5.0, 5.0, 5.0], [1.0, 2.0, 3.0]]))
+    else:
+        robot = study.design_robot(0)
+        result = solve_tensions(robot, study.workspace.poses(robot, 0, 2),
+                                model=study.models[0], objective=study.objective,
+                                method=study.method)
     with tempfile.TemporaryDirectory() as tmp:              # first use of the writer
         write_chunk([study_chunk_table(result, 0, {}, {})], Path(tmp) / "warm.parquet", {})
     return True

@@ -58,6 +58,14 @@ def _kernel_output(N, m):
         **{k: np.empty((N, m)) for k in _kernel.KernelOutput._fields[6:]})
 
 
+#: ``environment`` of :func:`_run_kernel`: the kernel compiled for an environment, with
+#: nothing to clear (a floor 10^30 m down, no clearance, no boxes). The re-solve that asks
+#: whether a pose is feasible without its environment takes it instead of None, so that a
+#: study with an environment compiles one kernel, not two (each ~25 s on first use).
+NOTHING_TO_CLEAR = object()
+_NOTHING_TO_CLEAR_ENV = np.array([-1e30, 0.0, 0.0, np.nan])   # floor, clearance, radius, gap
+
+
 def _run_kernel(robot, full, wrench, model, objective, max_iterations, environment,
                 tmax=None, family=None):
     N, m = full.shape[0], robot.n_cables
@@ -66,7 +74,10 @@ def _run_kernel(robot, full, wrench, model, objective, max_iterations, environme
     out = _kernel_output(N, m)
     attach = robot.attachments if robot.rigid else np.zeros((m, 3))
     env = boxes = None
-    if environment is not None:
+    if environment is NOTHING_TO_CLEAR:
+        env = _NOTHING_TO_CLEAR_ENV
+        boxes = np.zeros((0, 6))
+    elif environment is not None:
         gap = environment.cable_gap
         env = np.array([environment.floor, environment.clearance, environment.radius,
                         np.nan if gap is None else gap])
@@ -145,7 +156,7 @@ def _solve_engine(robot, poses, wrench, model, objective, max_iterations):
         rows = np.flatnonzero(out.status == INFEASIBLE_BOUNDS)
         if rows.size:
             free = _run_kernel(robot, np.ascontiguousarray(full[rows]), _rows(wrench, rows),
-                               model, objective, max_iterations, None)
+                               model, objective, max_iterations, NOTHING_TO_CLEAR)
             cleared = rows[free.status == OK]
             out.status[cleared] = INFEASIBLE_CLEARANCE
             out.limit_cable[cleared] = np.where(out.limit[cleared] == LIMIT_CLEARANCE,
