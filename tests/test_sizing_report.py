@@ -531,3 +531,30 @@ def test_range_end_sentences_give_the_gain_in_plain_digits():
     text = rec._edges(study, best, {}, ranked.iloc[:1], "worst_tension")
     assert "no design that meets the requirements lies away" in text
     assert "still falls" not in text and "nearly flat" not in text
+
+
+def test_a_design_without_a_rope_says_why_its_poses_fail():
+    """A design for which no catalogue rope makes every required pose ok (sizing_cable
+    empty) is rejected with the count of its failing poses and samples by limit, from its
+    stored failures (here the ground's clearance, as on the paper's camera robot over its
+    ground): the report does not blame the ropes' strength when the clearance is why."""
+    from explorer.reporting.recommendation import _rejected
+
+    failures = {"infeasible-clearance/clearance/1": 720, "infeasible-clearance/clearance/3": 703,
+                "infeasible-bounds/max_tension/2": 5}
+    frame = pd.DataFrame({
+        "design_id": [0, 1], "model": ["catenary"] * 2, "meets_requirements": [False, True],
+        "sizing_meets_workspace": [False, True], "sizing_cable": [None, "steel 4 mm"],
+        "sizing_cable_density": [np.nan, 0.064], "sizing_power": [np.nan, 9860.0],
+        "failures": [json.dumps(failures), "{}"], "trajectory_failures": ["{}", "{}"]})
+    study = {"decision": {"require": [{"column": "sizing_meets_workspace", "value": True,
+                                       "min": None, "max": None,
+                                       "text": "sizing_meets_workspace is true"}],
+                          "minimise": ["sizing_power"]},
+             "robot": {"density": 0.188}}
+    text = _rejected(frame, study, {})
+    assert "1 have no catalogue rope with which every required pose and sample is ok" in text
+    assert "1,428 of their required poses and samples are not ok" in text
+    assert "most of them limited by clearance" in text
+    assert "1,423 at clearance, 5 at max_tension" in text
+    assert "too weak" not in text

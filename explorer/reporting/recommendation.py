@@ -125,26 +125,24 @@ def _rejected(frame, study, units) -> str:
         ids = group["design_id"].astype(int).tolist()
         shown = ", ".join(str(d) for d in ids[:12]) + (", ..." if len(ids) > 12 else "")
         text = f"<b>{html.escape(reason)}</b> fails for {len(ids)} design(s) ({shown})"
-        named = {}            # the failing poses and samples counted by limit
-        for part in ("failures", "trajectory_failures"):
-            for text_json in group.get(part, []):
-                for k, n in json.loads(text_json or "{}").items():
-                    limit = k.split("/")[1]
-                    named[limit] = named.get(limit, 0) + int(n)
+        named = _failures_by_limit(group)
         bad = sum(named.values())
         if column == "meets_workspace" and bad:
-            top = max(named, key=named.get)
-            text += (f": {bad:,} of their required poses and samples are not ok, most of them "
-                     f"limited by {top} (counted by limit over these designs: " + ", ".join(
-                         f"{c:,} at {n}" for n, c in sorted(named.items(),
-                                                            key=lambda kv: -kv[1])) + ")")
+            text += (f": {bad:,} of their required poses and samples are not ok, "
+                     + _by_limit(named, "these designs"))
         elif column.startswith("sizing_") and "sizing_cable" in group:
             none = group["sizing_cable"].isna().to_numpy()
             said = []
             if np.any(none):
-                said.append(f"{int(none.sum())} have no catalogue rope that holds every "
-                            "required pose and sample at the safety factor (the strongest is "
-                            "too weak, or its own weight's sag needs more than max_tension)")
+                said.append(f"{int(none.sum())} have no catalogue rope with which every "
+                            "required pose and sample is ok (each tried with its breaking load "
+                            "over the safety factor as its upper bound, then the strongest "
+                            "without that bound)")
+                unsized = _failures_by_limit(group[none])
+                if unsized:
+                    said[-1] += (f"; with the rope they were solved with, "
+                                 f"{sum(unsized.values()):,} of their required poses and "
+                                 "samples are not ok, " + _by_limit(unsized, "them"))
             need = group["sizing_cable_density"].to_numpy(dtype=float)[~none]
             have = np.array([_density(study, r) for _, r in group[~none].iterrows()])
             if column == "sizing_density_ok" and len(need) and np.any(np.isfinite(need)):
@@ -165,6 +163,24 @@ def _rejected(frame, study, units) -> str:
         items.append(f"<li>{text}.</li>")
     return ("<p>Designs that fail the requirements (grouped by the first they miss; "
             "the Workspace section says why poses fail):</p><ul>" + "".join(items) + "</ul>")
+
+
+def _failures_by_limit(group) -> dict:
+    """Count the not-ok required poses and samples of these designs by limit."""
+    named = {}
+    for part in ("failures", "trajectory_failures"):
+        for text_json in group.get(part, []):
+            for k, n in json.loads(text_json or "{}").items():
+                limit = k.split("/")[1]
+                named[limit] = named.get(limit, 0) + int(n)
+    return named
+
+
+def _by_limit(named, whom) -> str:
+    """'most of them limited by X (counted by limit over <whom>: ...)'."""
+    top = max(named, key=named.get)
+    return (f"most of them limited by {top} (counted by limit over {whom}: " + ", ".join(
+        f"{c:,} at {n}" for n, c in sorted(named.items(), key=lambda kv: -kv[1])) + ")")
 
 
 def _ranges(study) -> dict:
