@@ -428,8 +428,20 @@ def test_a_box_that_one_certificate_cannot_prove_is_proved_in_pieces(z):
 
 def test_just_above_the_edge_the_pose_is_solved():
     """At z = 10.3 m, above the edge of the test before, the solver's answer is ok and keeps
-    cable 3 at the clearance (its limit), and the multistart search finds an equilibrium."""
-    res = solve_tensions(EDGE, np.array([[10.0, 20.0, 10.3]]))
+    cable 3 at the clearance (its limit), and the multistart search of that test finds an
+    equilibrium in the raised box (residual below 1e-6 m g)."""
+    pose = [10.0, 20.0, 10.3]
+    res = solve_tensions(EDGE, np.array([pose]))
     assert res.status_names[0] == "ok"
     assert res.limit_names[0] == "clearance" and res.limit_cable[0] == 3
     assert abs(res.clearance[0, 2] - 0.5) < 1e-6
+    _, _, _, _, lo, hi = _edge_box(pose)
+    state, rows, _ = _equilibrium(EDGE, pose)
+    rng = np.random.default_rng(2)
+    best = np.inf
+    for _ in range(40):
+        x0 = np.exp(rng.uniform(np.log(lo), np.log(np.minimum(hi, 3e3))))
+        r = least_squares(rows, x0, bounds=(lo, hi), x_scale="jac", xtol=1e-15, ftol=1e-15,
+                          gtol=1e-15)
+        best = min(best, np.linalg.norm(r.fun))
+    assert best < 1e-6 * EDGE.wrench[2], best

@@ -495,3 +495,15 @@ def test_the_validator_takes_defaults_and_required_keys_from_the_schema(tmp_path
         path = write_study(tmp_path, {k: v for k, v in data.items() if k != name})
         assert main(["check", str(path)]) == 2
         assert f"missing key '{name}'" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_study_of_one_pose_runs(tmp_path):
+    """A workspace grid of one pose (num 1 on every axis) is valid, and the run warms its
+    workers up on that one pose (the review's case: warm-up asked for two and failed)."""
+    one = {k: {"min": v, "max": v, "num": 1} for k, v in (("x", 50.0), ("y", 45.0), ("z", 5.0))}
+    path = write_study(tmp_path, workspace=one, grid={"platform.mass": [50]})
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--workers", "1"]) == 0
+    frame = pd.read_parquet(out / "results")
+    assert len(frame) == 2 and set(frame["status"]) == {"ok"}

@@ -156,7 +156,8 @@ def warm_up(study: Study | None = None) -> bool:
         result = solve_tensions(robot, np.array([[5.0, 5.0, 5.0], [1.0, 2.0, 3.0]]))
     else:
         robot = study.design_robot(0)
-        result = solve_tensions(robot, study.workspace.poses(robot, 0, 2),
+        poses = study.workspace.poses(robot, 0, min(2, study.workspace.size))
+        result = solve_tensions(robot, poses,
                                 model=study.models[0], objective=study.objective,
                                 method=study.method)
     with tempfile.TemporaryDirectory() as tmp:              # first use of the writer

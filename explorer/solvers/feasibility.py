@@ -440,8 +440,10 @@ def split_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, s
     it. On a smaller box each cable's pull is nearer a straight line: depth first, a box that one
     certificate does not prove is halved on log x along its widest finite interval, at most
     SPLIT_BOXES boxes in all. The union of the pieces is the box, so all proved is a proof.
-    ``stack`` (2 SPLIT_BOXES + 2, m) is work space; ``lam_out`` keeps the multipliers of the
-    last piece proved (the limit names the bound from them, docs/physics.md §9).
+    ``stack`` (2 SPLIT_BOXES + 2, m) is work space. ``lam_out`` leaves with the multipliers
+    of the piece that holds ``x_hint`` (clipped into the box: the solver's best point), from
+    which the limit names the bound (docs/physics.md §5): the pieces' certificates may name
+    different bounds, and that piece is the one nearest to an equilibrium.
     """
     m = l.shape[0]
     for i in range(m):
@@ -449,6 +451,7 @@ def split_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, s
         stack[1, i] = hi[i]
     top = 1
     tested = 0
+    kept0 = kept1 = kept2 = 0.0
     while top > 0:
         top -= 1
         a = stack[2 * top]
@@ -458,6 +461,12 @@ def split_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, s
         tested += 1
         if pairwise_certificate(l, h, w, alpha, ux, uy, a, b, W, x_hint, infl, ax, ay, slope,
                                 lam_out, np.int64(COMPASS_STEPS)):
+            holds = True
+            for i in range(m):
+                xi = min(max(x_hint[i], lo[i]), hi[i]) if math.isfinite(x_hint[i]) else lo[i]
+                holds = holds and a[i] <= xi <= b[i]
+            if holds or tested == 1:
+                kept0, kept1, kept2 = lam_out[0], lam_out[1], lam_out[2]
             continue
         k = -1
         widest = 0.0
@@ -475,6 +484,9 @@ def split_certificate(l, h, w, alpha, ux, uy, lo, hi, W, x_hint, infl, ax, ay, s
         stack[2 * top + 1, k] = middle
         stack[2 * top + 2, k] = middle
         top += 2
+    lam_out[0] = kept0
+    lam_out[1] = kept1
+    lam_out[2] = kept2
     return True
 
 
