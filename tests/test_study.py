@@ -298,9 +298,12 @@ def _run_then_signal(tmp_path, sig):
     chunks (polled every 10 ms, so the signal lands long before the last chunk)."""
     path = write_study(tmp_path, chunk_size=20)
     out = tmp_path / "out"
+    # as a terminal starts a foreground job: SIGINT at its default, even where the tests run
+    # in the background of a non-interactive shell, whose children inherit it ignored
     proc = subprocess.Popen([sys.executable, "-m", "explorer.cli", "run", str(path), "--out",
                              str(out), "--workers", "2"], stderr=subprocess.PIPE,
-                            start_new_session=True)
+                            start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while time.time() < deadline and len(list((out / "results").glob("part-*.parquet"))) < 5:
         time.sleep(0.01)
