@@ -391,6 +391,20 @@ def _edge_box(pose):
     return span[0], rise[0], ux[0], uy[0], lo, hi
 
 
+def _least_residual(pose, lo, hi):
+    """Least equilibrium residual [N] in the box [lo, hi] of chord tensions: scipy's bounded
+    least squares from 40 starts uniform on log x (hi capped at 3 kN for the starts)."""
+    _, rows, _ = _equilibrium(EDGE, pose)
+    rng = np.random.default_rng(2)
+    best = np.inf
+    for _ in range(40):
+        x0 = np.exp(rng.uniform(np.log(lo), np.log(np.minimum(hi, 3e3))))
+        r = least_squares(rows, x0, bounds=(lo, hi), x_scale="jac", xtol=1e-15, ftol=1e-15,
+                          gtol=1e-15)
+        best = min(best, np.linalg.norm(r.fun))
+    return best
+
+
 @pytest.mark.parametrize("z", [10.0, 10.1, 10.2])
 def test_a_box_that_one_certificate_cannot_prove_is_proved_in_pieces(z):
     """Below the edge of the feasible set one pairwise certificate (with its full compass
@@ -415,14 +429,7 @@ def test_a_box_that_one_certificate_cannot_prove_is_proved_in_pieces(z):
         res = solve_tensions(EDGE, np.array([pose]), objective=objective)
         assert res.status_names[0] == "infeasible-clearance", objective
         assert res.limit_names[0] == "clearance"
-    state, rows, _ = _equilibrium(EDGE, pose)
-    rng = np.random.default_rng(2)
-    best = np.inf
-    for _ in range(40):
-        x0 = np.exp(rng.uniform(np.log(lo), np.log(np.minimum(hi, 3e3))))
-        r = least_squares(rows, x0, bounds=(lo, hi), x_scale="jac", xtol=1e-15, ftol=1e-15,
-                          gtol=1e-15)
-        best = min(best, np.linalg.norm(r.fun))
+    best = _least_residual(pose, lo, hi)
     assert best > 1e-4 * EDGE.wrench[2], best
 
 
@@ -436,12 +443,5 @@ def test_just_above_the_edge_the_pose_is_solved():
     assert res.limit_names[0] == "clearance" and res.limit_cable[0] == 3
     assert abs(res.clearance[0, 2] - 0.5) < 1e-6
     _, _, _, _, lo, hi = _edge_box(pose)
-    state, rows, _ = _equilibrium(EDGE, pose)
-    rng = np.random.default_rng(2)
-    best = np.inf
-    for _ in range(40):
-        x0 = np.exp(rng.uniform(np.log(lo), np.log(np.minimum(hi, 3e3))))
-        r = least_squares(rows, x0, bounds=(lo, hi), x_scale="jac", xtol=1e-15, ftol=1e-15,
-                          gtol=1e-15)
-        best = min(best, np.linalg.norm(r.fun))
+    best = _least_residual(pose, lo, hi)
     assert best < 1e-6 * EDGE.wrench[2], best
