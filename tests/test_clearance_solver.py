@@ -336,6 +336,7 @@ def test_the_configs_camera_robot_is_the_papers_over_the_ground():
                                           getattr(CAMERA, field.name), err_msg=field.name)
 
 
+@pytest.mark.slow
 def test_the_papers_method_checks_its_distribution_against_the_environment():
     """The paper's method does not know the environment (docs/physics.md §9): on the camera
     robot with a floor and a 12 m tower under cable 1, a pose whose distribution leaves a
@@ -405,6 +406,7 @@ def _least_residual(pose, lo, hi):
     return best
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("z", [10.0, 10.1, 10.2])
 def test_a_box_that_one_certificate_cannot_prove_is_proved_in_pieces(z):
     """Below the edge of the feasible set one pairwise certificate (with its full compass
@@ -433,6 +435,7 @@ def test_a_box_that_one_certificate_cannot_prove_is_proved_in_pieces(z):
     assert best > 1e-4 * EDGE.wrench[2], best
 
 
+@pytest.mark.slow
 def test_just_above_the_edge_the_pose_is_solved():
     """At z = 10.3 m, above the edge of the test before, the solver's answer is ok and keeps
     cable 3 at the clearance (its limit), and the multistart search of that test finds an
