@@ -232,6 +232,7 @@ def _clearances(robot, poses, span, rise, w, st, ok):
     leaves the pose itself.
     """
     env = robot.environment
+    boxes = env.boxes                  # a property that builds the array: once, not per cable
     exits = robot.exit_points
     clear = np.full(span.shape, np.nan)
     for p in np.flatnonzero(ok):
@@ -242,5 +243,5 @@ def _clearances(robot, poses, span, rise, w, st, ok):
             clear[p, i] = cable_clearance(
                 a[0], a[1], a[2], ux, uy, l, rise[p, i], w[p, i], np.inf,
                 st.horizontal_tension[p, i], st.vertical_platform[p, i],
-                st.unstretched_length[p, i], env.floor, env.radius, env.boxes, ALL_BOXES)
+                st.unstretched_length[p, i], env.floor, env.radius, boxes, ALL_BOXES)
     return clear
