@@ -435,14 +435,20 @@ def test_report_renders_in_headless_chromium(paper_like_run, tmp_path):
                     # let the figures load before the shot: on a loaded machine the page was
                     # once taken with its text only (41 colours)
                     "--virtual-time-budget=10000",
-                    f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1200,2400",
+                    # tall enough to reach the figures: the summary and sizing tables fill
+                    # the first ~2,300 px, where a 1200x2400 shot held text only (62 colours)
+                    f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1200,6000",
                     f"--screenshot={shot}", (paper_like_run / "index.html").as_uri()],
                    check=True, capture_output=True, timeout=120)
     import matplotlib.image as mpimg
 
     pixels = mpimg.imread(shot)[..., :3]
     assert pixels.std() > 0.05                           # not a blank page
-    assert len(np.unique((pixels * 15).astype(int).reshape(-1, 3), axis=0)) > 50
+    # the page without its figures gives 93 colours at this size, with them ~560
+    assert len(np.unique((pixels * 15).astype(int).reshape(-1, 3), axis=0)) > 200
+    # matplotlib's first line colour (tab:blue, #1f77b4) is drawn: a figure loaded
+    tab_blue = np.array([0x1F, 0x77, 0xB4]) / 255
+    assert (np.abs(pixels - tab_blue).max(axis=-1) < 0.04).sum() > 500
 
 
 @pytest.mark.slow
