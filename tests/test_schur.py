@@ -1,7 +1,9 @@
-"""The Schur-complement Newton-KKT step equals the full system's LU solution."""
+"""The Schur-complement Newton-KKT steps (min-variance / min-norm, and min-max's epigraph)
+equal the full system's LU solution."""
 
 import numpy as np
 
+from explorer.solvers._min_max import epigraph_step
 from explorer.solvers._newton import MID_RANGE, MIN_NORM, MIN_VARIANCE, lin_solve, schur_solve
 from explorer.solvers._work import C_ALPHA
 
@@ -48,3 +50,39 @@ def test_schur_step_equals_the_full_solve():
         assert lin_solve(K, lu, nf + n)
         np.testing.assert_allclose(lu[:nf + n], expected, rtol=1e-9,
                                    atol=1e-9 * np.max(np.abs(expected)))
+
+
+def test_epigraph_step_equals_the_full_solve():
+    """Random systems of min-max's epigraph form (its docstring): a diagonal x block D > 0
+    over eight decades (a cable near its lower bound has a large barrier curvature), a
+    coupling column e to t, J any n x m. The Schur step solves the system to a backward
+    error below 1e-11 (|K y - r| against |K| |y| + |r|; at most 9.4e-13 in these 300, and
+    1e-16 for numpy's LU: the elimination by a D spread over eight decades costs digits, which
+    a Newton step can spare) and equals numpy's dense solve within 1e-11 times the system's
+    condition number; with an entry of D at zero the full solve answers."""
+    rng = np.random.default_rng(8)
+    for trial in range(300):
+        m = int(rng.integers(3, 9))
+        n = 3 if m < 6 else int(rng.choice([3, 6]))
+        D = 10.0 ** rng.uniform(-4, 4, m)
+        if trial % 10 == 0:
+            D[rng.integers(m)] = 0.0           # not safely positive: the full solve
+        e = rng.normal(size=m)
+        ktt = float(rng.uniform(0.5, 5.0))
+        J = rng.normal(size=(n, m))
+        size = m + 1 + n
+        K = np.zeros((size, size))
+        K[:m, :m] = np.diag(D)
+        K[:m, m] = K[m, :m] = e
+        K[m, m] = ktt
+        K[:m, m + 1:] = J.T
+        K[m + 1:, :m] = J
+        r = rng.normal(size=size)
+        expected = np.linalg.solve(K, r)
+        got = r.copy()
+        assert epigraph_step(D, e, ktt, J, got, np.zeros((size, size)))
+        backward = np.abs(K @ got - r).max() / (np.abs(K).max() * np.abs(got).max()
+                                                 + np.abs(r).max())
+        assert backward < 1e-11
+        forward = np.abs(got - expected).max() / np.abs(expected).max()
+        assert forward < 1e-11 * np.linalg.cond(K)

@@ -568,10 +568,14 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
     # The Schur-complement Newton step (_newton.schur_solve, equal to the full solve to
     # round-off: tests/test_schur.py) serves the point mass with min-variance or min-norm.
     # The other cases keep the full solve's rounding, because their answers are sensitive to
-    # round-off: min-max's epigraph barrier (a 1e-14 change of its start moved one pose in
-    # 1,000 of a random 5-cable robot by 8e-6), and mid-range, whose optimum is nearly flat
-    # where many bounds are close (on 10^5 poses of random 4-6 cable robots, and on 1 % of the
-    # rigid robot's, it reached other points of nearly the same objective).
+    # round-off: the rigid platform, and mid-range, whose optimum is nearly flat where many
+    # bounds are close (on 10^5 poses of random 4-6 cable robots, and on 1 % of the rigid
+    # robot's, it reached other points of nearly the same objective). min-max's epigraph
+    # barrier has its own Schur step (_min_max.epigraph_step), since only its largest tension
+    # is its answer: its distribution may move with round-off (a 1e-14 change of its start
+    # moved one pose in 1,000 of a random 5-cable robot by 8e-6), its largest tension did not
+    # (to 5e-12 against the full solve on 20,000 camera-robot poses and 5,000 of the 8-cable
+    # robot's, inextensible and elastic, with no status changed).
     schur = (not rigid) and (objective == MIN_VARIANCE or objective == MIN_NORM)
     stiff = None if not np.any(np.isfinite(ea)) else ea
     if env is None or boxes is None:

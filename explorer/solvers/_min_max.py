@@ -80,6 +80,89 @@ def _epigraph_merit(x, t, st, h, w, lo, hi, tcap, mu, rho, A, B, W, c):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def epigraph_step(D, e, ktt, J, r, K):
+    """Solve the epigraph's Newton-KKT system in place; False where it is singular.
+
+    The system, in ``(dx (m), dt, nu (n))``::
+
+        [diag(D)  e    J^T] [dx]   [r_x]
+        [e^T      ktt  0  ] [dt] = [r_t]
+        [J        0    0  ] [nu]   [r_c]
+
+    With ``D > 0`` (always, from the lower bounds' barrier, unless round-off swamps it)
+    ``dx = D^-1 (r_x - e dt - J^T nu)`` leaves the (n + 1) system in ``(dt, nu)``::
+
+        [ktt - e^T D^-1 e   -(J D^-1 e)^T ] [dt]   [r_t - e^T D^-1 r_x]
+        [-J D^-1 e          -J D^-1 J^T   ] [nu] = [r_c - J D^-1 r_x  ]
+
+    O(n^2 m) instead of O((m + n)^3); where an entry of ``D`` is not safely positive the
+    system is solved in full. ``K`` (>= m + 1 + n square) is work space; ``r`` becomes
+    ``(dx, dt, nu)``.
+    """
+    n, m = J.shape
+    size = m + 1 + n
+    dmax = 0.0
+    for i in range(m):
+        dmax = max(dmax, D[i])
+    schur = True
+    for i in range(m):
+        if not (D[i] > 1e-12 * dmax):
+            schur = False
+    if not schur:
+        for a in range(size):
+            for b in range(size):
+                K[a, b] = 0.0
+        K[m, m] = ktt
+        for i in range(m):
+            K[i, i] = D[i]
+            K[i, m] = e[i]
+            K[m, i] = e[i]
+            for k in range(n):
+                K[i, m + 1 + k] = J[k, i]
+                K[m + 1 + k, i] = J[k, i]
+        return lin_solve(K, r, size)
+    # K's rows: 0..n the small system, with its right-hand side in column n + 1
+    q = n + 1
+    K[0, 0] = ktt
+    K[0, q] = r[m]
+    for k in range(n):
+        K[0, 1 + k] = 0.0
+        K[1 + k, 0] = 0.0
+        K[1 + k, q] = r[m + 1 + k]
+        for j in range(n):
+            K[1 + k, 1 + j] = 0.0
+    for i in range(m):
+        inv = 1.0 / D[i]
+        zi = e[i] * inv
+        yi = r[i] * inv
+        K[0, 0] -= e[i] * zi
+        K[0, q] -= e[i] * yi
+        for k in range(n):
+            jk = J[k, i]
+            K[0, 1 + k] -= jk * zi
+            K[1 + k, 0] -= jk * zi
+            K[1 + k, q] -= jk * yi
+            jki = jk * inv
+            for j in range(n):
+                K[1 + k, 1 + j] -= jki * J[j, i]
+    rhs = K[q + 1]
+    for a in range(q):
+        rhs[a] = K[a, q]
+    if not lin_solve(K, rhs, q):
+        return False
+    dt = rhs[0]
+    for i in range(m):
+        v = r[i] - e[i] * dt
+        for k in range(n):
+            v -= J[k, i] * rhs[1 + k]
+        r[i] = v / D[i]
+    r[m] = dt
+    for k in range(n):
+        r[m + 1 + k] = rhs[1 + k]
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
 def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_trial):
     """Solve min-max by a barrier method on its epigraph form, in (x, t).
 
@@ -96,7 +179,6 @@ def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_tri
     """
     st, c, J, Hm, grad, _, _, _, nu, _, _, _, _ = ws
     n, m = A.shape
-    size = m + 1 + n
     scale = 1e-300
     for k in range(n):
         scale = max(scale, abs(W[k]))
@@ -114,14 +196,13 @@ def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_tri
     for it in range(max_iter):
         cmax = residual(x, st, A, B, W, c)
         jacobian(st, A, B, J)
-        for a in range(size):
-            r[a] = 0.0
-            for b in range(size):
-                K[a, b] = 0.0
+        # the system's x block is diagonal: D (into d) and the x-t column e (into x_trial),
+        # both free until the step is solved
         gt = 1.0
+        ktt = 0.0
         if math.isfinite(tcap):
             gt += mu / (tcap - t)
-            K[m, m] += mu / ((tcap - t) * (tcap - t))
+            ktt += mu / ((tcap - t) * (tcap - t))
         for i in range(m):
             nub = 0.0
             for k in range(n):
@@ -130,19 +211,15 @@ def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_tri
             su = t - u
             sl = x[i] - lo[i]
             gx = mu * du / su - mu / sl
-            K[i, i] = (mu * du * du / (su * su) + mu * d2u / su + mu / (sl * sl)
-                       + max(nub * st[C_D2V, i], 0.0))
+            d[i] = (mu * du * du / (su * su) + mu * d2u / su + mu / (sl * sl)
+                    + max(nub * st[C_D2V, i], 0.0))
             if math.isfinite(hi[i]):
                 sh = hi[i] - x[i]
                 gx += mu / sh
-                K[i, i] += mu / (sh * sh)
-            K[i, m] = -mu * du / (su * su)
-            K[m, i] = K[i, m]
-            K[m, m] += mu / (su * su)
+                d[i] += mu / (sh * sh)
+            x_trial[i] = -mu * du / (su * su)
+            ktt += mu / (su * su)
             gt -= mu / su
-            for k in range(n):
-                K[i, m + 1 + k] = J[k, i]
-                K[m + 1 + k, i] = J[k, i]
             grad[i] = gx
             r[i] = -gx
         r[m] = -gt
@@ -150,7 +227,7 @@ def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_tri
         for k in range(n):
             r[m + 1 + k] = -c[k]
             cnorm += abs(c[k])
-        if not lin_solve(K, r, size):
+        if not epigraph_step(d, x_trial, ktt, J, r, K):
             return False, it
         slope = gt * r[m]
         dmax = abs(r[m])
