@@ -223,3 +223,60 @@ def test_min_max_check_box_holds_every_interval(elastic):
                 assert lo[i] == held[i]
                 assert hi[i] >= exact[i][1], (k, i, hi[i], exact[i][1])
     assert built > 100
+
+
+@pytest.mark.parametrize("elastic", [False, True])
+def test_certificate_answers_as_its_full_sum(elastic):
+    """The certificate's early exit (its ends' values already reach ``lam . W``) gives the
+    answer of the full sum of 1-D maxima, written here from ``_max_1d`` and the tolerance of
+    its docstring. 40 random problems (some boxes one point wide), ``lam . W`` placed
+    above the bound (proved), between the ends' sum and the bound (not proved, by the full
+    sum), and below the ends' sum (not proved, by the early exit); each case occurs."""
+    rng = np.random.default_rng(31 + elastic)
+    seen = {"proved": 0, "full sum": 0, "ends": 0}
+    for k in range(40):
+        n, m = (3, 4) if k % 2 == 0 else (6, 8)
+        cables = [_cable(rng, 2 * i + elastic) for i in range(m)]
+        l, h, w = (np.array([c[j] for c in cables]) for j in range(3))
+        ea = np.array([c[3] for c in cables]) if elastic else None
+        lo = np.exp(rng.uniform(np.log(w * (l + np.abs(h))), np.log(20 * w * (l + np.abs(h)))))
+        hi = lo * np.exp(rng.uniform(0.1, 3.0, m))
+        if k % 5 == 0:
+            hi[0] = lo[0]
+        A = rng.normal(size=(n, m))
+        B = rng.normal(size=(n, m))
+        lam = rng.normal(size=n)
+        for i in range(1, m):
+            # g_i = p x + q V stationary at a point inside the box, concave there: an interior
+            # maximum (V', V'' by central differences; the test needs no exact optimum)
+            e_i = None if ea is None else ea[i]
+            x_in = lo[i] * (hi[i] / lo[i]) ** rng.uniform(0.3, 0.7)
+            d = 1e-4 * x_in
+            v0, vp, vm = (_v(l[i], h[i], w[i], e_i, x) for x in (x_in, x_in + d, x_in - d))
+            dv, d2v = (vp - vm) / (2 * d), (vp - 2 * v0 + vm) / d**2
+            q = lam @ B[:, i]
+            if q * d2v > 0:
+                B[:, i] -= 2 * lam * q / (lam @ lam)        # q -> -q: concave at x_in
+                q = -q
+            A[:, i] += lam * (-q * dv - lam @ A[:, i]) / (lam @ lam)   # p = -q V'(x_in)
+        maxima, ends = [], 0.0
+        for i in range(m):
+            e_i = None if ea is None else ea[i]
+            p, q = lam @ A[:, i], lam @ B[:, i]
+            maxima.append(_max_1d(l[i], h[i], w[i], e_i, p, q, lo[i], hi[i]))
+            g = [p * x + q * _v(l[i], h[i], w[i], e_i, x) for x in {lo[i], hi[i]}]
+            ends += max(g)
+        total = sum(maxima)
+        size = sum(abs(v) for v in maxima)
+        scale = abs(total) + size
+        for target, case in ((total + 1e-6 * scale, "proved"),
+                             (0.5 * (ends + total), "full sum"),
+                             (ends - 1e-6 * scale, "ends")):
+            W = rng.normal(size=n)
+            W += lam * (target - lam @ W) / (lam @ lam)
+            full = total < lam @ W - 1e-9 * (np.abs(lam) @ (np.abs(W) + 1.0) + size)
+            assert certificate(l, h, w, ea, A, B, W, lo, hi, lam) == full
+            assert full == (case == "proved")
+            if case != "full sum" or total - ends > 1e-6 * scale:
+                seen[case] += 1
+    assert min(seen.values()) > 0, seen

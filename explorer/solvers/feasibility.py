@@ -508,6 +508,10 @@ def certificate(l, h, w, ea, A, B, W, lo, hi, lam):
     Weak duality: ``lam . G(x) <= sum_i max_{[lo_i, hi_i]} (lam.A_i x + lam.B_i V_i(x))``
     for every x in the box, so a right-hand side below ``lam . W`` (by more than round-off)
     leaves no equilibrium in the box.
+
+    Each maximum is at least the larger of its ends' values, so where those already sum to
+    ``lam . W`` (less the tolerance's part that does not depend on the maxima) nothing can be
+    proved, and the 1-D maxima are not searched: the same answer, sooner.
     """
     n, m = A.shape
     lw = 0.0
@@ -515,6 +519,16 @@ def certificate(l, h, w, ea, A, B, W, lo, hi, lam):
     for k in range(n):
         lw += lam[k] * W[k]
         lnorm += abs(lam[k]) * (abs(W[k]) + 1.0)
+    ends = 0.0
+    for i in range(m):
+        p, q = cable_term(lam, A, B, i)
+        k_i = stiffness(ea, i)
+        end = p * lo[i] + q * _pull(l[i], h[i], w[i], k_i, lo[i])[0]
+        if hi[i] > lo[i]:                   # as _max_1d: a box of one point is its lower end
+            end = max(end, p * hi[i] + q * _pull(l[i], h[i], w[i], k_i, hi[i])[0])
+        ends += end
+    if ends >= lw - CERTIFICATE_TOL * lnorm:
+        return False
     total = 0.0
     size = 0.0
     for i in range(m):
