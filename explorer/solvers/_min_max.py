@@ -193,6 +193,10 @@ def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_tri
     rho = 0.0
     for k in range(n):
         nu[k] = 0.0
+    # the merit at the accepted trial point, and its weights: the next iteration's merit at x
+    phi_at = math.nan
+    mu_at = -1.0
+    rho_at = -1.0
     for it in range(max_iter):
         cmax = residual(x, st, A, B, W, c)
         jacobian(st, A, B, J)
@@ -249,7 +253,10 @@ def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_tri
                 step = min(step, 0.99 * (hi[i] - x[i]) / d[i])
         if dtt > 0.0 and math.isfinite(tcap):
             step = min(step, 0.99 * (tcap - t) / dtt)
-        phi0 = _epigraph_merit(x, t, st, h, w, lo, hi, tcap, mu, rho, A, B, W, c)
+        if mu == mu_at and rho == rho_at:
+            phi0 = phi_at       # the same x, t, cables' state and weights: the same value
+        else:
+            phi0 = _epigraph_merit(x, t, st, h, w, lo, hi, tcap, mu, rho, A, B, W, c)
         dphi = slope - rho * cnorm
         accepted = False
         for _ in range(EPIGRAPH_HALVINGS):
@@ -268,6 +275,9 @@ def epigraph(x, l, h, w, ea, A, B, W, lo, hi, tcap, max_iter, ws, K, r, d, x_tri
         for i in range(m):
             x[i] = x_trial[i]
         t += step * dtt
+        phi_at = phi
+        mu_at = mu
+        rho_at = rho
         for k in range(n):
             nu[k] = r[m + 1 + k]
         cmax = residual(x, st, A, B, W, c)
