@@ -231,7 +231,10 @@ def test_certificate_answers_as_its_full_sum(elastic):
     answer of the full sum of 1-D maxima, written here from ``_max_1d`` and the tolerance of
     its docstring. 40 random problems (some boxes one point wide), ``lam . W`` placed
     above the bound (proved), between the ends' sum and the bound (not proved, by the full
-    sum), and below the ends' sum (not proved, by the early exit); each case occurs."""
+    sum), and below the ends' sum (not proved, by the early exit); each case occurs. Then
+    ``lam . W`` at twice and at half the certificate's tolerance above the bound (its sign and
+    size), and boxes with an infinite or an inverted end (the full sum is then NaN or its
+    lower end's value): both answers agree there too."""
     rng = np.random.default_rng(31 + elastic)
     seen = {"proved": 0, "full sum": 0, "ends": 0}
     for k in range(40):
@@ -279,4 +282,25 @@ def test_certificate_answers_as_its_full_sum(elastic):
             assert full == (case == "proved")
             if case != "full sum" or total - ends > 1e-6 * scale:
                 seen[case] += 1
-    assert min(seen.values()) > 0, seen
+        W0 = rng.normal(size=n)
+        W0 += lam * (total - lam @ W0) / (lam @ lam)
+        tau = 1e-9 * (np.abs(lam) @ (np.abs(W0) + 1.0) + size)
+        for factor in (2.0, 0.5):
+            W = W0 + lam * factor * tau / (lam @ lam)
+            full = total < lam @ W - 1e-9 * (np.abs(lam) @ (np.abs(W) + 1.0) + size)
+            assert certificate(l, h, w, ea, A, B, W, lo, hi, lam) == full
+            seen[f"tolerance x {factor:g}", full] = seen.get((f"tolerance x {factor:g}", full),
+                                                            0) + 1
+        for odd in (np.inf, 0.5 * lo[1]):
+            hi_odd = hi.copy()
+            hi_odd[1] = odd
+            odd_max = [_max_1d(l[i], h[i], w[i], None if ea is None else ea[i], lam @ A[:, i],
+                               lam @ B[:, i], lo[i], hi_odd[i]) for i in range(m)]
+            W = W0 + lam * (sum(odd_max) - total + 1e-6 * scale) / (lam @ lam)
+            full = sum(odd_max) < lam @ W - 1e-9 * (np.abs(lam) @ (np.abs(W) + 1.0)
+                                                    + sum(abs(v) for v in odd_max))
+            assert certificate(l, h, w, ea, A, B, W, lo, hi_odd, lam) == full
+    assert min(seen[k] for k in ("proved", "full sum", "ends")) > 0, seen
+    # the tolerance decides: twice it above the bound is proved, half of it is not
+    assert seen.get(("tolerance x 2", True), 0) >= 30, seen
+    assert seen.get(("tolerance x 0.5", False), 0) >= 30, seen

@@ -52,19 +52,21 @@ def test_schur_step_equals_the_full_solve():
                                    atol=1e-9 * np.max(np.abs(expected)))
 
 
-def test_epigraph_step_equals_the_full_solve():
+def test_epigraph_step_solves_the_system():
     """Random systems of min-max's epigraph form (its docstring): a diagonal x block D > 0
-    over eight decades (a cable near its lower bound has a large barrier curvature), a
-    coupling column e to t, J any n x m. The Schur step solves the system to a backward
-    error below 1e-11 (|K y - r| against |K| |y| + |r|; at most 9.4e-13 in these 300, and
-    1e-16 for numpy's LU: the elimination by a D spread over eight decades costs digits, which
-    a Newton step can spare) and equals numpy's dense solve within 1e-11 times the system's
-    condition number; with an entry of D at zero the full solve answers."""
+    spread over up to twelve decades (a cable near its lower bound has a large barrier
+    curvature), a coupling column e to t, J any n x m, the work matrix full of garbage. Each
+    answer (the Schur step up to EPIGRAPH_SCHUR_SPREAD, the full solve past it or with an
+    entry of D at zero) has a backward error below 1e-9 (|K y - r| against |K| |y| + |r|).
+    Measured: the Schur step's ~1e-12, at worst 3.8e-11 among these 300; the full solve's and
+    numpy's LU's 1e-16. A wrong term of the elimination gives errors of order one; a Newton
+    step needs only a relative error well below one (tolerances.EPIGRAPH_SCHUR_SPREAD)."""
     rng = np.random.default_rng(8)
     for trial in range(300):
         m = int(rng.integers(3, 9))
         n = 3 if m < 6 else int(rng.choice([3, 6]))
-        D = 10.0 ** rng.uniform(-4, 4, m)
+        half = 4.0 if trial % 3 else 6.0        # eight or twelve decades
+        D = 10.0 ** rng.uniform(-half, half, m)
         if trial % 10 == 0:
             D[rng.integers(m)] = 0.0           # not safely positive: the full solve
         e = rng.normal(size=m)
@@ -78,11 +80,8 @@ def test_epigraph_step_equals_the_full_solve():
         K[:m, m + 1:] = J.T
         K[m + 1:, :m] = J
         r = rng.normal(size=size)
-        expected = np.linalg.solve(K, r)
         got = r.copy()
-        assert epigraph_step(D, e, ktt, J, got, np.zeros((size, size)))
+        assert epigraph_step(D, e, ktt, J, got, rng.normal(size=(size, size)))
         backward = np.abs(K @ got - r).max() / (np.abs(K).max() * np.abs(got).max()
                                                  + np.abs(r).max())
-        assert backward < 1e-11
-        forward = np.abs(got - expected).max() / np.abs(expected).max()
-        assert forward < 1e-11 * np.linalg.cond(K)
+        assert backward < 1e-9

@@ -20,6 +20,7 @@ from .tolerances import (
     EPIGRAPH_HALVINGS,
     EPIGRAPH_MU_FLOOR,
     EPIGRAPH_MU_START,
+    EPIGRAPH_SCHUR_SPREAD,
     EQ_TOL,
     MINMAX_BRACKET_STEPS,
     MINMAX_RTOL,
@@ -95,9 +96,9 @@ def epigraph_step(D, e, ktt, J, r, K):
         [ktt - e^T D^-1 e   -(J D^-1 e)^T ] [dt]   [r_t - e^T D^-1 r_x]
         [-J D^-1 e          -J D^-1 J^T   ] [nu] = [r_c - J D^-1 r_x  ]
 
-    O(n^2 m) instead of O((m + n)^3); where an entry of ``D`` is not safely positive the
-    system is solved in full. ``K`` (>= m + 1 + n square) is work space; ``r`` becomes
-    ``(dx, dt, nu)``.
+    O(n^2 m) instead of O((m + n)^3). Where ``D`` spreads wider than EPIGRAPH_SCHUR_SPREAD
+    (min over max), or an entry is not positive, the system is solved in full. ``K``
+    (>= m + 1 + n square) is work space; ``r`` becomes ``(dx, dt, nu)``.
     """
     n, m = J.shape
     size = m + 1 + n
@@ -106,7 +107,7 @@ def epigraph_step(D, e, ktt, J, r, K):
         dmax = max(dmax, D[i])
     schur = True
     for i in range(m):
-        if not (D[i] > 1e-12 * dmax):
+        if not (D[i] > EPIGRAPH_SCHUR_SPREAD * dmax):
             schur = False
     if not schur:
         for a in range(size):

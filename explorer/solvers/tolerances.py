@@ -76,6 +76,13 @@ EPIGRAPH_MU_START = 1e-3
 EPIGRAPH_MU_FLOOR = 1e-11
 #: Step halvings of the epigraph's line search.
 EPIGRAPH_HALVINGS = 50
+#: The epigraph's Newton step by the Schur complement of its diagonal block D only where
+#: min(D) > this x max(D); a wider spread is solved in full. On random systems of its form
+#: the elimination's normwise backward error is ~1e-12 up to this spread (at worst 4e-11
+#: in tests/test_schur.py's 300; numpy's LU 1e-16), and reached 2e-10 at 12 decades. A
+#: Newton step needs only a relative error well below one: the line search and the stop on
+#: the true residual decide.
+EPIGRAPH_SCHUR_SPREAD = 1e-8
 #: The epigraph's answer t* is checked by one bracket step at ``t* (1 - MINMAX_CHECK)``: the
 #: problem is not convex, and the barrier can stop at a KKT point above the least largest
 #: tension (on 5- and 6-cable point-mass robots, 10 of 2,466 ok poses, up to 54 % above;
