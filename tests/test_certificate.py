@@ -26,6 +26,18 @@ def _cable(rng, k):
     return l, h, w, ea
 
 
+def _problem(rng, k, elastic):
+    """A random problem: 4 cables for a point mass (k even) or 8 for a rigid platform, and a
+    box of chord tensions [lo, hi] of each cable."""
+    n, m = (3, 4) if k % 2 == 0 else (6, 8)
+    cables = [_cable(rng, 2 * i + elastic) for i in range(m)]
+    l, h, w = (np.array([c[j] for c in cables]) for j in range(3))
+    ea = np.array([c[3] for c in cables]) if elastic else None
+    lo = np.exp(rng.uniform(np.log(w * (l + np.abs(h))), np.log(20 * w * (l + np.abs(h)))))
+    hi = lo * np.exp(rng.uniform(0.1, 3.0, m))
+    return n, m, l, h, w, ea, lo, hi
+
+
 def _v(l, h, w, ea, x):
     return (cable_kernel(l, h, w, x) if ea is None else elastic_kernel(l, h, w, ea, x)).V_A
 
@@ -106,12 +118,7 @@ def test_certificate_never_proves_a_reachable_wrench(elastic):
     check is not vacuous."""
     rng = np.random.default_rng(12 + elastic)
     for k in range(60):
-        n, m = (3, 4) if k % 2 == 0 else (6, 8)
-        cables = [_cable(rng, 2 * i + elastic) for i in range(m)]
-        l, h, w = (np.array([c[j] for c in cables]) for j in range(3))
-        ea = np.array([c[3] for c in cables]) if elastic else None
-        lo = np.exp(rng.uniform(np.log(w * (l + np.abs(h))), np.log(20 * w * (l + np.abs(h)))))
-        hi = lo * np.exp(rng.uniform(0.1, 3.0, m))
+        n, m, l, h, w, ea, lo, hi = _problem(rng, k, elastic)
         x0 = lo * (hi / lo) ** rng.uniform(0.0, 1.0, m)
         v0 = np.array([_v(l[i], h[i], w[i], None if ea is None else ea[i], x0[i])
                        for i in range(m)])
@@ -238,12 +245,7 @@ def test_certificate_answers_as_its_full_sum(elastic):
     rng = np.random.default_rng(31 + elastic)
     seen = {"proved": 0, "full sum": 0, "ends": 0}
     for k in range(40):
-        n, m = (3, 4) if k % 2 == 0 else (6, 8)
-        cables = [_cable(rng, 2 * i + elastic) for i in range(m)]
-        l, h, w = (np.array([c[j] for c in cables]) for j in range(3))
-        ea = np.array([c[3] for c in cables]) if elastic else None
-        lo = np.exp(rng.uniform(np.log(w * (l + np.abs(h))), np.log(20 * w * (l + np.abs(h)))))
-        hi = lo * np.exp(rng.uniform(0.1, 3.0, m))
+        n, m, l, h, w, ea, lo, hi = _problem(rng, k, elastic)
         if k % 5 == 0:
             hi[0] = lo[0]
         A = rng.normal(size=(n, m))
