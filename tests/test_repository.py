@@ -1,13 +1,16 @@
-"""The repository's own references point into the repository (issue 10).
+"""The repository's own references point into the repository, and its modules stay small (issue 10).
 
 Expected: no text file of the product (code, tests, documents, robot files, studies) cites the
 team's notebook outside the repository (its file name, or the sibling folder that holds it),
 and every
 ``docs/physics.md §N`` names a section that docs/physics.md has (its ``## §N`` headings).
+Issue 10 also asks that no module of ``explorer/`` be over 900 lines and that no module reach
+into another's private names.
 """
 
 from __future__ import annotations
 
+import ast
 import re
 from pathlib import Path
 
@@ -51,3 +54,30 @@ def test_physics_sections_cited_exist():
         if m.group(1) not in sections
     ]
     assert missing == []
+
+
+def test_no_module_over_900_lines():
+    """Issue 10's bound: no module of explorer/ has more than 900 lines."""
+    long = {str(f.relative_to(ROOT)): n for f in sorted((ROOT / "explorer").rglob("*.py"))
+            if (n := len(f.read_text(encoding="utf-8").splitlines())) > 900}
+    assert long == {}
+
+
+def test_no_private_name_imported_from_another_module():
+    """Issue 10: no module imports another module's ``_private`` name (modules are fine)."""
+    found = []
+    for file in sorted((ROOT / "explorer").rglob("*.py")):
+        for node in ast.walk(ast.parse(file.read_text(encoding="utf-8"))):
+            if not isinstance(node, ast.ImportFrom):
+                continue
+            base = file.parent
+            for _ in range(max(node.level - 1, 0)):
+                base = base.parent
+            if node.module:
+                base = base.joinpath(*node.module.split("."))
+            for alias in node.names:
+                name = alias.name
+                is_module = (base / f"{name}.py").exists() or (base / name).is_dir()
+                if name.startswith("_") and not name.startswith("__") and not is_module:
+                    found.append(f"{file.relative_to(ROOT)}: {name}")
+    assert found == []

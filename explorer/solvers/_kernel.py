@@ -53,19 +53,12 @@ from numba import types
 from numba.extending import overload
 
 from ..physics.clearance import (
-    ALL_BOXES,
-    BEYOND_X_HI,
-    CLEAR,
     DOWN_REACHING,
-    MODEL_FAILED,
     OVERHANGING,
-    cable_clearance,
-    clearance_bound,
-    floor_clearance,
-    window_empty,
 )
 from ..physics.geometry import pose_rows
 from ..physics.interference import cables_gap, cables_gap_work_size
+from ._clearance_steps import all_clear, all_clear_of, raise_for_clearance, roof_verdict
 from ._intervals import cable_interval, lower_end
 from ._limits import limit_at_optimum, limit_of_certificate, limit_of_violation
 from ._min_max import epigraph, feasible_below, largest_tension, min_max_bracket, proved_below
@@ -164,22 +157,6 @@ def _like_overload(ea, inf_ea):
     return lambda ea, inf_ea: borrowed(inf_ea)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def _ea_at(ea, i):
-    """Cable i's stiffness as a float: ``inf`` when ``ea`` is None (inextensible)."""
-    if ea is None:
-        return math.inf
-    return ea[i]
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i, selection):
-    """Cable i's signed clearance [m] at the state in ``st`` (physics.clearance)."""
-    return cable_clearance(pose[0] + arm[i, 0], pose[1] + arm[i, 1], pose[2] + arm[i, 2],
-                           ux[i], uy[i], l[i], h[i], w[i], _ea_at(ea, i), st[C_H, i],
-                           st[C_V, i], st[C_L0, i], env[0], env[2], boxes, selection)
-
-
 def _ea_array(ea, inf_ea):
     """``ea``, or the all-``inf`` array where it is None (inextensible).
 
@@ -193,99 +170,6 @@ def _ea_array_overload(ea, inf_ea):
     if isinstance(ea, types.NoneType):
         return lambda ea, inf_ea: inf_ea
     return lambda ea, inf_ea: ea
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _clear(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
-    """Fill ``clear`` (m,) with every cable's clearance [m]; True when all clear ``selection``.
-
-    ``selection`` 1: the floor and the obstacles standing on it (whose clearance is a lower
-    bound on the tensions); 2: the overhanging ones; to CLEARANCE_TOL. The clearance from
-    everything is the smallest of the two, so only a cable that does not clear everything is
-    measured again.
-    """
-    if boxes.shape[0] == 0:
-        # the floor alone: the scalar function, whose pass costs about a fifth less here
-        # than the general one's with its array of boxes (alternating runs, camera robot)
-        for i in range(l.shape[0]):
-            clear[i] = floor_clearance(pose[2] + arm[i, 2], l[i], h[i], w[i], _ea_at(ea, i),
-                                       st[C_H, i], st[C_V, i], st[C_L0, i], env[0], env[2])
-    else:
-        for i in range(l.shape[0]):
-            clear[i] = _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
-                                  ALL_BOXES)
-    return _clear_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection)
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _clear_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
-    """:func:`_clear` on the clearances already in ``clear``, which it does not change."""
-    c = env[1] - CLEARANCE_TOL
-    for i in range(l.shape[0]):
-        if clear[i] < c and _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
-                                       selection) < c:
-            return False
-    return True
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _raise_for_clearance(pose, arm, ux, uy, l, h, w, ea, env, boxes, lo, hi, raised, known):
-    """Raise each cable's lower end ``lo`` to its smallest clearing chord tension.
-
-    That is the smallest tension that clears the floor and the obstacles standing on it
-    (monotone in the tension: docs/physics.md §9). ``known[i] > 0`` is a chord tension known
-    to clear cable i (the free answer, where it cleared): the root lies below it.
-
-    Returns the 1-based cable that no tension within its interval clears (proved: its chord
-    is too close, or it needs more than its upper end), 0 when every cable can clear, and
-    minus the cable whose elastic state could not be computed (no verdict).
-    """
-    for i in range(l.shape[0]):
-        raised[i] = 0.0
-        top = hi[i]
-        if known[i] > 0.0:
-            if known[i] <= lo[i]:
-                continue                 # lo is above a tension that clears: it clears
-            top = min(top, known[i])
-        x, code = clearance_bound(pose[0] + arm[i, 0], pose[1] + arm[i, 1],
-                                  pose[2] + arm[i, 2], ux[i], uy[i], l[i], h[i], w[i],
-                                  _ea_at(ea, i), env[0], env[1], env[2], boxes, lo[i], top)
-        if code == MODEL_FAILED:
-            return -(i + 1)
-        if code == BEYOND_X_HI and top < hi[i]:
-            x, code = top, CLEAR         # round-off at the known clearing tension
-        if code != CLEAR:
-            return i + 1
-        if x > lo[i]:
-            lo[i] = x
-            raised[i] = 1.0
-    return 0
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _roof_verdict(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, lo, hi):
-    """Check the overhanging obstacles on the answer in ``st``.
-
-    Returns (status, 1-based cable): OK when every cable clears them; INFEASIBLE_CLEARANCE
-    when a cable that does not is proved unable to clear one at any tension of its interval
-    [lo, hi] (:func:`~explorer.physics.clearance.window_empty`); NOT_CONVERGED otherwise
-    (a window may exist that the objective's optimum did not use).
-    """
-    c = env[1]
-    for i in range(l.shape[0]):
-        if _clearance(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
-                      OVERHANGING) >= c - CLEARANCE_TOL:
-            continue
-        for k in range(boxes.shape[0]):
-            if boxes[k, 2] <= env[0]:
-                continue
-            if window_empty(pose[0] + arm[i, 0], pose[1] + arm[i, 1], pose[2] + arm[i, 2],
-                            ux[i], uy[i], l[i], h[i], w[i], _ea_at(ea, i), c, env[2],
-                            boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3], boxes[k, 4],
-                            boxes[k, 5], lo[i], hi[i]):
-                return INFEASIBLE_CLEARANCE, i + 1
-        return NOT_CONVERGED, 0
-    return OK, 0
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -749,7 +633,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             for i in range(m):
                 known[i] = 0.0
         if env is not None and ok:
-            ok = _clear(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes, clear,
+            ok = all_clear(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes, clear,
                         DOWN_REACHING)
             for i in range(m):
                 if clear[i] >= env[1]:
@@ -779,7 +663,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                 out.iterations[p] = total
                 continue
             if env is not None:
-                blocked = _raise_for_clearance(poses[p], arm, ux, uy, l, h, w, ea, env, boxes,
+                blocked = raise_for_clearance(poses[p], arm, ux, uy, l, h, w, ea, env, boxes,
                                                lo, hi, raised, known)
                 if blocked > 0:
                     out.status[p] = INFEASIBLE_CLEARANCE
@@ -813,7 +697,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             evaluate(l, h, w, ea, x, st)
             if not bounds_met(x, st, tmin, tmax):
                 verdict = NOT_CONVERGED
-            elif env is not None and not _clear(poses[p], arm, ux, uy, l, h, w, ea, st, env,
+            elif env is not None and not all_clear(poses[p], arm, ux, uy, l, h, w, ea, st, env,
                                                 boxes, clear, DOWN_REACHING):
                 verdict = NOT_CONVERGED
         out.iterations[p] = total
@@ -824,16 +708,16 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             elif proof == _DETERMINATE:
                 out.limit[p], out.limit_cable[p] = limit_of_violation(x, st, lo, raised, tmin,
                                                                       tmax)
-        if verdict == OK and roofs and not _clear_of(poses[p], arm, ux, uy, l, h, w, ea, st,
+        if verdict == OK and roofs and not all_clear_of(poses[p], arm, ux, uy, l, h, w, ea, st,
                                                      env, boxes, clear, OVERHANGING):
             if not bounded:
                 # the roofs' windows are searched within each cable's own interval
                 for i in range(m):
                     lo[i], hi[i] = cable_interval(l[i], h[i], w[i], stiffness(ea, i), tmin[i],
                                                   tmax[i])
-                _raise_for_clearance(poses[p], arm, ux, uy, l, h, w, ea, env, boxes, lo, hi,
+                raise_for_clearance(poses[p], arm, ux, uy, l, h, w, ea, env, boxes, lo, hi,
                                      raised, known)
-            verdict, cable = _roof_verdict(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes,
+            verdict, cable = roof_verdict(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes,
                                            lo, hi)
             if verdict == INFEASIBLE_CLEARANCE:
                 out.limit[p] = LIMIT_CLEARANCE
