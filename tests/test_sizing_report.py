@@ -539,6 +539,41 @@ def test_range_end_sentences_give_the_gain_in_plain_digits():
     assert "still falls" not in text and "nearly flat" not in text
 
 
+def test_range_end_sentences_give_the_one_parameter_slice_on_a_grid():
+    """On a grid, the best design at a range's end is also compared with its neighbour one
+    grid step in along that parameter, the other parameters held at the best's (a designer's
+    audit: the best design away from the end may differ in every parameter). Values from the
+    synthetic frame: best 1000 N at 25 kg / 10 m; 37.5 kg / 10 m gives 1100 N (10 %); the best
+    away from 25 kg is 1020 N (2 %, at 37.5 kg / 12 m); with the neighbour failing the
+    requirements the sentence says so."""
+    from explorer.reporting import recommendation as rec
+
+    study = {"grid": [["platform.mass", [25.0, 37.5, 50.0]], ["pulley.height", [10.0, 12.0]]]}
+    frame = pd.DataFrame({"platform.mass": [25.0, 37.5, 50.0, 25.0, 37.5, 50.0],
+                          "pulley.height": [10.0, 10.0, 10.0, 12.0, 12.0, 12.0],
+                          "worst_tension": [1000.0, 1100.0, 1300.0, 1050.0, 1020.0, 1200.0],
+                          "meets_requirements": [True] * 6})
+    ranked = frame.sort_values("worst_tension")
+    best = ranked.iloc[0]
+    text = rec._edges(study, best, {"platform.mass": "kg", "pulley.height": "m"}, ranked,
+                      "worst_tension", frame)
+    mass = text.split("platform.mass = 25 kg is at the low end")[1].split(")")[0]
+    assert "one grid step in, at platform.mass = 37.5 kg" in mass
+    assert "<code>worst_tension</code> is 10 % higher" in mass
+    assert "the best design away from it has <code>worst_tension</code> 2 % higher" in mass
+    height = text.split("pulley.height = 10.000 m is at the low end")[1].split(")")[0]
+    assert "at pulley.height = 12.000 m" in height and "is 5 % higher" in height
+    frame.loc[1, "meets_requirements"] = False
+    ranked = frame[frame["meets_requirements"]].sort_values("worst_tension")
+    text = rec._edges(study, best, {}, ranked, "worst_tension", frame)
+    assert "at platform.mass = 37.5 with the other parameters as in it, the design misses " \
+        "the requirements" in text
+    # a sampled design space has no grid neighbour: only the best design away from the end
+    space = {"design_space": {"parameters": [["platform.mass", 25.0, 50.0]]}}
+    text = rec._edges(space, best, {}, ranked, "worst_tension", frame)
+    assert "grid step" not in text and "the best design away from it" in text
+
+
 def test_a_design_without_a_rope_says_why_its_poses_fail():
     """A design for which no catalogue rope makes every required pose ok (sizing_cable
     empty) is rejected with the count of its failing poses and samples by limit, from its

@@ -191,11 +191,38 @@ def _ranges(study) -> dict:
     return {k: (min(v), max(v)) for k, v in study["grid"] if len(v) > 1}
 
 
-def _edges(study, best, units, ranked=None, first=None) -> str:
+def _grid_step_in(study, best, k, end, frame):
+    """Return the design one grid step in from ``best`` along ``k``, or None.
+
+    One step away from ``k``'s ``end`` (low or high), the other grid keys as in ``best``: a
+    row of ``frame`` (the model's designs). None where the study has no grid over ``k`` (a
+    sampled design space has no such neighbour).
+    """
+    if frame is None or study.get("design_space"):
+        return None
+    grid = {key: sorted(float(x) for x in values) for key, values in study.get("grid") or []}
+    if k not in grid or k not in frame:
+        return None
+    v = float(best[k])
+    inward = [x for x in grid[k] if (x > v if end == "low" else x < v)]
+    if not inward:
+        return None
+    step = min(inward) if end == "low" else max(inward)
+    match = frame[k].to_numpy(dtype=float) == step
+    for other in grid:
+        if other != k and other in frame:
+            match &= frame[other].to_numpy(dtype=float) == float(best[other])
+    rows = frame[match]
+    return rows.iloc[0] if len(rows) else None
+
+
+def _edges(study, best, units, ranked=None, first=None, frame=None) -> str:
     """Say which of the best design's parameters sit at an end of their range.
 
     With ``ranked`` (the ranked designs) and ``first`` (the first minimised column): by how
-    much the best design away from that end is worse.
+    much the best design away from that end is worse; with ``frame`` too (every design of the
+    model) on a grid, also the one-parameter slice: the design one grid step in, the other
+    parameters as in the best design (worse by how much, or missing the requirements).
     """
     steep = []
     flat = []
@@ -211,14 +238,27 @@ def _edges(study, best, units, ranked=None, first=None) -> str:
                     f"[{lo:g}, {hi:g}]{(' ' + html.escape(unit)) if unit else ''}")
             gain = math.nan
             away = None
+            b = float(best[first]) if first is not None else math.nan
             if ranked is not None and first is not None:
                 away = ranked[np.abs(ranked[k].to_numpy(dtype=float) - bound) > EDGE * span]
-                b = float(best[first])
                 if len(away) and b != 0:
                     gain = (float(away[first].min()) - b) / abs(b)
+            clauses = []
+            step = _grid_step_in(study, best, k, end, frame) if first is not None else None
+            if step is not None:
+                where = (f"one grid step in, at {html.escape(k)} = {_v(float(step[k]), unit)} "
+                         "with the other parameters as in it")
+                if bool(step.get("meets_requirements", False)) and b != 0:
+                    clauses.append(f"{where}, <code>{html.escape(first)}</code> is "
+                                   f"{_percent((float(step[first]) - b) / abs(b))} % higher")
+                else:
+                    clauses.append(f"{where}, the design misses the requirements")
             if math.isfinite(gain):
-                text += (f" (the best design away from it has <code>{html.escape(first)}"
-                         f"</code> {_percent(gain)} % higher)")
+                clauses.append(f"the best design away from it has <code>{html.escape(first)}"
+                               f"</code> {_percent(gain)} % higher")
+            if clauses:
+                text += " (" + "; ".join(clauses) + ")"
+            if math.isfinite(gain):
                 (flat if gain < EDGE_GAIN else steep).append(text)
             elif away is not None and not len(away):
                 alone.append(text)
@@ -230,9 +270,9 @@ def _edges(study, best, units, ranked=None, first=None) -> str:
                 "where the parameter is the designer's to choose, a better design may lie "
                 "beyond the range studied.</p>")
     if flat:
-        out += ("<p>" + "; ".join(flat) + f": less than {100 * EDGE_GAIN:g} %, so the "
-                "objective is nearly flat towards that end: the end gains little over the rest "
-                "of the range studied.</p>")
+        out += ("<p>" + "; ".join(flat) + f": the best design away from the end is less "
+                f"than {100 * EDGE_GAIN:g} % worse, so the objective is nearly flat towards "
+                "that end: the end gains little over the rest of the range studied.</p>")
     if alone:
         out += ("<p>" + "; ".join(alone) + ": no design that meets the requirements lies away "
                 "from that end, so the range studied says nothing of how the objective runs "
@@ -348,7 +388,7 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
                          "<code>environment</code> section, so no floor bounds them. Give "
                          "<code>environment.floor</code> and <code>clearance</code> to make "
                          "clearance part of feasibility (docs/physics.md §9).</p>")
-        parts.append(_edges(study, best, units, ranked, minimise[0]))
+        parts.append(_edges(study, best, units, ranked, minimise[0], frame))
         others = ranked.iloc[1:1 + RUNNERS_UP]
         if len(others):
             parts.append("<p>Why the runners-up lost:</p><ul>" + "".join(
