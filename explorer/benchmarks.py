@@ -264,10 +264,11 @@ def run_benchmarks(robot_path, rigid_robot_path, n_poses=1_000_000, loop_poses=1
 
 
 def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=100_000,
-                        store="poses", rounds=3) -> str:
+                        store="poses", rounds=3, precision="float64") -> str:
     """Time a sweep on the embedded cluster against the kernel's one-core rate x workers.
 
-    ``store``: the sweep's ``store`` key (``summary``: no pose rows written). ``rounds``
+    ``store``: the sweep's ``store`` key (``summary``: no pose rows written); ``precision``
+    its ``precision`` key (``float32``: the rows' result columns in single precision). ``rounds``
     alternating runs of the one-core reference and of the sweep (a new ``explorer run
     --fresh`` each), each timing the best of its own. Also reports the output folder's size
     and the ``explorer report`` time and peak memory in a new process (the last run's).
@@ -296,7 +297,7 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
                  "workspace": {"x": {"min": 15, "max": 85, "num": nx},
                                "y": {"min": 15, "max": 75, "num": ny},
                                "z": {"min": 2, "max": 19, "num": nz}},
-                 "chunk_size": chunk_size, "store": store}
+                 "chunk_size": chunk_size, "store": store, "precision": precision}
         path = Path(tmp) / "bench.yaml"
         path.write_text(yaml.safe_dump(study, sort_keys=False))
         # the kernel's one-core rate on the same poses (first design), after warm-up
@@ -342,7 +343,7 @@ def run_study_benchmark(robot_path, n_rows=2_400_000, workers=None, chunk_size=1
     ideal = kernel_rate * workers
     lines = [f"# explorer bench --study: {rows:,} pose-solves ({len(masses)} designs x "
              f"{nx * ny * nz:,} poses, catenary, min-variance), chunks of {chunk_size:,}, "
-             f"store: {store}, "
+             f"store: {store}, precision: {precision}, "
              f"{workers} workers on {os.cpu_count()} cores; each time the best of {rounds} "
              "alternating runs of the one-core reference and the sweep", "",
              "| what | time [s] | pose-solves/s | parallel efficiency |",

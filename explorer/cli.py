@@ -70,7 +70,7 @@ def _bench(args) -> int:
 
         print(run_study_benchmark(robot_path=args.robot, n_rows=args.study_poses,
                                   workers=args.workers, store=args.store,
-                                  rounds=args.study_rounds))
+                                  precision=args.precision, rounds=args.study_rounds))
         return 0
     from .benchmarks import run_benchmarks
 
@@ -192,6 +192,7 @@ def _parser() -> argparse.ArgumentParser:
     from pathlib import Path
 
     from .solvers import METHODS, MODELS, OBJECTIVES
+    from .study import schema
 
     parser = argparse.ArgumentParser(
         prog="explorer",
@@ -253,8 +254,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--study-poses", type=int, default=2_400_000,
                    help="pose-solves of the --study sweep")
     p.add_argument("--workers", type=int, default=None, help="workers for --study")
-    p.add_argument("--store", choices=("poses", "summary"), default="poses",
-                   help="the --study sweep's store key")
+    p.add_argument("--store", choices=schema.key("store").allowed,
+                   default=schema.default("store"), help="the --study sweep's store key")
+    p.add_argument("--precision", choices=schema.key("precision").allowed,
+                   default=schema.default("precision"),
+                   help="the --study sweep's precision key (float32: the pose rows' result "
+                        "columns in single precision)")
     p.add_argument("--study-rounds", type=int, default=3,
                    help="alternating runs of the one-core reference and the --study sweep "
                         "(each timing the best of its own)")
