@@ -156,8 +156,8 @@ def _motion_rows(rows, robot, poses, static_s):
     sub = np.ascontiguousarray(poses[:n])
     wrench = np.ascontiguousarray(robot.external_wrench[None, :])
     solve_tensions(robot, sub[:100], objective="min-max")      # load the compiled kernels
-    first_s, _ = _time(lambda: tension._run_kernel(robot, sub, wrench, "catenary", "min-max",
-                                                   50, robot.environment))
+    first_s, _ = _time(lambda: tension.run_kernel(robot, sub, wrench, "catenary", "min-max",
+                                                  50, robot.environment))
     seconds, res = _time(lambda: solve_tensions(robot, sub, objective="min-max"))
     rows.append(("newton-kkt, catenary, min-max (lexicographic: + min-variance within "
                  "t* (1 + 1e-8))", n, seconds,

@@ -142,8 +142,8 @@ def test_min_max_is_lexicographic():
     res = solve_tensions(robot, poses, objective="min-max")
     assert np.all(res.status == 0)
     wrench = np.ascontiguousarray(robot.external_wrench[None, :])
-    first = tension._run_kernel(robot, poses, wrench, "catenary", "min-max", 50,
-                                robot.environment)
+    first = tension.run_kernel(robot, poses, wrench, "catenary", "min-max", 50,
+                               robot.environment)
     top = np.max(np.maximum(res.tension_platform, res.tension_exit), axis=1)
     top_first = np.max(np.maximum(first.tension_platform, first.tension_exit), axis=1)
     np.testing.assert_allclose(top, top_first, rtol=1.01e-8)

@@ -63,21 +63,73 @@ def test_no_module_over_900_lines():
     assert long == {}
 
 
-def test_no_private_name_imported_from_another_module():
-    """Issue 10: no module imports another module's ``_private`` name (modules are fine)."""
+def _is_private(name):
+    return name.startswith("_") and not name.startswith("__")
+
+
+def _private_reaches(file, source=None):
+    """The other modules' ``_private`` names that ``file`` imports or reads as attributes.
+
+    ``source`` (default: the file's text) is read as if it stood at ``file``.
+
+    ``from X import _name`` where ``_name`` is not itself a module, and ``mod._name`` where
+    ``mod`` is an explorer module that ``file`` imported (``from . import mod``, ``import
+    explorer.mod as mod``).
+    """
     found = []
-    for file in sorted((ROOT / "explorer").rglob("*.py")):
-        for node in ast.walk(ast.parse(file.read_text(encoding="utf-8"))):
-            if not isinstance(node, ast.ImportFrom):
-                continue
-            base = file.parent
-            for _ in range(max(node.level - 1, 0)):
-                base = base.parent
-            if node.module:
-                base = base.joinpath(*node.module.split("."))
+    modules = set()         # names bound to explorer modules in this file
+    tree = ast.parse(file.read_text(encoding="utf-8") if source is None else source)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
             for alias in node.names:
-                name = alias.name
-                is_module = (base / f"{name}.py").exists() or (base / name).is_dir()
-                if name.startswith("_") and not name.startswith("__") and not is_module:
-                    found.append(f"{file.relative_to(ROOT)}: {name}")
+                if alias.name.split(".")[0] == "explorer":
+                    modules.add(alias.asname or alias.name.split(".")[0])
+        if not isinstance(node, ast.ImportFrom):
+            continue
+        if node.level == 0:
+            if not (node.module or "").startswith("explorer"):
+                continue
+            base = ROOT
+        else:
+            base = file.parent
+            for _ in range(node.level - 1):
+                base = base.parent
+        if node.module:
+            base = base.joinpath(*node.module.split("."))
+        for alias in node.names:
+            name = alias.name
+            is_module = (base / f"{name}.py").exists() or (base / name).is_dir()
+            if is_module:
+                modules.add(alias.asname or name)
+            elif _is_private(name):
+                found.append(f"{file.relative_to(ROOT)}: {name}")
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and _is_private(node.attr) and \
+                isinstance(node.value, ast.Name) and node.value.id in modules:
+            found.append(f"{file.relative_to(ROOT)}: {node.value.id}.{node.attr}")
+    return found
+
+
+def test_no_private_name_imported_from_another_module():
+    """Issue 10: no module imports another module's ``_private`` name or reads one as an
+    attribute of an imported module (importing private modules is fine)."""
+    found = [hit for file in sorted((ROOT / "explorer").rglob("*.py"))
+             for hit in _private_reaches(file)]
     assert found == []
+
+
+def test_the_private_name_check_finds_each_kind_of_reach():
+    """The check above finds a planted ``from .x import _y``, ``from explorer.x import _y``
+    and ``x._y`` after ``from . import x``, and passes ``from explorer.solvers import
+    _kernel`` (a module) and a module's own ``_name``."""
+    where = ROOT / "explorer" / "probe.py"       # resolved against the real tree
+    cases = {"from .solvers.tolerances import _missing\n": 1,
+             "from explorer.solvers.tolerances import _missing\n": 1,
+             "from .solvers import tension\nx = tension._weights\n": 1,
+             "import explorer.solvers.tension as t\nx = t._weights\n": 1,
+             "from explorer.solvers import _kernel\n": 0,
+             "from .solvers import _kernel\n": 0,
+             "_own = 1\nx = _own\n": 0}
+    for source, hits in cases.items():
+        found = _private_reaches(where, source)
+        assert len(found) == hits, (source, found)

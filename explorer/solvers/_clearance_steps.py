@@ -65,7 +65,7 @@ def all_clear(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection):
     else:
         for i in range(l.shape[0]):
             clear[i] = clearance_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
-                                  ALL_BOXES)
+                                    ALL_BOXES)
     return all_clear_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selection)
 
 
@@ -75,7 +75,7 @@ def all_clear_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, clear, selectio
     c = env[1] - CLEARANCE_TOL
     for i in range(l.shape[0]):
         if clear[i] < c and clearance_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
-                                       selection) < c:
+                                         selection) < c:
             return False
     return True
 
@@ -126,7 +126,7 @@ def roof_verdict(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, lo, hi):
     c = env[1]
     for i in range(l.shape[0]):
         if clearance_of(pose, arm, ux, uy, l, h, w, ea, st, env, boxes, i,
-                      OVERHANGING) >= c - CLEARANCE_TOL:
+                        OVERHANGING) >= c - CLEARANCE_TOL:
             continue
         for k in range(boxes.shape[0]):
             if boxes[k, 2] <= env[0]:

@@ -634,7 +634,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                 known[i] = 0.0
         if env is not None and ok:
             ok = all_clear(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes, clear,
-                        DOWN_REACHING)
+                           DOWN_REACHING)
             for i in range(m):
                 if clear[i] >= env[1]:
                     known[i] = x[i]
@@ -664,7 +664,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                 continue
             if env is not None:
                 blocked = raise_for_clearance(poses[p], arm, ux, uy, l, h, w, ea, env, boxes,
-                                               lo, hi, raised, known)
+                                              lo, hi, raised, known)
                 if blocked > 0:
                     out.status[p] = INFEASIBLE_CLEARANCE
                     out.limit[p] = LIMIT_CLEARANCE
@@ -698,7 +698,7 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             if not bounds_met(x, st, tmin, tmax):
                 verdict = NOT_CONVERGED
             elif env is not None and not all_clear(poses[p], arm, ux, uy, l, h, w, ea, st, env,
-                                                boxes, clear, DOWN_REACHING):
+                                                   boxes, clear, DOWN_REACHING):
                 verdict = NOT_CONVERGED
         out.iterations[p] = total
         if verdict == INFEASIBLE_BOUNDS:
@@ -709,16 +709,16 @@ def _solve_poses(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
                 out.limit[p], out.limit_cable[p] = limit_of_violation(x, st, lo, raised, tmin,
                                                                       tmax)
         if verdict == OK and roofs and not all_clear_of(poses[p], arm, ux, uy, l, h, w, ea, st,
-                                                     env, boxes, clear, OVERHANGING):
+                                                        env, boxes, clear, OVERHANGING):
             if not bounded:
                 # the roofs' windows are searched within each cable's own interval
                 for i in range(m):
                     lo[i], hi[i] = cable_interval(l[i], h[i], w[i], stiffness(ea, i), tmin[i],
                                                   tmax[i])
                 raise_for_clearance(poses[p], arm, ux, uy, l, h, w, ea, env, boxes, lo, hi,
-                                     raised, known)
+                                    raised, known)
             verdict, cable = roof_verdict(poses[p], arm, ux, uy, l, h, w, ea, st, env, boxes,
-                                           lo, hi)
+                                          lo, hi)
             if verdict == INFEASIBLE_CLEARANCE:
                 out.limit[p] = LIMIT_CLEARANCE
                 out.limit_cable[p] = cable

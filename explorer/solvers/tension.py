@@ -29,7 +29,7 @@ from .status import INFEASIBLE_BOUNDS, INFEASIBLE_CLEARANCE, LIMIT_CLEARANCE, NO
 from .tolerances import FIXED_POINT_ITERATIONS, LEXICOGRAPHIC_TOL, NEWTON_ITERATIONS, UNIQUE_TOL
 
 __all__ = ["METHODS", "MODELS", "OBJECTIVES", "OBJECTIVE_DESCRIPTIONS", "method_refusal",
-           "solve_tensions"]
+           "run_kernel", "solve_tensions"]
 
 MODELS = ("catenary", "straight")
 #: objective name -> kernel code
@@ -58,7 +58,7 @@ def _kernel_output(N, m):
         **{k: np.empty((N, m)) for k in _kernel.KernelOutput._fields[6:]})
 
 
-#: ``environment`` of :func:`_run_kernel`: the kernel compiled for an environment, with
+#: ``environment`` of :func:`run_kernel`: the kernel compiled for an environment, with
 #: nothing to clear (a floor 10^30 m down, no clearance, no boxes). The re-solve that asks
 #: whether a pose is feasible without its environment takes it instead of None, so that a
 #: study with an environment compiles one kernel, not two (each ~25 s on first use).
@@ -66,8 +66,17 @@ NOTHING_TO_CLEAR = object()
 _NOTHING_TO_CLEAR_ENV = np.array([-1e30, 0.0, 0.0, np.nan])   # floor, clearance, radius, gap
 
 
-def _run_kernel(robot, full, wrench, model, objective, max_iterations, environment,
-                tmax=None, family=None):
+def run_kernel(robot, full, wrench, model, objective, max_iterations, environment,
+               tmax=None, family=None):
+    """Run the compiled kernel once on ``full`` (N, 3 or 6) [m, rad]; returns its KernelOutput.
+
+    One stage only: no lexicographic second stage for min-max, no re-solve of
+    proved-infeasible poses without their environment (:func:`solve_tensions` adds both).
+    ``wrench`` (1, 6) or (N, 6) [N, N m] besides gravity; ``environment`` an Environment,
+    None or :data:`NOTHING_TO_CLEAR`; ``tmax`` (1, m) or (N, m) [N] (default the robot's
+    ``max_tension``); ``family`` a compiled entry point of :mod:`._kernel` (default the one
+    for the robot and objective). For benchmarks and tests that time or check one stage.
+    """
     N, m = full.shape[0], robot.n_cables
     if tmax is None:
         tmax = robot.max_tension[None, :]
@@ -131,7 +140,7 @@ def _lexicographic(robot, full, wrench, model, out, max_iterations):
     t_star = t_star[rows]
     cap = np.minimum(robot.max_tension[None, :],
                      (t_star * (1.0 + LEXICOGRAPHIC_TOL))[:, None])
-    second = _run_kernel(robot, np.ascontiguousarray(full[rows]), _rows(wrench, rows), model,
+    second = run_kernel(robot, np.ascontiguousarray(full[rows]), _rows(wrench, rows), model,
                          "min-variance", max_iterations, robot.environment, cap,
                          _kernel.solve_batch_interior)
     done = second.status == OK
@@ -149,13 +158,13 @@ def _solve_engine(robot, poses, wrench, model, objective, max_iterations):
     if robot.rigid and poses.shape[1] == 3:       # a level platform: zero roll, pitch, yaw
         full = np.zeros((N, 6))
         full[:, :3] = poses
-    out = _run_kernel(robot, full, wrench, model, objective, max_iterations, robot.environment)
+    out = run_kernel(robot, full, wrench, model, objective, max_iterations, robot.environment)
     if robot.environment is not None:
         # proved infeasible within the environment's bounds: the clearance is the reason
         # where the pose is feasible without them (docs/physics.md §9)
         rows = np.flatnonzero(out.status == INFEASIBLE_BOUNDS)
         if rows.size:
-            free = _run_kernel(robot, np.ascontiguousarray(full[rows]), _rows(wrench, rows),
+            free = run_kernel(robot, np.ascontiguousarray(full[rows]), _rows(wrench, rows),
                                model, objective, max_iterations, NOTHING_TO_CLEAR)
             cleared = rows[free.status == OK]
             out.status[cleared] = INFEASIBLE_CLEARANCE
