@@ -542,36 +542,87 @@ def test_range_end_sentences_give_the_gain_in_plain_digits():
 def test_range_end_sentences_give_the_one_parameter_slice_on_a_grid():
     """On a grid, the best design at a range's end is also compared with its neighbour one
     grid step in along that parameter, the other parameters held at the best's (a designer's
-    audit: the best design away from the end may differ in every parameter). Values from the
-    synthetic frame: best 1000 N at 25 kg / 10 m; 37.5 kg / 10 m gives 1100 N (10 %); the best
-    away from 25 kg is 1020 N (2 %, at 37.5 kg / 12 m); with the neighbour failing the
-    requirements the sentence says so."""
+    audit: the best design away from the end may differ in every parameter).
+
+    Values from the synthetic frame below (worst_tension [N] by platform.mass [kg] and
+    pulley.height [m]): the best is 1000 N at 25 kg / 10 m; one step in along the mass,
+    37.5 kg / 10 m, gives 1100 N (10 %); along the height, 25 kg / 12 m gives 1050 N (5 %);
+    the best away from either end is 1020 N at 37.5 kg / 12 m (2 %). Then: the neighbour
+    missing the requirements; a best at the high end (50 kg / 12 m = 900 N against 37.5 kg /
+    12 m = 990 N: 10 %); a tie (1000 N both); a first column that is 0 at the best (0 against
+    3 poses); no meets_requirements column (no slice said); a sampled design space (no grid
+    neighbour).
+    """
     from explorer.reporting import recommendation as rec
 
     study = {"grid": [["platform.mass", [25.0, 37.5, 50.0]], ["pulley.height", [10.0, 12.0]]]}
-    frame = pd.DataFrame({"platform.mass": [25.0, 37.5, 50.0, 25.0, 37.5, 50.0],
-                          "pulley.height": [10.0, 10.0, 10.0, 12.0, 12.0, 12.0],
-                          "worst_tension": [1000.0, 1100.0, 1300.0, 1050.0, 1020.0, 1200.0],
-                          "meets_requirements": [True] * 6})
-    ranked = frame.sort_values("worst_tension")
-    best = ranked.iloc[0]
-    text = rec._edges(study, best, {"platform.mass": "kg", "pulley.height": "m"}, ranked,
-                      "worst_tension", frame)
+    base = pd.DataFrame({"platform.mass": [25.0, 37.5, 50.0, 25.0, 37.5, 50.0],
+                         "pulley.height": [10.0, 10.0, 10.0, 12.0, 12.0, 12.0],
+                         "worst_tension": [1000.0, 1100.0, 1300.0, 1050.0, 1020.0, 1200.0],
+                         "meets_requirements": [True] * 6})
+    units = {"platform.mass": "kg", "pulley.height": "m"}
+
+    def edges(frame, first="worst_tension", spec=study):
+        ranked = frame[frame["meets_requirements"]] if "meets_requirements" in frame \
+            else frame
+        ranked = ranked.sort_values(first, kind="stable")
+        return rec._edges(spec, ranked.iloc[0], units, ranked, first, frame)
+
+    text = edges(base)
     mass = text.split("platform.mass = 25 kg is at the low end")[1].split(")")[0]
-    assert "one grid step in, at platform.mass = 37.5 kg" in mass
-    assert "<code>worst_tension</code> is 10 % higher" in mass
-    assert "the best design away from it has <code>worst_tension</code> 2 % higher" in mass
+    assert "one grid step in, at platform.mass = 37.5 kg with the other parameters as in " \
+        "the recommended design, <code>worst_tension</code> is 10 % higher" in mass
+    assert "the best design away from that end has <code>worst_tension</code> 2 % higher" \
+        in mass
     height = text.split("pulley.height = 10.000 m is at the low end")[1].split(")")[0]
     assert "at pulley.height = 12.000 m" in height and "is 5 % higher" in height
+
+    frame = base.copy()
     frame.loc[1, "meets_requirements"] = False
-    ranked = frame[frame["meets_requirements"]].sort_values("worst_tension")
-    text = rec._edges(study, best, {}, ranked, "worst_tension", frame)
-    assert "at platform.mass = 37.5 with the other parameters as in it, the design misses " \
-        "the requirements" in text
-    # a sampled design space has no grid neighbour: only the best design away from the end
+    assert "at platform.mass = 37.5 kg with the other parameters as in the recommended " \
+        "design, the design misses the requirements" in edges(frame)
+
+    frame = base.copy()
+    frame.loc[5, "worst_tension"] = 900.0
+    frame.loc[4, "worst_tension"] = 990.0
+    high = edges(frame).split("platform.mass = 50 kg is at the high end")[1].split(")")[0]
+    assert "one grid step in, at platform.mass = 37.5 kg" in high and "is 10 % higher" in high
+
+    frame = base.copy()
+    frame.loc[1, "worst_tension"] = 1000.0
+    assert "at platform.mass = 37.5 kg with the other parameters as in the recommended " \
+        "design, <code>worst_tension</code> is equal" in edges(frame)
+
+    frame = base.assign(count=[0.0, 3.0, 5.0, 1.0, 2.0, 4.0])
+    text = edges(frame, first="count")
+    assert "<code>count</code> is 3 against 0" in text and "misses" not in text
+
+    text = edges(base.drop(columns="meets_requirements"))
+    assert "grid step" not in text and "the best design away from that end" in text
+
     space = {"design_space": {"parameters": [["platform.mass", 25.0, 50.0]]}}
-    text = rec._edges(space, best, {}, ranked, "worst_tension", frame)
-    assert "grid step" not in text and "the best design away from it" in text
+    text = edges(base, spec=space)
+    assert "grid step" not in text and "the best design away from that end" in text
+
+
+def test_on_a_grid_only_the_end_value_is_at_the_end():
+    """On a fine grid (41 values of a over [0, 40], the next value 2.5 % of the span from
+    the end, within the 3 % that marks a sampled design's value as at its end), a best design
+    at a = 1 is not at the low end: a = 0 is worse (5 against 1), so "still falls towards
+    that end" would be false (a designer's review). At a = 0 it is."""
+    from explorer.reporting import recommendation as rec
+
+    values = [float(v) for v in range(41)]
+    study = {"grid": [["a", values]]}
+    frame = pd.DataFrame({"a": values, "f": [5.0, 1.0] + [2.0 + v for v in values[2:]],
+                          "meets_requirements": [True] * 41})
+    ranked = frame.sort_values("f")
+    assert rec._edges(study, ranked.iloc[0], {}, ranked, "f", frame) == ""
+    frame.loc[0, "f"] = 0.5
+    ranked = frame.sort_values("f")
+    text = rec._edges(study, ranked.iloc[0], {}, ranked, "f", frame)
+    assert "a = 0 is at the low end" in text and "one grid step in, at a = 1, " \
+        "<code>f</code> is 100 % higher" in text
 
 
 def test_a_design_without_a_rope_says_why_its_poses_fail():

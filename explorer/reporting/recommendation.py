@@ -83,7 +83,10 @@ def _pct(a, b) -> str:
 def _percent(fraction) -> str:
     """Format a fraction as a percentage in plain digits, three significant below 100 %."""
     v = 100 * fraction
-    return f"{v:,.0f}" if abs(v) >= 100 else f"{v:.3g}"
+    if abs(v) >= 100:
+        return f"{v:,.0f}"
+    return np.format_float_positional(v, precision=3, unique=False, fractional=False,
+                                      trim="-")
 
 
 def _runner_up(row, best, minimise, units) -> str:
@@ -216,6 +219,29 @@ def _grid_step_in(study, best, k, end, frame):
     return rows.iloc[0] if len(rows) else None
 
 
+def _slice(study, k, step, first, b, unit, units):
+    """Say how ``step`` (the design one grid step in along ``k``) compares with the best.
+
+    ``b`` is the best design's ``first`` column. None where the designs carry no
+    ``meets_requirements`` column (nothing can be said of the step).
+    """
+    if "meets_requirements" not in step.index:
+        return None
+    others = len(study.get("grid") or []) > 1
+    where = (f"one grid step in, at {html.escape(k)} = {_v(float(step[k]), unit)}"
+             + (" with the other parameters as in the recommended design" if others else ""))
+    if not bool(step["meets_requirements"]):
+        return f"{where}, the design misses the requirements"
+    a = float(step[first])
+    column = f"<code>{html.escape(first)}</code>"
+    if a == b:
+        return f"{where}, {column} is equal"
+    if b == 0:
+        u = units.get(first, "")
+        return f"{where}, {column} is {_v(a, u)} against {_v(b, u)}"
+    return f"{where}, {column} is {_percent((a - b) / abs(b))} % higher"
+
+
 def _edges(study, best, units, ranked=None, first=None, frame=None) -> str:
     """Say which of the best design's parameters sit at an end of their range.
 
@@ -227,11 +253,15 @@ def _edges(study, best, units, ranked=None, first=None, frame=None) -> str:
     steep = []
     flat = []
     alone = []
+    grid = not study.get("design_space")
     for k, (lo, hi) in _ranges(study).items():
         v, span = float(best[k]), hi - lo
         unit = units.get(k, "")
-        for end, bound, near in (("low", lo, v - lo <= EDGE * span),
-                                 ("high", hi, hi - v <= EDGE * span)):
+        # on a grid a value is at an end only when it is the end (the next grid value may be
+        # within EDGE of it); a sampled design space has no value exactly at its bounds
+        ends = ((("low", lo, v == lo), ("high", hi, v == hi)) if grid else
+                (("low", lo, v - lo <= EDGE * span), ("high", hi, hi - v <= EDGE * span)))
+        for end, bound, near in ends:
             if not near:
                 continue
             text = (f"{html.escape(k)} = {_v(v, unit)} is at the {end} end of its range "
@@ -245,17 +275,13 @@ def _edges(study, best, units, ranked=None, first=None, frame=None) -> str:
                     gain = (float(away[first].min()) - b) / abs(b)
             clauses = []
             step = _grid_step_in(study, best, k, end, frame) if first is not None else None
-            if step is not None:
-                where = (f"one grid step in, at {html.escape(k)} = {_v(float(step[k]), unit)} "
-                         "with the other parameters as in it")
-                if bool(step.get("meets_requirements", False)) and b != 0:
-                    clauses.append(f"{where}, <code>{html.escape(first)}</code> is "
-                                   f"{_percent((float(step[first]) - b) / abs(b))} % higher")
-                else:
-                    clauses.append(f"{where}, the design misses the requirements")
+            slice_clause = None if step is None else _slice(study, k, step, first, b, unit,
+                                                            units)
+            if slice_clause:
+                clauses.append(slice_clause)
             if math.isfinite(gain):
-                clauses.append(f"the best design away from it has <code>{html.escape(first)}"
-                               f"</code> {_percent(gain)} % higher")
+                clauses.append(f"the best design away from that end has <code>"
+                               f"{html.escape(first)}</code> {_percent(gain)} % higher")
             if clauses:
                 text += " (" + "; ".join(clauses) + ")"
             if math.isfinite(gain):
@@ -271,8 +297,9 @@ def _edges(study, best, units, ranked=None, first=None, frame=None) -> str:
                 "beyond the range studied.</p>")
     if flat:
         out += ("<p>" + "; ".join(flat) + f": the best design away from the end is less "
-                f"than {100 * EDGE_GAIN:g} % worse, so the objective is nearly flat towards "
-                "that end: the end gains little over the rest of the range studied.</p>")
+                f"than {100 * EDGE_GAIN:g} % worse, so, with the other parameters chosen "
+                "again, the objective is nearly flat towards that end: the end gains little "
+                "over the rest of the range studied.</p>")
     if alone:
         out += ("<p>" + "; ".join(alone) + ": no design that meets the requirements lies away "
                 "from that end, so the range studied says nothing of how the objective runs "
