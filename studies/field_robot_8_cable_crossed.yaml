@@ -6,7 +6,8 @@
 # pass keeps the study's min-variance distribution, the one the cables are checked with: a
 # min-max distribution fixes only the largest tension and leaves the other cables free to go
 # slack, and on this layout their sag brought crossing cables within the 0.1 m cable_gap at
-# 73-86 of the 479 required poses and samples of every catenary design.
+# 46-65 of the 479 required poses and samples of every catenary design (65 at 200 kg, 46 at
+# 400 kg, measured 2026-12-23; 73-86 with the min-max solver of 2026-12-15).
 name: field-robot-8-cable-crossed
 robot: ../configs/field_robot_8_cable_crossed.yaml
 models: [catenary, straight]
