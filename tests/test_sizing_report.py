@@ -623,6 +623,8 @@ def test_on_a_grid_only_the_end_value_is_at_the_end():
     text = rec._edges(study, ranked.iloc[0], {}, ranked, "f", frame)
     assert "a = 0 is at the low end" in text and "one grid step in, at a = 1, " \
         "<code>f</code> is 100 % higher" in text
+    # on a grid "away from that end" is every other grid value, the next one included
+    assert "the best design away from that end has <code>f</code> 100 % higher" in text
 
 
 def test_a_design_without_a_rope_says_why_its_poses_fail():

@@ -270,7 +270,8 @@ def _edges(study, best, units, ranked=None, first=None, frame=None) -> str:
             away = None
             b = float(best[first]) if first is not None else math.nan
             if ranked is not None and first is not None:
-                away = ranked[np.abs(ranked[k].to_numpy(dtype=float) - bound) > EDGE * span]
+                values = ranked[k].to_numpy(dtype=float)
+                away = ranked[values != bound if grid else np.abs(values - bound) > EDGE * span]
                 if len(away) and b != 0:
                     gain = (float(away[first].min()) - b) / abs(b)
             clauses = []
