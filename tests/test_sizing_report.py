@@ -110,6 +110,53 @@ def test_no_acceptable_cable_reports_the_shortfall(tmp_path):
     assert row["shortfall"] > 0
 
 
+
+def test_a_pose_solves_alone_as_in_the_whole_workspace(tmp_path):
+    """The premise of the sizing's early rejection (runner/sizing.py ``_fails_on``): a
+    pose's status and tensions solved with a few others are those it gets in the whole
+    workspace's solve (the kernel carries nothing from one pose to the next). Here the 4 mm
+    rope's bound, 1,600 N, leaves some required poses infeasible."""
+    study = sized_study(tmp_path, [{"name": "a", "diameter": 0.004, "density": 0.05,
+                                    "breaking_load": 8000.0}])
+    robot = study.design_robot(0)
+    robot = replace(robot, cable_density=0.05, max_tension=np.minimum(robot.max_tension, 1600.0))
+    poses = study.workspace.poses(robot)
+    whole = solve_tensions(robot, poses)
+    bad = np.flatnonzero(whole.status != 0)
+    assert 0 < len(bad) < len(poses)
+    for some in (bad, bad[::2], np.r_[bad[:3], np.flatnonzero(whole.status == 0)[:3]]):
+        alone = solve_tensions(robot, poses[some])
+        assert np.array_equal(alone.status, whole.status[some])
+        assert np.array_equal(alone.horizontal, whole.horizontal[some], equal_nan=True)
+
+
+def test_early_rejection_chooses_what_solving_every_rope_chooses(tmp_path):
+    """The rule as the module notes state it, computed here by solving every rope over the
+    whole workspace and trajectory (``_all_ok``): the lightest rope whose re-solve leaves
+    every required pose ok. Two light ropes fail (their bounds, 1,600 and 1,500 N, are too
+    low); the second is rejected on the poses the first failed on; the row is the third's."""
+    cables = [{"name": "weak", "diameter": 0.004, "density": 0.05, "breaking_load": 8000.0},
+              {"name": "weak2", "diameter": 0.0045, "density": 0.06, "breaking_load": 7500.0},
+              {"name": "mid", "diameter": 0.006, "density": 0.15, "breaking_load": 30000.0},
+              {"name": "strong", "diameter": 0.01, "density": 0.4, "breaking_load": 90000.0}]
+    study = sized_study(tmp_path, cables)
+    robot = study.design_robot(0)
+    chosen = None
+    for cable in cables:
+        bound = np.minimum(robot.max_tension, cable["breaking_load"] / 5)
+        ok, ws, tr = _all_ok(study, replace(robot, cable_density=cable["density"],
+                                            max_tension=bound))
+        if ok:
+            chosen = (cable["name"], ws, tr)
+            break
+    assert chosen is not None and chosen[0] == "mid"
+    row = size_design(study, 0, "catenary").row
+    assert row["cable"] == "mid" and row["meets_workspace"]
+    ws, tr = chosen[1:]
+    worst = max(np.max(np.maximum(ws.tension_exit, ws.tension_platform)),
+                np.max(np.maximum(tr.tension_exit, tr.tension_platform)))
+    assert row["worst_tension"] == worst
+
 def test_design_that_misses_its_workspace_is_not_sized(tmp_path):
     """A workspace reaching outside the frame: the row says the workspace is not met, with
     the count of infeasible poses and samples, and sizes nothing."""

@@ -98,6 +98,25 @@ def _solve_all(study: Study, robot, model):
     return ws, trajectories
 
 
+def _fails_on(study: Study, robot, model, probe) -> bool:
+    """Whether one of the workspace poses ``probe`` (indices) is not ok for ``robot``.
+
+    A rope is rejected as soon as one required pose fails with it, and the poses the last
+    (lighter) rope failed on are the likeliest to fail again: solving those first spares
+    the whole workspace's solve of every rope that cannot be chosen. Each pose is solved on
+    its own (the kernel carries nothing from one pose to the next), so a pose's status in
+    this solve is its status in the whole workspace's (tests/test_sizing_report.py checks
+    it); only the rope chosen, or the last one tried, is solved over everything.
+    """
+    if len(probe) == 0:
+        return False
+    objective = study.sizing.objective or study.objective
+    poses = study.workspace.poses(robot)[probe]
+    result, _ = solve_required(robot, poses, study.workspace.acceleration, model=model,
+                               objective=objective, method=study.method)
+    return bool(np.any(result.status != 0))
+
+
 def _clearance(results):
     """Figures of the cables' heights and clearances over the ok rows of TensionResults.
 
@@ -272,21 +291,27 @@ def size_design(study: Study, design: int, model: str) -> DesignSizing:
         cable = next((c for c in sizing.catalogue if c.breaking_load >= required), None)
         shortfall = np.nan if cable or bad else required - sizing.catalogue[-1].breaking_load
         return _sized(study, design, model, solved, cable, shortfall)
+    probe = np.zeros(0, dtype=np.intp)  # workspace poses the last rope tried left not ok
     for cable in sizing.catalogue:
         bound = np.minimum(robot.max_tension, cable.breaking_load / sizing.safety_factor)
         if np.any(bound <= robot.min_tension):
             continue
         candidate = replace(robot, cable_density=cable.density, max_tension=bound)
+        if _fails_on(study, candidate, model, probe):
+            continue
         solved = _solve_all(study, candidate, model)
         if _worst([solved[0]] + [r for _, r in solved[1]])[0] == 0:
             return _sized(study, design, model, solved, cable)
+        probe = np.flatnonzero(solved[0].status != 0)
     # none acceptable: the strongest rope with its breaking bound lifted, and its shortfall
     strongest = max(sizing.catalogue, key=lambda c: c.breaking_load)
-    solved = _solve_all(study, replace(robot, cable_density=strongest.density), model)
-    bad, worst = _worst([solved[0]] + [r for _, r in solved[1]])[:2]
-    if bad == 0:
-        shortfall = sizing.safety_factor * worst - strongest.breaking_load
-        return _sized(study, design, model, solved, None, shortfall)
+    candidate = replace(robot, cable_density=strongest.density)
+    if not _fails_on(study, candidate, model, probe):
+        solved = _solve_all(study, candidate, model)
+        bad, worst = _worst([solved[0]] + [r for _, r in solved[1]])[:2]
+        if bad == 0:
+            shortfall = sizing.safety_factor * worst - strongest.breaking_load
+            return _sized(study, design, model, solved, None, shortfall)
     # not even the strongest rope, its breaking bound lifted, holds every required pose: no
     # rope does. The row counts the design as it is (its own rope and bounds, as its stored
     # results show), not the last rope tried
