@@ -444,6 +444,20 @@ def test_report_shows_the_winch_and_the_cables_mass(paper_like_run):
     # the small paper-like robot's cables outweigh its platform (more than 100 %)
     assert top[0] > 1.0 and "The cables outweigh the platform" in summary
     assert "neglect the cables' own inertia" in summary
+    # and with the rope the sizing chose (its solve gives the sizing's figures): density x m
+    # x the longest length any cable reaches in the sizing pass, from DIR/sizing.parquet
+    sz = pd.read_parquet(paper_like_run / "sizing.parquet")
+    sz = sz[sz["cable"].notna()]
+    assert len(sz)
+    sized = [(float(r.cable_density * 4 * r.drum_capacity / r["platform.mass"]),
+              int(r.design_id), r.model, float(r.cable_density * 4 * r.drum_capacity),
+              float(r["platform.mass"])) for _, r in sz.iterrows()]
+    top = max(sized)
+    assert (f"With the rope the sizing chose, whose solve gives the sizing's figures "
+            f"(density × 4 cables × the longest length any of them reaches in that solve, "
+            f"again an upper bound): at most {100 * top[0]:.1f} % (design {top[1]}, "
+            f"{top[2]}: {top[3]:,.1f} kg of ") in summary
+    assert ("still outweigh the platform" in summary) == (top[0] > 1.0)
 
 
 @pytest.mark.slow

@@ -481,16 +481,16 @@ def _cable_mass(study, longest, m, traj, designs=None) -> str:
     note = (f" Designs {', '.join(map(str, skipped))} are left out: a cable of theirs has no "
             "ok pose." if skipped else "")
     heavy = [r for r in rows if r[3] > 1.0]
+    sized = _sized_cable_mass(designs, m, float(robot["mass"]))
     warn = ""
     if heavy:
         names = ", ".join(str(r[0]) for r in heavy)
         warn = (f" <b>The cables outweigh the platform</b> by this bound in design"
-                f"{'s' * (len(heavy) > 1)} {names}: their own inertia, which the model leaves "
-                "out, is then of the order of the platform's, and what the trajectories add to "
-                "the static figures (their tensions beyond the static ones, the motors' torque "
-                "and power beyond holding) is not reliable there; the static workspace's "
-                "figures are. (With the densities solved; a lighter rope chosen by the sizing "
-                "pass weighs less.)")
+                f"{'s' * (len(heavy) > 1)} {names}, with the densities the study solved: their "
+                "own inertia, which the model leaves out, is then of the order of the "
+                "platform's, and what the stored trajectories add to the static figures (their "
+                "tensions beyond the static ones) is not reliable there; the static workspace's "
+                "figures are.")
     if len(rows) > 1:
         top = max(rows, key=lambda r: r[3])
         low = min(rows, key=lambda r: r[3])
@@ -498,11 +498,11 @@ def _cable_mass(study, longest, m, traj, designs=None) -> str:
                 f"design, with its densities): at most {100 * top[3]:.1f} % (design "
                 f"{top[0]}: {top[1]:,.1f} kg of cable, platform {top[2]:g} kg), at least "
                 f"{100 * low[3]:.1f} % (design {low[0]}: {low[1]:,.1f} kg, platform "
-                f"{low[2]:g} kg)." + tail + note + warn + "</p>")
+                f"{low[2]:g} kg)." + tail + note + warn + sized + "</p>")
     if rows:
         _, mass, platform, ratio = rows[0]
         return (f"<p>Cables' total mass {mass:,.1f} kg ({how}) beside the platform's "
-                f"{platform:g} kg: {100 * ratio:.1f} %." + tail + note + warn + "</p>")
+                f"{platform:g} kg: {100 * ratio:.1f} %." + tail + note + warn + sized + "</p>")
     if designs is not None:
         return "<p>No design has an ok pose for every cable: no cable mass to give.</p>"
     if traj is not None and np.any(ok):
@@ -516,6 +516,54 @@ def _cable_mass(study, longest, m, traj, designs=None) -> str:
             f"{100 * mass / robot['mass']:.1f} % of the robot file's platform of "
             f"{robot['mass']:g} kg; the designs' own platform masses and the ratio per design "
             "come with the designs table, once the run has finished." + tail + "</p>")
+
+
+def _sized_cable_mass(designs, m, robot_mass) -> str:
+    """Say the cables' mass with the rope the sizing chose, beside the platform's.
+
+    The sizing's figures (its motor torque and power along the trajectories, which a
+    decision may rank by) come from its own solve with that rope, so it is this mass that
+    bounds their reliability. Per sized design x model: the rope's density x m x
+    ``sizing_drum_capacity`` (the longest unstretched length any cable reaches in the
+    sizing pass), an upper bound again; the platform's mass is the design's (its grid
+    value) or ``robot_mass`` [kg]. "" without sized rows.
+    """
+    need = {"sizing_cable", "sizing_cable_density", "sizing_drum_capacity"}
+    if designs is None or not need <= set(designs.columns):
+        return ""
+    designs = designs.copy()
+    if "platform.mass" not in designs:
+        designs["platform.mass"] = robot_mass
+    rows = []
+    for _, r in designs.iterrows():
+        rho, length = float(r["sizing_cable_density"]), float(r["sizing_drum_capacity"])
+        if r["sizing_cable"] is None or not (np.isfinite(rho) and np.isfinite(length)):
+            continue
+        if isinstance(r["sizing_cable"], float):        # NaN: no rope chosen
+            continue
+        mass = rho * m * length
+        rows.append((mass / float(r["platform.mass"]), int(r["design_id"]), str(r["model"]),
+                     mass, float(r["platform.mass"]), str(r["sizing_cable"])))
+    if not rows:
+        return ""
+    top, low = max(rows), min(rows)
+    text = (" With the rope the sizing chose, whose solve gives the sizing's figures "
+            f"(density × {m} cables × the longest length any of them reaches in that solve, "
+            f"again an upper bound): at most {100 * top[0]:.1f} % (design {top[1]}, {top[2]}: "
+            f"{top[3]:,.1f} kg of {html.escape(top[5])}, platform {top[4]:g} kg)")
+    if len(rows) > 1:
+        text += (f", at least {100 * low[0]:.1f} % (design {low[1]}, {low[2]}: "
+                 f"{low[3]:,.1f} kg, platform {low[4]:g} kg)")
+    heavy = sorted({f"{r[1]} ({r[2]})" for r in rows if r[0] > 1.0})
+    if heavy:
+        text += (f". <b>With that rope the cables still outweigh the platform</b> in design"
+                 f"{'s' * (len(heavy) > 1)} {', '.join(heavy)}: what the trajectories add to "
+                 "the sizing's static figures (the motors' torque and power beyond holding) is "
+                 "not reliable there.")
+    else:
+        text += (": with the rope it is built with, no sized design's cables outweigh its "
+                 "platform.")
+    return text
 
 
 def _winch_figures(out_dir, sizing, figure) -> str:
