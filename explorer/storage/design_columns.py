@@ -22,7 +22,8 @@ DESIGN_COLUMNS = {
        for name in LIMIT_NAMES},
     "meets_workspace": ("", "every required pose and trajectory sample ok"),
     "poses": ("", "workspace poses solved"),
-    "feasible_fraction": ("", "fraction of the workspace poses that are ok"),
+    "feasible_fraction": ("", "fraction of the workspace poses that are ok (each pose counts "
+                          "once; feasible_volume weights them by their grid cells)"),
     "feasible_volume": ("m^3", "volume of the ok part of a regular workspace grid (trapezoid "
                         "cell weights; a fully feasible grid gives the box's volume); NaN "
                         "for a workspace of points"),
@@ -61,7 +62,8 @@ SIZING_COLUMNS = {
        for name in LIMIT_NAMES},
     "min_drum_radius": ("m", "drum_ratio x d / 2"),
     "drum_radius_ok": ("", "drum_radius >= min_drum_radius"),
-    "drum_capacity": ("m", "the longest unstretched length of any cable met"),
+    "drum_capacity": ("m", "the rope length needed: the longest unstretched length of "
+                      "any cable met, drum to platform (the drum winds the stroke)"),
     "drum_torque": ("N m", "worst_tension x r"),
     "holding_torque": ("N m", "motor torque holding the worst tension: worst_tension r / (i η)"),
     "motor_torque": ("N m", "peak |motor torque|: the larger of holding_torque and the "
@@ -72,10 +74,13 @@ SIZING_COLUMNS = {
                              "(P < 0, paying out under tension)"),
     "motor_torque_rms": ("N m", "per cable sqrt(∫ τ_motor² dt / ∫ dt) over every trajectory "
                          "(trapezoid in t), the largest over cables"),
-    "motor_speed": ("rad/s", "peak |ω_m|, ω_m = −i (dL/dt) / r (positive reeling in)"),
+    "motor_speed": ("rad/s", "peak |ω_m| of one winch, the largest over the cables, "
+                    "ω_m = −i (dL/dt) / r (positive reeling in)"),
     "motor_speed_rpm": ("rpm", "motor_speed x 60 / 2π"),
-    "power": ("W", "peak motoring power, P = τ_motor ω_m > 0"),
-    "power_regenerative": ("W", "peak regenerated power, the magnitude of P < 0"),
+    "power": ("W", "peak motoring power of one winch, the largest over the cables, "
+              "P = τ_motor ω_m > 0"),
+    "power_regenerative": ("W", "peak regenerated power of one winch, the largest over "
+                           "the cables, the magnitude of P < 0"),
     "energy_motoring": ("J", "∫ max(P, 0) dt, summed over the trajectories and the cables"),
     "energy_regenerated": ("J", "∫ max(−P, 0) dt (a positive magnitude), summed over the "
                            "trajectories and the cables"),
