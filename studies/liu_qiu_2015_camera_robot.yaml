@@ -29,13 +29,14 @@ sizing:
   select_cable: true               # choose the rope, with density feedback
   drum_radius: 0.1                 # m, to the rope axis
   drum_ratio: 18                   # minimum D/d
-  gear_ratio: 10
+  gear_ratio: 3                    # the survey path reels up to 15.9 m/s: 4,540 rpm at the motor
   efficiency: 0.9
   motor_inertia: 2.0e-4            # kg m^2
   drum_inertia: 2.0e-3             # kg m^2
 decision:                          # a design is built with the rope the sizing chooses:
   require:
     sizing_meets_workspace: true   # every workspace pose and sample ok with that rope
+    sizing_motor_speed_rpm: {max: 6000}   # rpm, a common servo motor's maximum speed
   minimise: [sizing_power, sizing_worst_tension]   # in priority order, with that rope
 reference:
   source: "Liu & Qiu, cable tension distributions of a cable-driven parallel robot with non-negligible cable mass, section 4.2"
