@@ -31,7 +31,7 @@ sizing:
   select_cable: true               # choose the rope, with density feedback
   drum_radius: 0.15                # m, to the rope axis (D/d >= 18 for every catalogue rope)
   drum_ratio: 18                   # minimum D/d
-  gear_ratio: 10
+  gear_ratio: 7                    # the moves reel up to 12.5 m/s: about 5,400 rpm at the motor
   efficiency: 0.9
   motor_inertia: 2.0e-4            # kg m^2
   drum_inertia: 2.0e-3             # kg m^2
