@@ -335,6 +335,31 @@ def test_sizing_files(paper_like_run):
     assert (frame["breaking_load"] >= frame["required_breaking_load"]).all()
 
 
+def test_columns_csv_gives_every_csv_column_its_unit(paper_like_run):
+    """DIR/columns.csv: a row for every column of each CSV file, in its order, with the unit
+    and description its parquet counterpart carries in the field metadata (the CSV headers
+    hold names only)."""
+    import pyarrow.parquet as pq
+
+    columns = pd.read_csv(paper_like_run / "columns.csv", keep_default_na=False)
+    for name, parquet in (("designs.csv", "designs.parquet"), ("sizing.csv", "sizing.parquet"),
+                          ("sizing_per_trajectory.csv", None)):
+        header = list(pd.read_csv(paper_like_run / name, nrows=0).columns)
+        rows = columns[columns["file"] == name]
+        assert list(rows["column"]) == header, name
+        if parquet is None:
+            continue
+        schema = pq.read_schema(paper_like_run / parquet)
+        for _, r in rows.iterrows():
+            meta = schema.field(r["column"]).metadata or {}
+            assert r["unit"] == meta.get(b"unit", b"").decode(), r["column"]
+            assert r["description"] == meta.get(b"description", b"").decode(), r["column"]
+    units = dict(zip(columns["column"][columns["file"] == "sizing.csv"],
+                     columns["unit"][columns["file"] == "sizing.csv"]))
+    assert units["worst_tension"] == "N" and units["motor_speed_rpm"] == "rpm"
+    assert units["power"] == "W" and units["drum_capacity"] == "m"
+
+
 def _figures_from_samples(frame, m):
     """The trajectory figures of docs/physics.md §8 recomputed from sizing_trajectories rows
     of one design x model (one or more trajectories), with numpy only."""

@@ -31,7 +31,8 @@ EDGE_GAIN = 0.01          # below this, the objective is nearly flat towards a r
 #: is with the study's own cables, "sized" with the rope the sizing pass chose
 _FIGURES = {
     "as solved": [("worst_tension", "worst-case tension"), ("worst_cable", "on cable"),
-                  ("feasible_fraction", "feasible fraction of the workspace poses (each counts once)"),
+                  ("feasible_fraction",
+                   "feasible fraction of the workspace poses (each counts once)"),
                   ("feasible_volume", "feasible volume (each pose weighted by its grid cell)"),
                   ("min_clearance", "smallest clearance to floor and obstacles"),
                   ("min_lowest_z", "lowest cable point"),
@@ -43,9 +44,11 @@ _FIGURES = {
              ("sizing_min_lowest_z", "lowest cable point with it"),
              ("sizing_min_clearance", "smallest clearance with it")],
     "drum": [("sizing_min_drum_radius", "smallest drum radius (D/d)"),
-             ("sizing_drum_capacity", "rope length needed (the longest cable, drum to platform)"),
+             ("sizing_drum_capacity",
+              "rope length needed (the longest cable, drum to platform)"),
              ("sizing_drum_torque", "drum torque"),
-             ("sizing_stroke", "working stroke"), ("sizing_drum_turns", "turns on the drum (the stroke and the dead wraps)"),
+             ("sizing_stroke", "working stroke"),
+             ("sizing_drum_turns", "turns on the drum (the stroke and the dead wraps)"),
              ("sizing_drum_layers", "layers")],
     "motor": [("sizing_motor_torque", "peak motor torque (one winch)"),
               ("sizing_motor_torque_rms", "rms motor torque (the largest winch)"),

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 from ..provenance import versions
+from ..storage.csv_tables import write_csv
 from ..storage.layout import (
     DESIGNS_CSV,
     DESIGNS_TABLE,
@@ -18,7 +18,6 @@ from ..storage.layout import (
     TRAJECTORY_CHUNKS,
     TRAJECTORY_MCAP,
     TRAJECTORY_TABLE,
-    temporary_path,
 )
 from ..storage.study_tables import chunk_path
 from ..study.robot_file import environment_to_mapping
@@ -114,9 +113,7 @@ def write_designs(study: Study, out_dir: Path, designs: dict, sizing=None) -> No
 
     table = with_decision(designs_table(study, designs, sizing), study.decision)
     atomic_write_table(table, out_dir / DESIGNS_TABLE)
-    tmp = temporary_path(out_dir / DESIGNS_CSV)
-    table.to_pandas().to_csv(tmp, index=False)
-    os.replace(tmp, out_dir / DESIGNS_CSV)
+    write_csv(table, out_dir / DESIGNS_CSV)
     if study.design_space is not None:
         from .sensitivity import write_sensitivity
 
@@ -167,6 +164,4 @@ def write_sizing(study: Study, out_dir: Path, designs: dict, client=None, stream
     atomic_write_table(sized.series, out_dir / SIZING_TRAJECTORIES)
     for table, name in ((sized.table, SIZING_CSV),
                         (sized.per_trajectory, SIZING_PER_TRAJECTORY_CSV)):
-        tmp = temporary_path(out_dir / name)
-        table.to_pandas().to_csv(tmp, index=False)
-        os.replace(tmp, out_dir / name)
+        write_csv(table, out_dir / name)

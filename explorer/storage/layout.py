@@ -12,6 +12,7 @@ A study's folder ``DIR`` (default ``reports/<name>/``) holds::
     DIR/trajectories.mcap          the same rows for Foxglove
     DIR/sizing.parquet, sizing.csv one row per design point x model
     DIR/sizing_per_trajectory.csv  the sizing's figures per design x model x trajectory
+    DIR/columns.csv                every CSV file's columns with their units and descriptions
     DIR/sizing_trajectories.parquet  every sample as the sizing pass solved it (winch series)
     DIR/index.html, DIR/figures/   the static report
 
@@ -26,11 +27,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["CASES", "CHUNK_GLOB", "DESIGNS_CSV", "DESIGNS_TABLE", "FIGURES", "FORMAT_VERSION",
-           "MANIFEST", "REPORT_INDEX", "RESULTS", "RUN_LOCK", "SENSITIVITY_CSV", "SIZING_CSV",
-           "SIZING_PER_TRAJECTORY_CSV", "SIZING_TABLE", "SIZING_TRAJECTORIES", "STUDY_JSON",
-           "SUMMARY_CHUNKS", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS", "TRAJECTORY_MCAP",
-           "TRAJECTORY_TABLE", "VERSION_KEY", "chunk_file", "temporary_path"]
+__all__ = ["CASES", "CHUNK_GLOB", "COLUMNS_CSV", "DESIGNS_CSV", "DESIGNS_TABLE", "FIGURES",
+           "FORMAT_VERSION", "MANIFEST", "REPORT_INDEX", "RESULTS", "RUN_LOCK", "SENSITIVITY_CSV",
+           "SIZING_CSV", "SIZING_PER_TRAJECTORY_CSV", "SIZING_TABLE", "SIZING_TRAJECTORIES",
+           "STUDY_JSON", "SUMMARY_CHUNKS", "TEMPORARY_GLOB", "TRAJECTORY_CHUNKS",
+           "TRAJECTORY_MCAP", "TRAJECTORY_TABLE", "VERSION_KEY", "chunk_file", "temporary_path"]
 
 # The format of everything the explorer writes: parquet schema metadata (VERSION_KEY), the
 # manifest's "format_version". Readers refuse, and reruns will not mix, another version.
@@ -56,6 +57,7 @@ RESULTS = "results"                          # workspace chunks
 SUMMARY_CHUNKS = "summaries"                 # workspace chunks of a `store: summary` study
 DESIGNS_TABLE = "designs.parquet"            # one row per design x model
 DESIGNS_CSV = "designs.csv"
+COLUMNS_CSV = "columns.csv"                  # the CSV files' columns: unit, description
 SENSITIVITY_CSV = "sensitivity.csv"          # a sampled design space's sensitivity indices
 TRAJECTORY_CHUNKS = "trajectories"           # per (trajectory, design) parts
 TRAJECTORY_TABLE = "trajectories.parquet"
