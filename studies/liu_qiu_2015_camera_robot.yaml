@@ -37,6 +37,8 @@ decision:                          # a design is built with the rope the sizing 
   require:
     sizing_meets_workspace: true   # every workspace pose and sample ok with that rope
     sizing_motor_speed_rpm: {max: 6000}   # rpm, a common servo motor's maximum speed
+    platform.mass: {min: 50, max: 50}     # kg: the payload is a requirement, not a choice
+                                          # (the 25 and 100 kg designs show its effect)
   minimise: [sizing_power, sizing_worst_tension]   # in priority order, with that rope
 reference:
   source: "Liu & Qiu, cable tension distributions of a cable-driven parallel robot with non-negligible cable mass, section 4.2"
