@@ -738,3 +738,49 @@ def test_a_design_without_a_rope_says_why_its_poses_fail():
     assert "most of them limited by clearance" in text
     assert "1,423 at clearance, 5 at max_tension" in text
     assert "too weak" not in text
+
+
+@pytest.mark.slow
+def test_a_rerun_after_changing_only_the_sizing_keeps_the_solved_chunks(tmp_path, capsys):
+    """Changing the sizing (its safety factor, its catalogue's file), the decision or the
+    reference changes no solved row: a rerun without --fresh skips every chunk, sizes anew
+    (required breaking load = the new safety factor x the worst tension) and says so; a
+    changed workspace is still refused (exit 2). A folder whose manifest predates
+    rows_sha256 is held to the whole study file, as before."""
+    sizing = {"safety_factor": 5, "catalogue": str(catalogue(tmp_path, [
+        {"name": "a", "diameter": 0.008, "density": 0.2, "breaking_load": 40000.0}])),
+        "drum_radius": 0.1}
+    data = dict(BASE, grid={"platform.mass": [50]}, workspace=SMALL_WS, sizing=sizing)
+    path = write_study(tmp_path, data)
+    out = tmp_path / "out"
+    run = ["run", str(path), "--out", str(out), "--workers", "1"]
+    assert main(run) == 0
+    stamps = {f: f.stat().st_mtime_ns for f in (out / "results").glob("part-*.parquet")}
+    first = pd.read_csv(out / "sizing.csv")
+    capsys.readouterr()
+    write_study(tmp_path, dict(data, sizing=dict(sizing, safety_factor=7),
+                               decision={"minimise": ["sizing_worst_tension"]}))
+    assert main(run) == 0
+    assert "already done, skipped" in capsys.readouterr().err
+    assert {f: f.stat().st_mtime_ns for f in stamps} == stamps
+    second = pd.read_csv(out / "sizing.csv")
+    assert np.array_equal(second["worst_tension"], first["worst_tension"])
+    assert np.allclose(second["required_breaking_load"], 7 * second["worst_tension"])
+    assert (out / "designs.csv").exists() and (out / "index.html").exists()
+    catalogue(tmp_path, [{"name": "b", "diameter": 0.009, "density": 0.2,
+                          "breaking_load": 50000.0}])                 # the same file, new rope
+    assert main(run) == 0
+    assert pd.read_csv(out / "sizing.csv")["cable"].tolist() == ["b"] * len(first)
+    manifest_path = out / "manifest.json"
+    old = json.loads(manifest_path.read_text())
+    write_study(tmp_path, dict(data, workspace=dict(SMALL_WS, z={"min": 3, "max": 16,
+                                                                   "num": 3})))
+    capsys.readouterr()
+    assert main(run) == 2
+    err = capsys.readouterr().err
+    assert "study (a key other than sizing, decision, reference) changed" in err
+    assert json.loads(manifest_path.read_text()) == old               # nothing written
+    del old["rows_sha256"]                                             # an older folder
+    manifest_path.write_text(json.dumps(old))
+    write_study(tmp_path, dict(data, sizing=dict(sizing, safety_factor=6)))
+    assert main(run) == 2

@@ -3,8 +3,8 @@
 The manifest records the study's hashes, versions, the grid, chunks done and failed, status
 counts per design, wall time and throughput; it is rewritten when a run starts and when it
 ends (complete, failed or interrupted). Before a run, :func:`prepare_output` refuses a folder
-whose results a rerun must not extend: another format version, a changed study, or results
-without a manifest.
+whose results a rerun must not extend: another format version, a study whose rows changed
+(its sizing, decision and reference may change), or results without a manifest.
 """
 
 from __future__ import annotations
@@ -19,29 +19,45 @@ from ..provenance import versions
 from ..solvers import STATUS_NAMES
 from ..solvers.status import LIMIT_NAMES
 from ..storage.layout import (
+    COLUMNS_CSV,
     DESIGNS_CSV,
     DESIGNS_TABLE,
     FORMAT_VERSION,
     MANIFEST,
+    REPORT_INDEX,
     RESULTS,
+    SENSITIVITY_CSV,
+    SIZING_CSV,
+    SIZING_PER_TRAJECTORY_CSV,
+    SIZING_TABLE,
+    SIZING_TRAJECTORIES,
     SUMMARY_CHUNKS,
     TRAJECTORY_CHUNKS,
     TRAJECTORY_MCAP,
     TRAJECTORY_TABLE,
 )
-from ..study.spec import Study
+from ..study.spec import AFTER_ROWS, Study
 from .plan import chunk_order
 from .summaries import Tally
 
-__all__ = ["manifest", "prepare_output"]
+__all__ = ["DERIVED", "manifest", "prepare_output"]
+
+#: the files a run derives from its chunks' summaries and the study's sizing, decision and
+#: reference keys (rewritten when it completes)
+DERIVED = (DESIGNS_TABLE, DESIGNS_CSV, COLUMNS_CSV, SENSITIVITY_CSV, SIZING_TABLE, SIZING_CSV,
+           SIZING_PER_TRAJECTORY_CSV, SIZING_TRAJECTORIES, REPORT_INDEX)
 
 
 def prepare_output(study: Study, out_dir: Path, fresh: bool) -> dict:
     """Check or reset the output folder; returns the current file hashes.
 
-    A folder that holds a run of another format version, or of a study whose file, or any
-    file it uses, has since changed, is refused (InputError) unless ``fresh``, which removes
-    the previous results first. Nothing is written before the checks pass.
+    A folder that holds a run of another format version, or of a study whose rows have
+    since changed (:meth:`~explorer.study.spec.Study.rows_hash`: any key but the sizing,
+    decision and reference, or any file it uses but the catalogue), is refused (InputError)
+    unless ``fresh``, which removes the previous results first. A study whose sizing,
+    decision, reference or catalogue alone changed keeps the solved chunks; the files
+    derived from them (:data:`DERIVED`) are removed, to be written anew. Nothing is written
+    or removed before the checks pass.
     """
     hashes = study.hashes()
     manifest_path = out_dir / MANIFEST
@@ -64,11 +80,26 @@ def prepare_output(study: Study, out_dir: Path, fresh: bool) -> dict:
                              "--fresh to start over")
         old_hashes = {k: v.get("sha256") for k, v in old.get("hashes", {}).items()}
         new_hashes = {k: v["sha256"] for k, v in hashes.items()}
-        if old_hashes != new_hashes or old.get("chunk_size") != study.chunk_size:
+        old_rows = old.get("rows_sha256")
+        if old_rows is None:                    # a folder written before rows_sha256
+            same = old_hashes == new_hashes
+        else:
+            same = old_rows == study.rows_hash()
+        if not same or old.get("chunk_size") != study.chunk_size:
             changed = sorted(k for k in set(old_hashes) | set(new_hashes)
-                             if old_hashes.get(k) != new_hashes.get(k)) or ["chunk_size"]
+                             if old_hashes.get(k) != new_hashes.get(k)
+                             and (old_rows is None or k != "catalogue")) or ["chunk_size"]
+            what = (" (a key other than " + ", ".join(AFTER_ROWS) + ")"
+                    if old_rows is not None and changed == ["study"] else "")
             raise InputError(f"{out_dir}: holds results of a different version of this study "
-                             f"({', '.join(changed)} changed); rerun with --fresh to start over")
+                             f"({', '.join(changed)}{what} changed); rerun with --fresh to "
+                             "start over")
+        if old_hashes != new_hashes:
+            # only what the sizing, the decision or the report read changed: the solved
+            # chunks stay; what was derived from them under the old keys goes, so that an
+            # interrupted rerun leaves no sizing or decision of the old study beside the new
+            for name in DERIVED:
+                (out_dir / name).unlink(missing_ok=True)
         new_space = None if study.design_space is None else study.design_space.describe()
         if old.get("design_space") != new_space:
             raise InputError(f"{out_dir}: holds results of other sampled designs (the design "
@@ -111,6 +142,7 @@ def manifest(study, hashes, n_chunks, summaries, failed, started, seconds, rows_
         "state": state,
         "study": study.name,
         "hashes": hashes,
+        "rows_sha256": study.rows_hash(),
         "versions": versions(),
         "models": list(study.models),
         "objective": study.objective,

@@ -42,6 +42,10 @@ from .schema import (
 
 __all__ = ["GRID_KEYS", "SCHEMA", "Study", "Workspace", "load_study", "schema_markdown"]
 
+#: study keys that only the sizing, the decision and the report read: changing them changes
+#: no solved row, so a rerun keeps the folder's chunks (:meth:`Study.rows_hash`)
+AFTER_ROWS = ("sizing", "decision", "reference")
+
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 
 
@@ -295,6 +299,24 @@ class Study:
         for role, p in self.files.items():
             out[role] = {"path": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
         return out
+
+    def rows_hash(self) -> str:
+        """sha256 of what the solved rows depend on: the study but for :data:`AFTER_ROWS`.
+
+        The study file's keys other than those (as parsed, so that comments and layout do
+        not count) and every file it uses but the sizing's catalogue. A rerun whose rows hash
+        is the one its folder records keeps the folder's solved chunks, whatever its sizing,
+        decision or reference now say.
+        """
+        import json
+
+        kept = {k: v for k, v in read_yaml(self.files["study"]).items()
+                if k not in AFTER_ROWS}
+        digest = hashlib.sha256(json.dumps(kept, sort_keys=True, default=str).encode())
+        for role, p in sorted(self.files.items()):
+            if role not in ("study", "catalogue"):
+                digest.update(f"{role}:{hashlib.sha256(p.read_bytes()).hexdigest()}".encode())
+        return digest.hexdigest()
 
 
 def apply_design(robot: Robot, values: dict) -> Robot:
