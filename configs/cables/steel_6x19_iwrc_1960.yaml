@@ -5,8 +5,9 @@
 #   minimum breaking force  F_min = K d^2 R_r / 1000 kN, with the minimum breaking force factor
 #                           K = 0.356 of 6x19 and 6x36 class ropes with IWRC;
 #   mass per length         about 0.40 d^2 kg per 100 m (nominal length mass factor 0.40).
-#   Example, 10 mm: 0.356 x 10^2 x 1960 / 1000 = 69.8 kN and 0.40 x 10^2 / 100 = 0.400 kg/m;
-#   each row below is these two formulas (breaking force rounded to 0.1 kN).
+#   Example, 10 mm: 0.356 x 10^2 x 1960 / 1000 = 69.78 kN and 0.40 x 10^2 / 100 = 0.400 kg/m;
+#   each row below is these two formulas, the breaking force rounded down to 0.1 kN (a
+#   minimum is never rounded up: 69.7 kN).
 # K and the mass factor are the usual values for this rope class; they were not checked here
 # against a copy of the standard's tables, and a maker's ropes differ by construction
 # (treat each figure as +-3 %). Confirm against ISO 2408's table for the construction and the
@@ -24,9 +25,9 @@ name: steel-6x19-iwrc-1960
 safety_factor: 5.0
 drum_ratio: 20.0
 cables:
-  - {name: "steel 6x19 IWRC 4 mm",  diameter: 0.004, density: 0.064, breaking_load: 11200.0}
+  - {name: "steel 6x19 IWRC 4 mm",  diameter: 0.004, density: 0.064, breaking_load: 11100.0}
   - {name: "steel 6x19 IWRC 5 mm",  diameter: 0.005, density: 0.100, breaking_load: 17400.0}
   - {name: "steel 6x19 IWRC 6 mm",  diameter: 0.006, density: 0.144, breaking_load: 25100.0}
-  - {name: "steel 6x19 IWRC 8 mm",  diameter: 0.008, density: 0.256, breaking_load: 44700.0}
-  - {name: "steel 6x19 IWRC 10 mm", diameter: 0.010, density: 0.400, breaking_load: 69800.0}
-  - {name: "steel 6x19 IWRC 12 mm", diameter: 0.012, density: 0.576, breaking_load: 100500.0}
+  - {name: "steel 6x19 IWRC 8 mm",  diameter: 0.008, density: 0.256, breaking_load: 44600.0}
+  - {name: "steel 6x19 IWRC 10 mm", diameter: 0.010, density: 0.400, breaking_load: 69700.0}
+  - {name: "steel 6x19 IWRC 12 mm", diameter: 0.012, density: 0.576, breaking_load: 100400.0}
