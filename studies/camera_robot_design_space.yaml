@@ -34,7 +34,7 @@ sizing:
   catalogue: ../configs/cables/steel_6x19_iwrc_1960.yaml
   select_cable: true               # choose the lightest rope that holds, density feedback
   drum_radius: 0.1                 # m
-  drum_ratio: 18
+  drum_ratio: 20                   # class M6, whose Z_p (5.6) covers the safety factor 5
   gear_ratio: 10
   efficiency: 0.9
   motor_inertia: 2.0e-4            # kg m^2

@@ -28,7 +28,7 @@ sizing:
   catalogue: ../configs/cables/steel_6x19_iwrc_1960.yaml
   select_cable: true               # choose the rope, with density feedback
   drum_radius: 0.1                 # m, to the rope axis
-  drum_ratio: 18                   # minimum D/d
+  drum_ratio: 20                   # minimum D/d: class M6, whose Z_p (5.6) covers the 5 above
   gear_ratio: 3                    # the survey path reels up to 15.9 m/s: 4,540 rpm at the motor
   efficiency: 0.9
   motor_inertia: 2.0e-4            # kg m^2
