@@ -447,6 +447,10 @@ def test_report_shows_the_winch_and_the_cables_mass(paper_like_run):
         assert header in sizing, header
     assert "figures/sizing-winch-catenary.png" in sizing
     assert "figures/sizing-winch-straight.png" in sizing
+    # no motor limit in the decision: the peaks are named, the largest over the sized rows
+    sz = pd.read_parquet(paper_like_run / "sizing.parquet")
+    assert (f"Checked against no motor: speed up to {sz['motor_speed_rpm'].max():,.0f} rpm, "
+            f"torque up to {sz['motor_torque'].max():,.2f} N m") in sizing
     cols = [f"length_{i}" for i in range(1, 5)]
     keep = cols + ["status", "design_id", "platform.mass"]
     results = pd.read_parquet(paper_like_run / "results", columns=keep)

@@ -566,6 +566,38 @@ def _sized_cable_mass(designs, m, robot_mass) -> str:
     return text
 
 
+#: the sizing columns a motor's rating limits
+_MOTOR_LIMITS = {"sizing_motor_speed_rpm": ("motor_speed_rpm", "rpm", "speed"),
+                 "sizing_motor_torque": ("motor_torque", "N m", "torque"),
+                 "sizing_motor_torque_rms": ("motor_torque_rms", "N m", "rms torque"),
+                 "sizing_power": ("power", "W", "power")}
+
+
+def _motor_limits(study, frame) -> str:
+    """Say which of the motor's figures the decision limits, and the peaks it does not.
+
+    The explorer knows no motor: its speed, torque and power are checked only where the
+    study's ``decision.require`` bounds them. A peak that nothing bounds is named with its
+    largest value over the sized rows, so that a reader compares it with a motor.
+    """
+    bounded = {t["column"] for t in (study.get("decision") or {}).get("require", [])
+               if t.get("max") is not None}
+    loose = [(key, label, float(frame[col].max()), unit)
+             for key, (col, unit, label) in _MOTOR_LIMITS.items()
+             if key not in bounded and col in frame and np.isfinite(frame[col]).any()]
+    named = [v for k, (_, _, v) in _MOTOR_LIMITS.items() if k in bounded]
+    text = (f" The decision bounds the motor's {', '.join(named)} "
+            "(<code>decision.require</code>)." if named else "")
+    if loose:
+        fmt = tables.UNIT_FORMATS
+        values = ", ".join(f"{label} up to {fmt.get(unit, '{:,.4g}').format(v)} {unit}"
+                           for _, label, v, unit in loose)
+        text += (f" Checked against no motor: {values} over the sized rows; bound them "
+                 f"with the motor's rating in <code>decision.require</code> (e.g. "
+                 f"<code>{loose[0][0]}: {{max: ...}}</code>).")
+    return text
+
+
 def _winch_figures(out_dir, sizing, figure) -> str:
     """Draw the motor torque and power of the governing design of each model.
 
@@ -867,8 +899,9 @@ def build_report(out_dir) -> Path:
                 "<code>energy_regenerated</code> the magnitudes of what it regenerates; "
                 "energies summed over the trajectories and the cables; "
                 "<code>motor_torque</code> the larger of the holding torque and the "
-                "trajectories' peak. Blank trajectory figures: no trajectories.</p>"
-                + tables.narrow_tables(frame[motor], ROW_NAMES, units, fmt)
+                "trajectories' peak; each peak is one winch's, the largest over the cables. "
+                "Blank trajectory figures: no trajectories." + _motor_limits(study, frame)
+                + "</p>" + tables.narrow_tables(frame[motor], ROW_NAMES, units, fmt)
                 + _winch_figures(out_dir, frame, figure))
         not_met = frame[~frame["meets_workspace"]]
         if len(not_met):
