@@ -45,7 +45,7 @@ _FIGURES = {
              ("sizing_min_clearance", "smallest clearance with it")],
     "drum": [("sizing_min_drum_radius", "smallest drum radius (D/d)"),
              ("sizing_drum_capacity",
-              "rope length needed (the longest cable, drum to platform)"),
+              "longest cable, exit point to platform (add the run to the drum)"),
              ("sizing_drum_torque", "drum torque"),
              ("sizing_stroke", "working stroke"),
              ("sizing_drum_turns", "turns on the drum (the stroke and the dead wraps)"),

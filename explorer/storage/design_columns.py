@@ -62,8 +62,9 @@ SIZING_COLUMNS = {
        for name in LIMIT_NAMES},
     "min_drum_radius": ("m", "drum_ratio x d / 2"),
     "drum_radius_ok": ("", "drum_radius >= min_drum_radius"),
-    "drum_capacity": ("m", "the rope length needed: the longest unstretched length of "
-                      "any cable met, drum to platform (the drum winds the stroke)"),
+    "drum_capacity": ("m", "the longest unstretched length of any cable met, from its "
+                      "exit point to the platform (the rope needs the run from the exit to "
+                      "the drum and the dead wraps besides; the drum winds the stroke)"),
     "drum_torque": ("N m", "worst_tension x r"),
     "holding_torque": ("N m", "motor torque holding the worst tension: worst_tension r / (i η)"),
     "motor_torque": ("N m", "peak |motor torque|: the larger of holding_torque and the "
