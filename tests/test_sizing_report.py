@@ -788,3 +788,33 @@ def test_a_rerun_after_changing_only_the_sizing_keeps_the_solved_chunks(tmp_path
     manifest_path.write_text(json.dumps(old))
     write_study(tmp_path, dict(data, sizing=dict(sizing, safety_factor=6)))
     assert main(run) == 2
+
+
+def test_sizing_and_designs_name_the_same_cable_and_pose_on_a_tie(tmp_path):
+    """On the paper's symmetric frame (exits at the corners of 100 x 90 m) over a workspace
+    symmetric about its centre, the worst tension is reached by two or more cables at
+    mirrored poses. The rule of designs.parquet (runner/summaries.py: ties within TIE to the
+    lowest cable, then the lowest pose) holds for the sizing too: with the study's own rope
+    (no selection) both solve the same rows and name the same cable and pose."""
+    ws = {"x": {"min": 30, "max": 70, "num": 5}, "y": {"min": 25, "max": 65, "num": 5},
+          "z": {"min": 4, "max": 16, "num": 3}}
+    sizing = {"catalogue": str(STEEL), "drum_radius": 0.1}
+    path = write_study(tmp_path, dict(BASE, grid={"platform.mass": [50]}, workspace=ws,
+                                      models=["catenary"], sizing=sizing))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--workers", "1"]) == 0
+    rows = pd.read_parquet(out / "results")
+    upper = np.maximum(rows[[f"tension_exit_{i}" for i in range(1, 5)]].to_numpy(),
+                       rows[[f"tension_platform_{i}" for i in range(1, 5)]].to_numpy())
+    top = upper.max()
+    tied = np.argwhere(upper >= top * (1 - 1e-9))
+    assert len({int(c) for _, c in tied}) >= 2          # a tie between cables
+    cable = int(tied[:, 1].min())
+    at = tied[tied[:, 1] == cable, 0]
+    pose = min(tuple(rows.loc[k, ["x", "y", "z"]]) for k in at)
+    designs = pd.read_parquet(out / "designs.parquet").iloc[0]
+    sized = pd.read_parquet(out / "sizing.parquet").iloc[0]
+    assert designs["worst_cable"] == sized["worst_cable"] == cable + 1
+    assert (designs["worst_x"], designs["worst_y"], designs["worst_z"]) == pose
+    assert (sized["worst_x"], sized["worst_y"], sized["worst_z"]) == pose
+    assert sized["worst_tension"] == designs["worst_tension"] == top

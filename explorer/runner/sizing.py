@@ -35,6 +35,7 @@ from ..storage.design_columns import MOTOR_TORQUE, SIZING_COLUMNS, SIZING_TYPES
 from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 from ..study.spec import Study
 from .paths import solve_path, solve_required
+from .summaries import TIE
 from .winch import drum_winding, series_figures, winch_series
 
 __all__ = ["COLUMNS", "PER_TRAJECTORY", "SERIES", "DesignSizing", "StudySizing", "size_design",
@@ -140,20 +141,33 @@ def _clearance(results):
 
 
 def _worst(results):
-    """Worst upper-end tension over TensionResults: (count not ok, T, cable, pose, longest)."""
+    """Worst upper-end tension over TensionResults: (count not ok, T, cable, pose, longest).
+
+    Ties (within :data:`.summaries.TIE`: symmetric cables at symmetric poses) go to the
+    lowest cable, then the lowest pose (x, then y, then z), as in designs.parquet, so that
+    the sizing and the designs name the same cable and pose.
+    """
     bad = sum(int(np.sum(r.status != 0)) for r in results)
-    best = (-np.inf, 0, np.full(3, np.nan))
+    peaks = []                                  # (T, cable index, pose) per result
     longest = 0.0
     for r in results:
         ok = r.status == 0
         if not np.any(ok):
             continue
         upper = np.maximum(r.tension_platform, r.tension_exit)[ok]
-        k, i = np.unravel_index(np.argmax(upper), upper.shape)
-        if upper[k, i] > best[0]:
-            best = (float(upper[k, i]), int(i) + 1, r.poses[ok][k])
+        top = float(np.max(upper))
+        poses = r.poses[ok]
+        for i in np.flatnonzero(np.max(upper, axis=0) >= top * (1.0 - TIE)):
+            at = np.flatnonzero(upper[:, i] >= top * (1.0 - TIE))
+            k = at[np.lexsort(poses[at, :3].T[::-1])[0]]
+            peaks.append((float(upper[k, i]), int(i), poses[k]))
         longest = max(longest, float(np.nanmax(r.length[ok])))
-    return bad, best[0], best[1], best[2], longest
+    if not peaks:
+        return bad, -np.inf, 0, np.full(3, np.nan), longest
+    top = max(p[0] for p in peaks)
+    tied = [p for p in peaks if p[0] >= top * (1.0 - TIE)]
+    value, cable, pose = min(tied, key=lambda p: (p[1], tuple(p[2][:3])))
+    return bad, top, cable + 1, pose, longest
 
 
 def _stroke(results):

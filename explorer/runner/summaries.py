@@ -20,7 +20,7 @@ from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
 from ..storage.design_columns import DESIGN_COLUMNS, DESIGN_TYPES
 from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 
-__all__ = ["COLUMNS", "Tally", "designs_table", "merge", "reduce_rows"]
+__all__ = ["COLUMNS", "TIE", "Tally", "designs_table", "merge", "reduce_rows"]
 
 _MAX = ("worst_tension", "worst_platform_tension")
 #: relative difference under which two worst tensions are one (the cable and pose named go
