@@ -299,6 +299,48 @@ def test_select_cable_with_a_density_grid_is_refused(tmp_path, capsys):
     assert "cable.density" in capsys.readouterr().err
 
 
+def test_select_cable_with_a_stiffness_grid_is_refused(tmp_path, capsys):
+    """The catalogue gives each rope's EA: an elastic study that also sweeps cable.stiffness
+    gets exit 2, naming the key; without catalogue EAs the grid stays allowed."""
+    cables = [{"name": "a", "diameter": 0.004, "density": 0.064, "breaking_load": 11100.0,
+               "stiffness": 6.4e5}]
+    data = dict(BASE, grid={"cable.stiffness": [1e6, 2e6]}, workspace=SMALL_WS,
+                sizing={"catalogue": str(catalogue(tmp_path, cables)), "select_cable": True,
+                        "drum_radius": 0.1})
+    assert main(["check", str(write_study(tmp_path, data))]) == 2
+    assert "cable.stiffness" in capsys.readouterr().err
+    del cables[0]["stiffness"]
+    catalogue(tmp_path, cables)
+    assert main(["check", str(write_study(tmp_path, data))]) == 0
+
+
+def test_select_cable_re_solves_an_elastic_robot_with_each_ropes_ea(tmp_path):
+    """An elastic robot (EA 2e6 N in its file) sized from a catalogue that gives each rope's
+    EA: the row is the re-solve with the chosen rope's density, bound and EA (recomputed
+    here with solve_tensions), not with the robot file's EA, whose worst tension differs."""
+    robot_file = tmp_path / "elastic.yaml"
+    robot = yaml.safe_load(CAMERA_ROBOT.read_text())
+    robot["cable"]["stiffness"] = 2e6
+    robot_file.write_text(yaml.safe_dump(robot))
+    cables = [{"name": "soft", "diameter": 0.006, "density": 0.144, "breaking_load": 25100.0,
+               "stiffness": 2e5}]
+    study = sized_study(tmp_path, cables, robot=str(robot_file))
+    row = size_design(study, 0, "catenary").row
+    assert row["cable"] == "soft"
+    base = study.design_robot(0)
+    assert np.all(base.cable_stiffness == 2e6)
+    bound = np.minimum(base.max_tension, 25100.0 / 5)
+    worst = {}
+    for ea in (2e5, 2e6):
+        ok, ws, tr = _all_ok(study, replace(base, cable_density=0.144, max_tension=bound,
+                                            cable_stiffness=np.full(4, ea)))
+        assert ok
+        worst[ea] = max(np.max(np.maximum(ws.tension_exit, ws.tension_platform)),
+                        np.max(np.maximum(tr.tension_exit, tr.tension_platform)))
+    assert row["worst_tension"] == pytest.approx(worst[2e5], rel=1e-12)
+    assert abs(worst[2e5] - worst[2e6]) > 1e-6 * worst[2e6]
+
+
 @pytest.fixture(scope="module")
 def paper_like_run(tmp_path_factory):
     """A small version of the paper's study, run through `explorer run` (report included)."""

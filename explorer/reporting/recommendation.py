@@ -382,11 +382,20 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
             lightest = (float(min(per)) if per and "cable.density" not in best.index
                         else density)
             if resolved:
+                solved_ea = study["robot"].get("stiffness")
+                rope_ea = (study.get("sizing") or {}).get("stiffness", {}).get(
+                    str(best.get("sizing_cable")))
+                ea = ""
+                if solved_ea is not None:
+                    ea = (f" and EA {rope_ea:.3g} N (the catalogue's; the workspace's "
+                          f"{solved_ea:.3g} N)" if rope_ea is not None else
+                          f" (the catalogue gives no EA: the robot file's {solved_ea:.3g} N "
+                          "is kept)")
                 parts.append(f"<p>The workspace was solved with {density:g} kg/m cables; the "
-                             f"rope chosen weighs {chosen:g} kg/m, and the rope, drum and motor "
-                             "rows are from the sizing pass's re-solve with it, its breaking "
-                             "load over the safety factor as its upper bound (the ranking uses "
-                             "the columns named above).</p>")
+                             f"rope chosen weighs {chosen:g} kg/m{ea}, and the rope, drum and "
+                             "motor rows are from the sizing pass's re-solve with it, its "
+                             "breaking load over the safety factor as its upper bound (the "
+                             "ranking uses the columns named above).</p>")
             else:
                 safe = ("none of those cables is lighter than the rope chosen, so these rows are "
                         "expected to err on the safe side (a lighter rope sags less and carries "

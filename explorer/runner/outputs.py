@@ -94,7 +94,10 @@ def study_description(study: Study) -> dict:
                          "dead_wraps": sz.dead_wraps, "max_layers": sz.max_layers,
                          # "study", "catalogue" or "schema" (the default)
                          "sources": dict(sz.sources),
-                         "objective": sz.objective or study.objective}
+                         "objective": sz.objective or study.objective,
+                         # each rope's EA [N] where the catalogue gives it
+                         "stiffness": {c.name: c.stiffness for c in sz.catalogue
+                                       if c.stiffness is not None}}
     if study.reference is not None:
         ref = study.reference
         out["reference"] = {"source": ref.source, "trajectory": ref.trajectory,

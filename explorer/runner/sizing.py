@@ -9,8 +9,9 @@ density and the upper bound ``min(cable.max_tension, breaking_load / safety_fact
 first for which every required pose and sample is ``ok`` is chosen (so it is, by construction,
 stable under re-solving with its own density). When none is, even the strongest with its
 breaking bound lifted, the row's counts are the design's own (its own rope and bounds, as its
-stored results show). Selection changes a rope's density and upper bound, not its stiffness:
-the catalogue gives no EA, so an elastic robot keeps the EA of its robot file. Without it,
+stored results show). Selection changes a rope's density and upper bound, and, for an elastic
+robot, its stiffness where the catalogue gives the rope's EA (``stiffness``); a catalogue
+without it leaves the robot file's EA. Without it,
 the lightest rope whose breaking load covers ``safety_factor`` x the worst tension is
 named, and ``density_ok`` says whether that rope is no heavier than the density the design
 was solved with (its lightest cable's, where the cables differ).
@@ -97,6 +98,17 @@ def _solve_all(study: Study, robot, model):
         t, _, result = solve_path(robot, traj, **kw)
         trajectories.append((t, result))
     return ws, trajectories
+
+
+def _stiffness(robot, cable) -> dict:
+    """Give the rope's EA for an elastic robot where the catalogue has it (``replace`` keywords).
+
+    An inextensible robot stays inextensible (its model leaves stretch out), and a rope
+    without a catalogue EA keeps the robot file's.
+    """
+    if robot.elastic and cable.stiffness is not None:
+        return {"cable_stiffness": np.full(robot.n_cables, cable.stiffness)}
+    return {}
 
 
 def _fails_on(study: Study, robot, model, probe) -> bool:
@@ -310,7 +322,8 @@ def size_design(study: Study, design: int, model: str) -> DesignSizing:
         bound = np.minimum(robot.max_tension, cable.breaking_load / sizing.safety_factor)
         if np.any(bound <= robot.min_tension):
             continue
-        candidate = replace(robot, cable_density=cable.density, max_tension=bound)
+        candidate = replace(robot, cable_density=cable.density, max_tension=bound,
+                            **_stiffness(robot, cable))
         if _fails_on(study, candidate, model, probe):
             continue
         solved = _solve_all(study, candidate, model)
@@ -319,7 +332,7 @@ def size_design(study: Study, design: int, model: str) -> DesignSizing:
         probe = np.flatnonzero(solved[0].status != 0)
     # none acceptable: the strongest rope with its breaking bound lifted, and its shortfall
     strongest = max(sizing.catalogue, key=lambda c: c.breaking_load)
-    candidate = replace(robot, cable_density=strongest.density)
+    candidate = replace(robot, cable_density=strongest.density, **_stiffness(robot, strongest))
     if not _fails_on(study, candidate, model, probe):
         solved = _solve_all(study, candidate, model)
         bad, worst = _worst([solved[0]] + [r for _, r in solved[1]])[:2]

@@ -761,6 +761,12 @@ def load_study(path) -> Study:
             varied = "design_space.parameters" if design_space is not None else "a grid"
             _fail(src, "sizing.select_cable chooses the cable's density: it cannot be combined "
                        f"with {varied} over cable.density")
+        if sizing.select_cable and "cable.stiffness" in design_keys and \
+                any(c.stiffness is not None for c in sizing.catalogue):
+            varied = "design_space.parameters" if design_space is not None else "a grid"
+            _fail(src, "sizing.select_cable takes each rope's stiffness from the catalogue "
+                       f"{sizing.catalogue_path}: it cannot be combined with {varied} over "
+                       "cable.stiffness")
     reference = None
     if data.get("reference") is not None:
         reference = _reference(src, data["reference"], trajectories, models)
