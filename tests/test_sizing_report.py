@@ -860,3 +860,19 @@ def test_sizing_and_designs_name_the_same_cable_and_pose_on_a_tie(tmp_path):
     assert (designs["worst_x"], designs["worst_y"], designs["worst_z"]) == pose
     assert (sized["worst_x"], sized["worst_y"], sized["worst_z"]) == pose
     assert sized["worst_tension"] == designs["worst_tension"] == top
+
+
+def test_without_selection_the_cable_mass_warning_covers_the_sizing(tmp_path):
+    """Without select_cable the sizing names a rope it never solved, and its motor figures
+    come from the cables as solved: the report gives no mass for the named rope and says
+    that the heavy cables' warning covers the sizing's figures too (the paper-like robot's
+    0.188 kg/m cables outweigh a 25 kg platform)."""
+    data = dict(BASE, grid={"platform.mass": [25]}, workspace=SMALL_WS, models=["catenary"],
+                trajectories=[SLOPING], sizing={"catalogue": str(STEEL), "drum_radius": 0.1})
+    out = tmp_path / "out"
+    assert main(["run", str(write_study(tmp_path, data)), "--out", str(out),
+                 "--workers", "1"]) == 0
+    summary = (out / "index.html").read_text().split("<h2>Summary</h2>")[1].split("<h2>")[0]
+    assert "The cables outweigh the platform" in summary
+    assert "so is what they add to the sizing's motor figures" in summary
+    assert "With the rope the sizing chose" not in summary

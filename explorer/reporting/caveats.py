@@ -61,16 +61,22 @@ def cable_mass(study, longest, m, traj, designs=None) -> str:
     note = (f" Designs {', '.join(map(str, skipped))} are left out: a cable of theirs has no "
             "ok pose." if skipped else "")
     heavy = [r for r in rows if r[3] > 1.0]
-    sized = _sized_mass(designs, m, float(robot["mass"]))
+    # with select_cable the sizing re-solves with the rope it chooses; without it, its
+    # figures are those of the cables as solved, and the named rope was never solved
+    resolved = bool((study.get("sizing") or {}).get("select_cable"))
+    sized = _sized_mass(designs, m, float(robot["mass"])) if resolved else ""
     warn = ""
     if heavy:
         names = ", ".join(str(r[0]) for r in heavy)
+        also = ("" if resolved or not study.get("sizing") else
+                ", and so is what they add to the sizing's motor figures, which come from "
+                "the same solve")
         warn = (f" <b>The cables outweigh the platform</b> by this bound in design"
                 f"{'s' * (len(heavy) > 1)} {names}, with the densities the study solved: their "
                 "own inertia, which the model leaves out, is then of the order of the "
                 "platform's, and what the stored trajectories add to the static figures (their "
-                "tensions beyond the static ones) is not reliable there; the static workspace's "
-                "figures are.")
+                f"tensions beyond the static ones) is not reliable there{also}; the static "
+                "workspace's figures are.")
     if len(rows) > 1:
         top = max(rows, key=lambda r: r[3])
         low = min(rows, key=lambda r: r[3])
