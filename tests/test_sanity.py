@@ -113,3 +113,28 @@ def test_estimate_is_within_a_factor_of_two(tmp_path, capsys):
         predicted = estimate.seconds + estimate.sizing_seconds + estimate.fixed_seconds
         assert measured / 2 <= predicted <= 2 * measured, (name, predicted, measured)
     capsys.readouterr()
+
+
+@pytest.mark.slow
+def test_estimated_disk_counts_the_trajectory_files(tmp_path):
+    """The disk estimate against the folder `explorer run` writes (its files but the report's
+    page and figures), with two trajectories and sizing, in both store modes: within 0.6-1.6x
+    (the per-row bytes come from 2,000 sampled poses, which compress a little worse than a
+    whole chunk). In summary mode most of the folder is the trajectory files (their parts, the
+    joined parquet, the MCAP and the sizing's samples), which the estimate left out before."""
+    sloping = {"name": "sloping-line", "from": [25, 25, 5], "to": [65, 53, 18],
+               "duration": 10.0, "samples": 201}
+    lift = {"name": "lift", "waypoints": [[0, 50, 45, 4], [4, 50, 45, 14]],
+            "profile": "smooth", "samples": 201}
+    sizing = {"catalogue": str(ROOT / "configs" / "cables" / "steel_6x19_iwrc_1960.yaml"),
+              "drum_radius": 0.1}
+    for store in ("summary", "poses"):
+        data = dict(BASE, name=store, store=store, trajectories=[sloping, lift], sizing=sizing,
+                    grid={"platform.mass": [25, 50, 75, 100]})
+        path = write_study(tmp_path, data, filename=f"{store}.yaml")
+        out = tmp_path / store
+        estimate = estimate_cost(load_study(path), out)
+        assert main(["run", str(path), "--out", str(out), "--workers", "1"]) == 0
+        written = sum(p.stat().st_size for p in out.rglob("*")
+                      if p.is_file() and "figures" not in p.parts and p.suffix != ".html")
+        assert 0.6 * written <= estimate.bytes <= 1.6 * written, (store, estimate.bytes, written)

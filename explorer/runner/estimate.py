@@ -38,6 +38,11 @@ REPORT_PER_ROW = 1e-6
 EFFICIENCY = 0.7
 #: designs.parquet and designs.csv per design x model, about [B].
 DESIGN_ROW_BYTES = 2000.0
+#: A chunk's summary file (``store: summary``) per design and model it covers, about [B].
+SUMMARY_BYTES = 2000.0
+#: DIR/sizing_trajectories.parquet per trajectory sample, as a fraction of the sample's row
+#: of DIR/trajectories.parquet (0.39 on the paper's study: fewer columns per cable).
+SIZING_SERIES_FRACTION = 0.5
 #: Scheduling and writing overhead per task [s].
 PER_TASK = 3e-3
 #: Fixed cost of sizing one design x model on one core, besides its re-solves [s]: the
@@ -53,7 +58,7 @@ class Estimate:
     seconds: float            # wall time of the solves on ``workers`` workers [s]
     sizing_seconds: float     # the sizing pass's re-solves, at most [s]
     fixed_seconds: float      # process, cluster start and the report [s]
-    bytes: float              # the parquet results and trajectories [B]
+    bytes: float              # the results (or summaries), trajectories and designs [B]
     free_bytes: float         # free space where the output goes [B]
     workers: int
     per_pose: float           # one core's time per pose-solve [s]
@@ -94,7 +99,7 @@ def estimate_cost(study: Study, out_dir=None, workers: int | None = None,
         pq.write_table(table, buffer, compression="snappy")
         nbytes += buffer.tell() / len(poses) / len(study.models)
     samples = sum(t.samples for t in study.trajectories) * study.n_designs * len(study.models)
-    rows = study.n_rows + samples
+    traj_bytes = samples * _sample_bytes(study, robot) if samples else 0.0
     # a required pose is solved once per case of the acceleration box, a sample once
     cases = 1 if study.workspace.acceleration is None else len(CASES)
     solves = study.n_rows + samples / cases
@@ -114,10 +119,44 @@ def estimate_cost(study: Study, out_dir=None, workers: int | None = None,
     free = float(shutil.disk_usage(probe if probe.exists() else ".").free)
     mapped = study.workspace.size * len(study.models) + samples / max(1, study.n_designs)
     fixed = PROCESS_START + CLUSTER_START + REPORT_FIXED + REPORT_PER_ROW * mapped
+    n_chunks = -(-study.n_rows // study.chunk_size)
+    stored = (nbytes * study.n_rows if study.store == "poses" else
+              SUMMARY_BYTES * n_chunks * (1 + len(study.models) * study.n_designs
+                                          * study.chunk_size / max(1, study.n_rows)))
     return Estimate(seconds=seconds, sizing_seconds=sizing, fixed_seconds=fixed,
-                    bytes=nbytes * (rows if study.store == "poses" else samples)
+                    bytes=stored + traj_bytes
                     + DESIGN_ROW_BYTES * study.n_designs * len(study.models),
                     free_bytes=free, workers=workers, per_pose=per_pose)
+
+
+def _sample_bytes(study: Study, robot) -> float:
+    """Bytes on disk per trajectory sample (one design, one model), from a real write.
+
+    The first trajectory of the first design, every model, solved and written as the run
+    writes it: its part file, the joined DIR/trajectories.parquet (the same rows again) and
+    DIR/trajectories.mcap (JSON messages), plus, with sizing, DIR/sizing_trajectories.parquet
+    (:data:`SIZING_SERIES_FRACTION` of the parquet row).
+    """
+    import tempfile
+
+    from ..storage.parquet import atomic_write_table
+    from ..storage.trajectories import trajectory_table, write_mcap
+    from .paths import solve_path
+
+    traj = study.trajectories[0]
+    results = {}
+    for model in study.models:
+        t, motion, results[model] = solve_path(robot, traj, model=model,
+                                               objective=study.objective, method=study.method)
+    table = trajectory_table(traj.name, 0, study.design_values(0), study.grid_units, t,
+                             results, motion, traj.dynamics)
+    with tempfile.TemporaryDirectory() as tmp:
+        part, mcap = Path(tmp) / "part.parquet", Path(tmp) / "t.mcap"
+        atomic_write_table(table, part)
+        write_mcap(table, mcap, robot.n_cables, {})
+        row = part.stat().st_size / table.num_rows
+        per = 2 * row + mcap.stat().st_size / table.num_rows
+    return per + (SIZING_SERIES_FRACTION * row if study.sizing is not None else 0.0)
 
 
 def _human_seconds(s: float) -> str:
