@@ -195,3 +195,20 @@ def test_report_says_why_a_design_misses_its_workspace(tmp_path):
     sizing = page.split("<h2>Sizing</h2>")[1]
     assert "min_lowest_z [m]" in sizing and "min_clearance [m]" in sizing
     assert "max_tension " in sizing.split("<h3>Rope</h3>")[1]        # the limits column
+
+
+def test_cable_mass_lists_a_long_run_of_designs_by_number_and_counts_the_rest():
+    """30 designs whose cables (1 kg/m x 4 x 100 m = 400 kg) outweigh their platforms: the
+    warning names the first 12 in numeric order (2 before 10, not as text) and counts the
+    other 18, so a sampled study's ~800 ids do not fill the page."""
+    import pandas as pd
+
+    from explorer.reporting.caveats import LISTED, cable_mass
+
+    ids = [2, 10, 1, 100, *range(20, 46)]
+    designs = pd.DataFrame({"design_id": ids, "model": "catenary", "platform.mass": 50.0,
+                            **{f"longest_{i}": 100.0 for i in range(1, 5)}})
+    study = {"robot": {"density": 1.0, "mass": 50.0}}
+    text = cable_mass(study, None, 4, None, designs)
+    first = sorted(ids)[:LISTED]
+    assert f"designs {', '.join(map(str, first))} and 18 more (30 in all)" in text

@@ -67,7 +67,7 @@ def cable_mass(study, longest, m, traj, designs=None) -> str:
     sized = _sized_mass(designs, m, float(robot["mass"])) if resolved else ""
     warn = ""
     if heavy:
-        names = ", ".join(str(r[0]) for r in heavy)
+        names = _listed(sorted(r[0] for r in heavy))
         also = ("" if resolved or not study.get("sizing") else
                 ", and so is what they add to the sizing's motor figures, which come from "
                 "the same solve")
@@ -140,16 +140,28 @@ def _sized_mass(designs, m, robot_mass) -> str:
     if len(rows) > 1:
         text += (f", at least {100 * low[0]:.1f} % (design {low[1]}, {low[2]}: "
                  f"{low[3]:,.1f} kg, platform {low[4]:g} kg)")
-    heavy = sorted({f"{r[1]} ({r[2]})" for r in rows if r[0] > 1.0})
+    heavy = [f"{d} ({model})" for d, model in sorted({(r[1], r[2]) for r in rows if r[0] > 1.0})]
     if heavy:
         text += (f". <b>With that rope the cables still outweigh the platform</b> in design"
-                 f"{'s' * (len(heavy) > 1)} {', '.join(heavy)}: what the trajectories add to "
+                 f"{'s' * (len(heavy) > 1)} {_listed(heavy)}: what the trajectories add to "
                  "the sizing's static figures (the motors' torque and power beyond holding) is "
                  "not reliable there.")
     else:
         text += (": with the rope it is built with, no sized design's cables outweigh its "
                  "platform.")
     return text
+
+
+#: at most this many design ids are listed in a sentence; the rest are counted
+LISTED = 12
+
+
+def _listed(items) -> str:
+    """Join the first :data:`LISTED` items, counting the rest ("…, and 790 more")."""
+    items = [str(i) for i in items]
+    if len(items) <= LISTED:
+        return ", ".join(items)
+    return f"{', '.join(items[:LISTED])} and {len(items) - LISTED:,} more ({len(items):,} in all)"
 
 
 #: the sizing columns a motor's rating limits
