@@ -18,6 +18,7 @@ design_space:
 decision:
   require:                         # a design is built with the rope the sizing chooses:
     sizing_meets_workspace: true   # every workspace pose and sample ok with that rope
+                                   # (a design with no rope never meets the requirements)
   minimise: [sizing_power, sizing_worst_tension]   # in priority order, with the rope chosen
 workspace:                         # m
   x: {min: 10, max: 90, num: 17}

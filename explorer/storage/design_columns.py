@@ -42,7 +42,9 @@ DESIGN_COLUMNS = {
 MOTOR_TORQUE = "the torque the motor supplies: τ/η motoring or holding, τη generating (§8)"
 # column -> (unit, description)
 SIZING_COLUMNS = {
-    "meets_workspace": ("", "every required pose and sample is ok"),
+    "meets_workspace": ("", "every required pose and sample is ok with the rope chosen; "
+                        "with none chosen (cable empty), with the design's own rope and "
+                        "bounds, as solved"),
     "infeasible_count": ("", "required poses and samples that are not ok"),
     "cable": ("", "the rope chosen (select_cable) or named"),
     "cable_density": ("kg/m", "its linear density"),
