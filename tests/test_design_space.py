@@ -216,7 +216,10 @@ def test_sampled_study_end_to_end(tmp_path):
         assert not group.loc[~group.meets_requirements, "pareto"].any()
     sens = pd.read_csv(tmp_path / "out" / "sensitivity.csv")
     assert list(sens.columns[:3]) == ["outcome", "parameter", "model"]
-    assert len(sens) == 2 * 2 * 3               # models x (worst_tension, feasible_fraction) x 3
+    # models x (worst_tension, feasible_fraction) x (3 parameters and the dummy)
+    assert len(sens) == 2 * 2 * 4
+    dummy = sens[sens.parameter == "dummy (no effect)"]
+    assert len(dummy) == 4 and dummy["note"].str.contains("the estimators' floor").all()
     best = designs[(designs.model == "catenary") & (designs["rank"] == 1)]
     page = (tmp_path / "out" / "index.html").read_text()
     assert page.index("<h2>Recommendation</h2>") < page.index("<h2>Summary</h2>")
@@ -275,6 +278,25 @@ def test_a_design_without_a_rope_is_never_recommended():
     assert out["meets_requirements"].tolist() == [True, False]
     assert out["rank"].tolist() == [1, pd.NA]
     assert rejection(frame, Decision())["column"].tolist() == ["", "sizing_cable"]
+
+
+def test_the_dummy_parameter_shows_the_estimators_floor():
+    """y = 10 a + b + 0.1 c^2 (S1 0.990, 0.0099, 0.0001): the dummy, a random column
+    analysed apart, gets S1 within its interval of 0 and a delta above 0 (delta's floor:
+    0.03-0.06 over 8 draws at 1,024 designs here) but far below a's; b's 1 % effect is not
+    above that floor (its delta 0.044), which is what the dummy is there to show; the real
+    parameters' indices are those of estimate_indices alone."""
+    from explorer.runner.sensitivity import dummy_indices
+
+    space = DesignSpace.draw("sobol", 1024, 3, [("a", 0, 1), ("b", 0, 1), ("c", 0, 1)])
+    y = _synthetic(space.values)
+    alone = estimate_indices(space, space.values, y, 3)
+    ghost = dummy_indices(space, space.values, y, 3)
+    again = estimate_indices(space, space.values, y, 3)
+    for key in ("S1", "delta"):
+        np.testing.assert_array_equal(alone[key], again[key])
+    assert abs(ghost["S1"]) <= ghost["S1_conf"] + 0.02
+    assert 0.01 < ghost["delta"] < 0.2 * alone["delta"][0]
 
 
 @pytest.mark.slow

@@ -354,7 +354,7 @@ def _limit_categories(limit, ok):
 
 def _indices_section(out_dir, study, figure) -> str:
     """Show a sampled design space's sensitivity indices (DIR/sensitivity.csv) for one model."""
-    from ..runner.sensitivity import OUTCOMES
+    from ..runner.sensitivity import DUMMY, OUTCOMES
 
     path = out_dir / layout.SENSITIVITY_CSV
     if not path.exists():
@@ -367,6 +367,9 @@ def _indices_section(out_dir, study, figure) -> str:
     panels, notes = [], []
     for outcome, group in rows.groupby("outcome", sort=False):
         for parameter, note in zip(group["parameter"], group["note"]):
+            if parameter == DUMMY:
+                # its standard note is said once, below the figure
+                note = "; ".join(n for n in note.split("; ") if not n.startswith("a random "))
             if note:
                 notes.append(f"<li><code>{html.escape(outcome)}</code>, "
                              f"<code>{html.escape(parameter)}</code>: {html.escape(note)}</li>")
@@ -387,7 +390,13 @@ def _indices_section(out_dir, study, figure) -> str:
     text = (f"<p>Global sensitivity of the design outcomes to the {len(space['parameters'])} "
             f"parameters over the {space['designs']} sampled designs, {model} model: {how}. "
             "Error bars and <code>*_conf</code>: 95 % bootstrap half-widths; the indices of "
-            "every model are in <code>sensitivity.csv</code>.</p>")
+            "every model are in <code>sensitivity.csv</code>."
+            + (f" <code>{html.escape(DUMMY)}</code> is a parameter drawn at random, on which "
+               "no outcome depends: its indices are what the estimators give for no effect "
+               "at this sample size (delta's floor is well above 0), so a parameter whose "
+               "index is not clearly above it is not shown to matter; the intervals do not "
+               "include the estimators' own bias either." if second == "delta" else "")
+            + "</p>")
     if panels:
         text += figure(figures.sensitivity_indices(panels, f"Sensitivity indices ({model})"),
                        "sensitivity-indices.png")

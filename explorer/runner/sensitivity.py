@@ -10,6 +10,12 @@ parameter of ``DIR/sensitivity.csv``:
 - on Saltelli's sample, Sobol' indices from SALib's ``sobol`` analysis: ``S1``, ``S1_conf``,
   ``ST`` (total) and ``ST_conf``.
 
+On a sample other than Saltelli's, each outcome also gets a row for :data:`DUMMY`, a
+parameter drawn at random (seeded) on which no outcome depends, analysed apart: its indices
+are what the estimators give for no effect at this sample size (delta's floor is well above
+0: 0.03-0.09 at 1,024 designs, from one random draw to another), so that a parameter whose
+index is not clearly above it is not shown to matter.
+
 ``*_conf`` are half-widths of 95 % bootstrap intervals. An outcome is skipped, with its
 reason in ``note`` and blank indices, when some design has no value of it (a design with no
 ok pose has no worst tension; one that was not sized has no motor torque) or when it does
@@ -29,7 +35,8 @@ import pandas as pd
 
 from ..storage.layout import temporary_path
 
-__all__ = ["OUTCOMES", "estimate_indices", "sensitivity_table", "write_sensitivity"]
+__all__ = ["DUMMY", "OUTCOMES", "dummy_indices", "estimate_indices", "sensitivity_table",
+           "write_sensitivity"]
 
 #: outcome column of designs.parquet -> what it is (unit)
 OUTCOMES = {
@@ -40,6 +47,8 @@ OUTCOMES = {
 }
 CONFIDENCE = 0.95
 RESAMPLES = 100
+#: the name of the random parameter whose indices show the estimators' floor
+DUMMY = "dummy (no effect)"
 
 
 def _quiet(analyse, *args, **kwargs):
@@ -110,6 +119,23 @@ def estimate_indices(space, x, y, seed) -> dict:
     return out
 
 
+def dummy_indices(space, x, y, seed) -> dict:
+    """Return the indices of a parameter on which ``y`` does not depend (one value each).
+
+    A uniform column on [0, 1], drawn with ``seed``, beside the designs ``x``; analysed in a
+    call of its own, so that the real parameters' indices are those of
+    :func:`estimate_indices` alone. Not for Saltelli's sample (its analysis needs the dummy
+    inside the sample's design).
+    """
+    from types import SimpleNamespace
+
+    u = np.random.default_rng(seed).random(len(y))
+    problem = {"num_vars": 1, "names": [DUMMY], "bounds": [[0.0, 1.0]]}
+    ghost = SimpleNamespace(problem=problem, keys=[DUMMY], sampling=space.sampling)
+    values = estimate_indices(ghost, u[:, None], y, seed)
+    return {k: (v[0] if k != "failed" else v[0]) for k, v in values.items()}
+
+
 def _mode(y):
     """Return the most frequent value of ``y`` and how many designs have it."""
     values, counts = np.unique(y, return_counts=True)
@@ -131,11 +157,15 @@ def sensitivity_table(study, designs: pd.DataFrame) -> pd.DataFrame:
             if outcome not in frame:
                 continue
             y = frame[outcome].to_numpy(dtype=float)
+            if outcome.startswith("sizing_") and "sizing_cable" in frame:
+                # a design no catalogue rope holds is sized with its own rope, as solved:
+                # not a design that would be built
+                y = np.where(frame["sizing_cable"].notna().to_numpy(), y, np.nan)
             missing = int(np.sum(~np.isfinite(y)))
             note, values = "", None
             if missing:
-                why = ("a design no rope holds, or that misses its workspace with every "
-                       "rope, is not sized" if outcome.startswith("sizing_")
+                why = ("a design that no catalogue rope holds has no sized figures"
+                       if outcome.startswith("sizing_")
                        else "a design with no ok pose has none")
                 note = f"skipped: {missing} of {len(y)} designs have no {outcome} ({why})"
             elif np.ptp(y) <= 1e-12 * max(1.0, float(np.max(np.abs(y)))):
@@ -152,6 +182,17 @@ def sensitivity_table(study, designs: pd.DataFrame) -> pd.DataFrame:
                     row[c] = float(values[c][j]) if values is not None else np.nan
                 own = (values or {}).get("failed", [""] * len(space.keys))[j]
                 row["note"] = "; ".join(n for n in (note, own) if n)
+                rows.append(row)
+            if space.sampling != "saltelli":
+                ghost = (dummy_indices(space, x, y, space.seed) if values is not None
+                         else None)
+                row = {"outcome": outcome, "parameter": DUMMY, "model": model}
+                for c in index_columns:
+                    row[c] = float(ghost[c]) if ghost is not None else np.nan
+                row["note"] = "; ".join(n for n in (
+                    note, (ghost or {}).get("failed", ""),
+                    "a random parameter no outcome depends on: the estimators' floor at "
+                    "this sample size") if n)
                 rows.append(row)
     return pd.DataFrame(rows, columns=["outcome", "parameter", "model", *index_columns,
                                        "note"])
