@@ -876,3 +876,22 @@ def test_without_selection_the_cable_mass_warning_covers_the_sizing(tmp_path):
     assert "The cables outweigh the platform" in summary
     assert "so is what they add to the sizing's motor figures" in summary
     assert "With the rope the sizing chose" not in summary
+
+
+@pytest.mark.slow
+def test_the_workspace_maps_show_the_recommended_design(paper_like_run):
+    """The maps are of the design the report recommends (rank 1 of the catenary model, from
+    designs.parquet), which the reader will build, and name the largest worst case's design
+    when that is another (a review found the maps of a design that was not recommended)."""
+    designs = pd.read_parquet(paper_like_run / "designs.parquet")
+    cat = designs[designs["model"] == "catenary"]
+    best = int(cat.loc[cat["rank"] == 1, "design_id"].iloc[0])
+    worst = int(cat.sort_values("worst_tension", ascending=False)["design_id"].iloc[0])
+    page = (paper_like_run / "index.html").read_text()
+    if best != worst:
+        said = (f"Design point {best} (the recommended design; the largest worst-case tension "
+                f"is design {worst}'s; catenary model)")
+    else:
+        said = (f"Design point {best} (the recommended design, which also has the largest "
+                "worst-case tension; catenary model)")
+    assert said in page

@@ -71,6 +71,15 @@ def _read_json(path):
         raise InputError(f"{path}: missing; is this a study output folder?") from None
 
 
+def _recommended(designs, model):
+    """Return the recommended design (rank 1 of ``model``), or None when there is none."""
+    if designs is None or "rank" not in designs:
+        return None
+    best = designs[(designs["model"].astype(str) == model)
+                   & (designs["rank"].to_numpy(dtype=float) == 1)]
+    return int(best["design_id"].iloc[0]) if len(best) else None
+
+
 def _base_design(study, designs=None):
     """Find the design whose grid values are the robot file's own (else design 0).
 
@@ -602,6 +611,12 @@ def build_report(out_dir) -> Path:
     governing = int(cat_worst.sort_values("worst", ascending=False)["design_id"].iloc[0]) \
         if len(cat_worst) and cat_worst["worst"].notna().any() else base
     model = recommendation.report_model(study)
+    recommended = _recommended(designs, model)
+    why_mapped = ("the largest worst-case tension" if recommended is None else
+                  "the recommended design; the largest worst-case tension is design "
+                  f"{governing}'s" if recommended != governing else
+                  "the recommended design, which also has the largest worst-case tension")
+    governing = governing if recommended is None else recommended
     cols = ["x", "y", "z", "status", "limit", "limit_cable"] \
         + [f"tension_exit_{i}" for i in range(1, m + 1)] \
         + [f"tension_platform_{i}" for i in range(1, m + 1)] \
@@ -615,8 +630,8 @@ def build_report(out_dir) -> Path:
     ok = status == "ok"
     upper = _upper_tension(f, m, ok)
     lowest = _lowest_point(f, m, ok)
-    parts = [f"<p>Governing design point {governing} (the largest worst-case tension, "
-             f"{model} model), on three z slices.</p>"]
+    parts = [f"<p>Design point {governing} ({why_mapped}; {model} model), on three z "
+             "slices.</p>"]
     parts.append(figure(figures.workspace_maps(
         x, y, z, codes, slices, "status", f"Feasibility, design {governing} ({model})",
         categorical=[(k, n, STATUS_COLOURS[n]) for k, n in enumerate(STATUS_NAMES)]),
