@@ -281,7 +281,7 @@ def test_a_design_without_a_rope_is_never_recommended():
 
 
 def test_the_dummy_parameter_shows_the_estimators_floor():
-    """y = 10 a + b + 0.1 c^2 (S1 0.990, 0.0099, 0.0001): the dummy, a random column
+    """Y = 10 a + b + 0.1 c^2 (S1 0.990, 0.0099, 0.0001): the dummy, a random column
     analysed apart, gets S1 within its interval of 0 and a delta above 0 (delta's floor:
     0.03-0.06 over 8 draws at 1,024 designs here) but far below a's; b's 1 % effect is not
     above that floor (its delta 0.044), which is what the dummy is there to show; the real
