@@ -160,25 +160,20 @@ def _worst(results):
     the sizing and the designs name the same cable and pose.
     """
     bad = sum(int(np.sum(r.status != 0)) for r in results)
-    peaks = []                                  # (T, cable index, pose) per result
-    longest = 0.0
-    for r in results:
-        ok = r.status == 0
-        if not np.any(ok):
-            continue
-        upper = np.maximum(r.tension_platform, r.tension_exit)[ok]
-        top = float(np.max(upper))
-        poses = r.poses[ok]
+    uppers = [(np.maximum(r.tension_platform, r.tension_exit)[r.status == 0],
+               r.poses[r.status == 0]) for r in results if np.any(r.status == 0)]
+    longest = max((float(np.nanmax(r.length[r.status == 0])) for r in results
+                   if np.any(r.status == 0)), default=0.0)
+    if not uppers:
+        return bad, -np.inf, 0, np.full(3, np.nan), longest
+    top = max(float(np.max(u)) for u, _ in uppers)
+    tied = []                                   # (cable index, pose) within TIE of top
+    for upper, poses in uppers:
         for i in np.flatnonzero(np.max(upper, axis=0) >= top * (1.0 - TIE)):
             at = np.flatnonzero(upper[:, i] >= top * (1.0 - TIE))
             k = at[np.lexsort(poses[at, :3].T[::-1])[0]]
-            peaks.append((float(upper[k, i]), int(i), poses[k]))
-        longest = max(longest, float(np.nanmax(r.length[ok])))
-    if not peaks:
-        return bad, -np.inf, 0, np.full(3, np.nan), longest
-    top = max(p[0] for p in peaks)
-    tied = [p for p in peaks if p[0] >= top * (1.0 - TIE)]
-    value, cable, pose = min(tied, key=lambda p: (p[1], tuple(p[2][:3])))
+            tied.append((int(i), poses[k]))
+    cable, pose = min(tied, key=lambda p: (p[0], tuple(p[1][:3])))
     return bad, top, cable + 1, pose, longest
 
 
