@@ -117,19 +117,13 @@ def _sized_mass(designs, m, robot_mass) -> str:
     need = {"sizing_cable", "sizing_cable_density", "sizing_drum_capacity"}
     if designs is None or not need <= set(designs.columns):
         return ""
-    designs = designs.copy()
-    if "platform.mass" not in designs:
-        designs["platform.mass"] = robot_mass
     rows = []
-    for _, r in designs.iterrows():
-        rho, length = float(r["sizing_cable_density"]), float(r["sizing_drum_capacity"])
-        if r["sizing_cable"] is None or not (np.isfinite(rho) and np.isfinite(length)):
-            continue
-        if isinstance(r["sizing_cable"], float):        # NaN: no rope chosen
-            continue
-        mass = rho * m * length
-        rows.append((mass / float(r["platform.mass"]), int(r["design_id"]), str(r["model"]),
-                     mass, float(r["platform.mass"]), str(r["sizing_cable"])))
+    for _, r in designs[designs["sizing_cable"].notna()].iterrows():     # a rope chosen
+        mass = float(r["sizing_cable_density"]) * m * float(r["sizing_drum_capacity"])
+        platform = float(r["platform.mass"]) if "platform.mass" in r else robot_mass
+        if np.isfinite(mass):
+            rows.append((mass / platform, int(r["design_id"]), str(r["model"]), mass,
+                         platform, str(r["sizing_cable"])))
     if not rows:
         return ""
     top, low = max(rows), min(rows)

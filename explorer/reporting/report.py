@@ -87,13 +87,8 @@ def _base_design(study, designs=None):
     report's model) is shown instead, else design 0.
     """
     if study.get("design_space"):
-        if designs is not None and "rank" in designs:
-            model = recommendation.report_model(study)
-            best = designs[(designs["model"].astype(str) == model)
-                           & (designs["rank"].to_numpy(dtype=float) == 1)]
-            if len(best):
-                return int(best["design_id"].iloc[0])
-        return 0
+        best = _recommended(designs, recommendation.report_model(study))
+        return 0 if best is None else best
     robot = study["robot"]
     base = {"cable.density": robot["density"], "cable.min_tension": robot["min_tension"],
             "cable.max_tension": robot["max_tension"], "platform.mass": robot["mass"],

@@ -133,7 +133,7 @@ def dummy_indices(space, x, y, seed) -> dict:
     problem = {"num_vars": 1, "names": [DUMMY], "bounds": [[0.0, 1.0]]}
     ghost = SimpleNamespace(problem=problem, keys=[DUMMY], sampling=space.sampling)
     values = estimate_indices(ghost, u[:, None], y, seed)
-    return {k: (v[0] if k != "failed" else v[0]) for k, v in values.items()}
+    return {k: v[0] for k, v in values.items()}
 
 
 def _mode(y):

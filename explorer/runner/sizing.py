@@ -160,10 +160,9 @@ def _worst(results):
     the sizing and the designs name the same cable and pose.
     """
     bad = sum(int(np.sum(r.status != 0)) for r in results)
-    uppers = [(np.maximum(r.tension_platform, r.tension_exit)[r.status == 0],
-               r.poses[r.status == 0]) for r in results if np.any(r.status == 0)]
-    longest = max((float(np.nanmax(r.length[r.status == 0])) for r in results
-                   if np.any(r.status == 0)), default=0.0)
+    oks = [(r, r.status == 0) for r in results if np.any(r.status == 0)]
+    uppers = [(np.maximum(r.tension_platform, r.tension_exit)[ok], r.poses[ok]) for r, ok in oks]
+    longest = max((float(np.nanmax(r.length[ok])) for r, ok in oks), default=0.0)
     if not uppers:
         return bad, -np.inf, 0, np.full(3, np.nan), longest
     top = max(float(np.max(u)) for u, _ in uppers)

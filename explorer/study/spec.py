@@ -757,16 +757,17 @@ def load_study(path) -> Study:
     sizing = None
     if data.get("sizing") is not None:
         sizing = _sizing(src, path, data["sizing"], files)
-        if sizing.select_cable and "cable.density" in design_keys:
-            varied = "design_space.parameters" if design_space is not None else "a grid"
-            _fail(src, "sizing.select_cable chooses the cable's density: it cannot be combined "
-                       f"with {varied} over cable.density")
-        if sizing.select_cable and "cable.stiffness" in design_keys and \
-                any(c.stiffness is not None for c in sizing.catalogue):
-            varied = "design_space.parameters" if design_space is not None else "a grid"
-            _fail(src, "sizing.select_cable takes each rope's stiffness from the catalogue "
-                       f"{sizing.catalogue_path}: it cannot be combined with {varied} over "
-                       "cable.stiffness")
+        # what selection takes from the catalogue, no grid may vary as well
+        chosen = {"cable.density": "chooses the cable's density",
+                  "cable.stiffness": "takes each rope's stiffness from the catalogue "
+                                     f"{sizing.catalogue_path}"}
+        if not any(c.stiffness is not None for c in sizing.catalogue):
+            del chosen["cable.stiffness"]
+        varied = "design_space.parameters" if design_space is not None else "a grid"
+        for grid_key, what in chosen.items():
+            if sizing.select_cable and grid_key in design_keys:
+                _fail(src, f"sizing.select_cable {what}: it cannot be combined with {varied} "
+                           f"over {grid_key}")
     reference = None
     if data.get("reference") is not None:
         reference = _reference(src, data["reference"], trajectories, models)
