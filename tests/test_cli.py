@@ -51,6 +51,35 @@ def test_solve_writes_the_contract(tmp_path):
     assert table["tension_platform_1"].iloc[0] == pytest.approx(934.02326528, rel=1e-9)
 
 
+def test_file_holds_the_solver_arrays_and_compresses_what_compresses(tmp_path):
+    """Every column of the written file equals the solver's array bit for bit (the columns are
+    cut from one transposed copy, explorer.storage.parquet.by_column); the continuous solver
+    columns are stored uncompressed, the others with snappy (write_parquet's rule)."""
+    from explorer.solvers import solve_tensions
+    from explorer.solvers.result import PER_CABLE
+    from explorer.study import load_robot
+
+    out = tmp_path / "path.parquet"
+    assert main(["solve", str(CAMERA_ROBOT), "--poses", str(PAPER_PATH), "--out", str(out)]) == 0
+    table = pd.read_parquet(out)
+    poses = pd.read_csv(PAPER_PATH)[["x", "y", "z"]].to_numpy()
+    result = solve_tensions(load_robot(CAMERA_ROBOT), poses)
+    for k, axis in enumerate("xyz"):
+        np.testing.assert_array_equal(table[axis], result.poses[:, k])
+    for stem, (attr, _, _) in PER_CABLE.items():
+        for i in range(4):
+            np.testing.assert_array_equal(table[f"{stem}_{i + 1}"], getattr(result, attr)[:, i])
+    group = pq.ParquetFile(out).metadata.row_group(0)
+    codecs = {group.column(j).path_in_schema: group.column(j).compression
+              for j in range(group.num_columns)}
+    plain = {name for name in codecs
+             if name.rsplit("_", 1)[0] in ("horizontal", "vertical", "tension_platform",
+                                           "tension_exit", "length", "stretched_length")}
+    assert len(plain) == 24
+    assert {codecs[name] for name in plain} == {"UNCOMPRESSED"}
+    assert {codecs[name] for name in set(codecs) - plain} == {"SNAPPY"}
+
+
 def test_json_robot_file_loads_the_same(tmp_path):
     """JSON is YAML too: the same robot written as JSON gives the same answers."""
     a, b = tmp_path / "a.parquet", tmp_path / "b.parquet"

@@ -77,7 +77,7 @@ def estimate_cost(study: Study, out_dir=None, workers: int | None = None,
     design's workspace and trajectories once per candidate rope at most (``select_cable``)
     or once: its time is given apart, as an upper bound.
     """
-    import pyarrow.parquet as pq
+    from ..storage.parquet import write_parquet
 
     workers = workers or os.cpu_count() or 1
     robot = study.design_robot(0)
@@ -96,7 +96,7 @@ def estimate_cost(study: Study, out_dir=None, workers: int | None = None,
         table = study_chunk_table(result, 0, study.design_values(0), study.grid_units, case,
                                   precision=study.precision)
         buffer = io.BytesIO()
-        pq.write_table(table, buffer, compression="snappy")
+        write_parquet(table, buffer)
         nbytes += buffer.tell() / len(poses) / len(study.models)
     samples = sum(t.samples for t in study.trajectories) * study.n_designs * len(study.models)
     traj_bytes = samples * _sample_bytes(study, robot) if samples else 0.0

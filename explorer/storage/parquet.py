@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -31,8 +32,8 @@ from ..solvers.result import PER_CABLE
 from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
 from .layout import FORMAT_VERSION, VERSION_KEY, temporary_path
 
-__all__ = ["FORMAT_VERSION", "PER_CABLE", "atomic_write_table", "column_field", "read_table",
-           "result_table"]
+__all__ = ["FORMAT_VERSION", "PER_CABLE", "atomic_write_table", "by_column", "column_field",
+           "read_table", "result_table", "write_parquet"]
 
 def column_field(name, array, unit, description):
     """Return a column's field: unit and description in its metadata, declared without nulls.
@@ -45,6 +46,16 @@ def column_field(name, array, unit, description):
     return pa.field(name, array.type, nullable=False, metadata=meta), array
 
 
+def by_column(array: np.ndarray) -> np.ndarray:
+    """Return the columns of a 2-D array as the contiguous rows of one array (a view if so).
+
+    One transposing copy of an (N, m) row-major array takes an eighth of the time of m
+    strided column copies (0.16 against 1.26 ms for 10^5 x 4 doubles): a third of the time
+    of building a camera robot's chunk table.
+    """
+    return np.ascontiguousarray(array.T)
+
+
 def result_table(result, provenance: dict | None = None) -> pa.Table:
     """Arrow table of a :class:`~explorer.solvers.TensionResult` (see the module notes)."""
     fields, arrays = [], []
@@ -54,12 +65,12 @@ def result_table(result, provenance: dict | None = None) -> pa.Table:
         fields.append(f)
         arrays.append(a)
 
+    poses = by_column(result.poses)
     for k, axis in enumerate("xyz"):
-        add(axis, pa.array(np.ascontiguousarray(result.poses[:, k])), "m",
-            f"platform position, {axis}")
-    if result.poses.shape[1] == 6:
+        add(axis, pa.array(poses[k]), "m", f"platform position, {axis}")
+    if len(poses) == 6:
         for k, angle in enumerate(ANGLES):
-            add(angle, pa.array(np.ascontiguousarray(result.poses[:, 3 + k])), "rad",
+            add(angle, pa.array(poses[3 + k]), "rad",
                 f"platform orientation, {angle} ({ROTATION})")
     status = pa.DictionaryArray.from_arrays(pa.array(result.status.astype(np.int8)),
                                             pa.array(STATUS_NAMES))
@@ -77,10 +88,9 @@ def result_table(result, provenance: dict | None = None) -> pa.Table:
         "curves (NaN unless environment.cable_gap is set)")
     m = result.horizontal.shape[1]
     for stem, (attr, unit, description) in PER_CABLE.items():
-        values = getattr(result, attr)
+        values = by_column(getattr(result, attr))
         for i in range(m):
-            add(f"{stem}_{i + 1}", pa.array(np.ascontiguousarray(values[:, i])), unit,
-                f"cable {i + 1}: {description}")
+            add(f"{stem}_{i + 1}", pa.array(values[i]), unit, f"cable {i + 1}: {description}")
     meta = {VERSION_KEY: FORMAT_VERSION.encode()}
     meta[b"explorer.model"] = result.model.encode()
     meta[b"explorer.objective"] = result.objective.encode()
@@ -90,22 +100,41 @@ def result_table(result, provenance: dict | None = None) -> pa.Table:
     return pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=meta))
 
 
+#: columns of continuous solver output: under snappy they shrink by less than 0.1 % (800.2
+#: against 800.1 kB for 10^5 doubles), so they are stored uncompressed, which spares the
+#: compressor's pass over 90 % of a chunk's bytes
+_INCOMPRESSIBLE = re.compile(r"(horizontal|vertical|tension_platform|tension_exit|length"
+                             r"|stretched_length)_\d+")
+
+
+def write_parquet(table: pa.Table, where) -> None:
+    """Write ``table`` to ``where`` (a path or a writable buffer) as every explorer file is.
+
+    Dictionary encoding is kept for the status-like columns only: for float columns it costs
+    time and gains nothing. Snappy, not zstd: solver output compresses by about 10 % either
+    way, and zstd triples the write time; the continuous solver columns go uncompressed
+    (:data:`_INCOMPRESSIBLE`). No column statistics: nothing reads them.
+    """
+    dictionary_columns = [f.name for f in table.schema
+                          if pa.types.is_dictionary(f.type) or pa.types.is_string(f.type)]
+    compression = {name: "none" if _INCOMPRESSIBLE.fullmatch(name) else "snappy"
+                   for name in table.column_names}
+    pq.write_table(table, where, compression=compression, use_dictionary=dictionary_columns,
+                   write_statistics=False)
+
+
 def atomic_write_table(table: pa.Table, path) -> None:
     """Write ``table`` to ``path`` via a dot-prefixed temporary file and ``os.replace``.
 
     A reader never sees a half-written file under the final name; dataset readers skip the
-    dot-prefixed temporary. Dictionary encoding is kept for the status column only: for float
-    columns it costs time and gains nothing. Snappy, not zstd: solver output compresses by
-    about 10 % either way, and zstd triples the write time.
+    dot-prefixed temporary. The temporary is synced to disk before it is renamed, so that
+    after a power loss a file under its final name is whole. Options: :func:`write_parquet`.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = temporary_path(path)
-    dictionary_columns = [f.name for f in table.schema
-                          if pa.types.is_dictionary(f.type) or pa.types.is_string(f.type)]
     try:
-        pq.write_table(table, tmp, compression="snappy", use_dictionary=dictionary_columns,
-                       write_statistics=False)
+        write_parquet(table, tmp)
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)

@@ -20,6 +20,7 @@ import pyarrow as pa
 from ..physics.robot import ANGLES, ROTATION
 from ..solvers.status import LIMIT_NAMES, STATUS_NAMES
 from .layout import temporary_path
+from .parquet import by_column
 
 __all__ = ["PER_CABLE", "cable_rates", "speed_resolution", "trajectory_table", "write_mcap"]
 
@@ -169,10 +170,9 @@ def trajectory_table(name, design_id, values, units, t, results, motion,
                "acceleration": lambda b: b[4], "epsilon": lambda b: b[5],
                "omega": lambda b: b[6], "clearance": lambda b: b[2].clearance}
     for stem, (unit, description) in PER_CABLE.items():
-        stacked = np.concatenate([sources[stem](b) for b in blocks])
+        stacked = by_column(np.concatenate([sources[stem](b) for b in blocks]))
         for i in range(m):
-            add(f"{stem}_{i + 1}", np.ascontiguousarray(stacked[:, i]), unit,
-                f"cable {i + 1}: {description}")
+            add(f"{stem}_{i + 1}", stacked[i], unit, f"cable {i + 1}: {description}")
     fields = [pa.field(k, a.type, metadata=meta[k]) for k, a in columns.items()]
     return pa.Table.from_arrays(list(columns.values()), schema=pa.schema(fields))
 
