@@ -1,5 +1,6 @@
 """Shared fixtures: the paper's camera robot and small random robots."""
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -7,10 +8,14 @@ import pytest
 
 from explorer import _numba_cache, load_robot
 from explorer.physics import Robot
+from explorer.solvers import precompile
 
 # The tests' own kernels (tests/point_mass_kernel.py, ...) compile explorer's kernels into
 # theirs: cache them with explorer's, in the folder of its source (explorer/_numba_cache.py).
 _numba_cache.configure()
+# No helper compiles at a test process's first compile (explorer.solvers.precompile): two
+# test processes already keep both cores busy; tests/test_precompile.py starts its own.
+os.environ[precompile.HELPER_ENV] = "0"
 
 ROOT = Path(__file__).resolve().parents[1]
 # The paper's robot as published, without the ground that configs/liu_qiu_2015_camera_robot.yaml

@@ -90,6 +90,86 @@ def test_an_armed_process_compiles_the_last_half_last_first(tmp_path, monkeypatc
     assert k.loop(1.0) == (2.0 + 2.0 - 2.0)
 
 
+_TINY = ("import numba\n"
+         "@numba.njit(cache=True)\ndef a(x):\n    return x + 1.0\n"
+         "@numba.njit(cache=True)\ndef b(x):\n    return x * 2.0\n"
+         "@numba.njit(cache=True)\ndef c(x):\n    return x - 3.0\n"
+         "@numba.njit(cache=True)\ndef loop(x):\n    return a(x) + b(x) + c(x)\n")
+
+
+def _tiny_family(tmp_path, monkeypatch, name):
+    """Cached small kernels in module ``name`` and hints for their family (a 2 s, b and c)."""
+    (tmp_path / f"{name}.py").write_text(_TINY)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(
+        [str(tmp_path)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
+    # the processes started here cache these functions where this one does (conftest.py
+    # points numba at explorer's folder; they import explorer, which leaves numba's own)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", numba.config.CACHE_DIR)
+    k = importlib.import_module(name)
+    key = precompile.family_key(k.loop, (1.0,))
+    hints = tmp_path / "hints.json"
+    hints.write_text(json.dumps({key: [[name, "a", ["float64"], 2.0],
+                                       [name, "b", ["float64"], 0.5],
+                                       [name, "c", ["float64"], 0.9]]}))
+    monkeypatch.setattr(precompile, "HINTS", hints)
+    return k
+
+
+def test_a_lone_process_has_a_helper_compile_the_last_half(tmp_path, monkeypatch):
+    """A lone process's first compile of a family with hints, in neither memory nor the disk
+    cache, starts one helper process, which compiles the last half of the recorded callees
+    (c and b: 1.4 of 3.4 s) into the disk cache, where this process then finds them; a
+    itself compiles. The helper is quiet and exits 0. On small functions written here."""
+    k = _tiny_family(tmp_path, monkeypatch, "tiny_helped")
+    monkeypatch.delenv(precompile.HELPER_ENV, raising=False)
+    monkeypatch.setattr(precompile, "_helper", True)
+    monkeypatch.setattr(precompile, "helpers", [])
+    signature = (numba.float64,)
+    assert not precompile._cached(k.loop, signature)
+    assert precompile.before_first_call(k.loop, (1.0,)) == 0
+    [helper] = precompile.helpers
+    assert helper.wait(timeout=120) == 0
+    assert k.loop(1.0) == 2.0 + 2.0 - 2.0
+    assert sum(k.b.stats.cache_hits.values()) == sum(k.c.stats.cache_hits.values()) == 1
+    assert sum(k.a.stats.cache_misses.values()) == 1
+    assert precompile._cached(k.loop, signature)          # loop saved itself once compiled
+
+
+def test_no_helper_for_a_worker_a_second_family_or_the_switch(tmp_path, monkeypatch):
+    """No helper is started by a cluster's worker (no_helper, which warm_up calls), after a
+    process's first compile, with EXPLORER_COMPILE_HELPER=0, or for a family in the disk
+    cache (a process compiled it before) or without hints."""
+    from types import SimpleNamespace
+
+    from explorer.runner import tasks
+
+    k = _tiny_family(tmp_path, monkeypatch, "tiny_unhelped")
+    monkeypatch.delenv(precompile.HELPER_ENV, raising=False)
+    monkeypatch.setattr(precompile, "helpers", [])
+    monkeypatch.setattr(precompile, "_helper", True)
+    monkeypatch.setattr(tasks, "solve_tensions", lambda *a, **kw: None)
+    monkeypatch.setattr(tasks, "write_chunk", lambda *a, **kw: None)
+    monkeypatch.setattr(tasks, "study_chunk_table", lambda *a, **kw: None)
+    tasks.warm_up(None, ["tcp://a"], SimpleNamespace(address="tcp://a"))   # a worker
+    precompile.before_first_call(k.loop, (1.0,))
+    monkeypatch.setattr(precompile, "_helper", True)
+    precompile.before_first_call(k.loop, (1.0,))          # the first family: ...
+    precompile.before_first_call(k.loop, (1.0,))          # ... then no more
+    assert len(precompile.helpers) == 1
+    precompile.helpers[0].wait(timeout=120)
+    monkeypatch.setattr(precompile, "_helper", True)
+    monkeypatch.setenv(precompile.HELPER_ENV, "0")
+    precompile.before_first_call(k.loop, (1.0,))
+    monkeypatch.delenv(precompile.HELPER_ENV)
+    subprocess.run([sys.executable, "-c", "import tiny_unhelped as k; k.loop(1.0)"],
+                   check=True)                                # loop in the disk cache
+    for args in ((1.0,), (1,)):                           # cached; no hints
+        monkeypatch.setattr(precompile, "_helper", True)
+        precompile.before_first_call(k.loop, args)
+    assert len(precompile.helpers) == 1
+
+
 @pytest.mark.slow
 def test_the_hints_of_the_paper_study_family_are_current():
     """A fresh compile of the paper robot's family (its ground included, min-variance: the

@@ -141,6 +141,7 @@ def warm_up(study: Study | None = None, workers=(), dask_worker=None) -> bool:
     pa.set_cpu_count(1)
     pa.set_io_thread_count(1)
     retain_freed_memory()
+    precompile.no_helper()               # the workers split their first compile themselves
     if dask_worker is not None and dask_worker.address in sorted(workers)[1:2]:
         precompile.arm()
     if study is None:

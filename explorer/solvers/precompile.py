@@ -20,21 +20,41 @@ without it. A worker arms this module (:func:`arm`) before its first solve; the 
 driver calls :func:`before_first_call` with the pose loop's arguments just before it calls
 the pose loop, which then compiles the second half of that family's callees (by their
 recorded compile time), last first.
+
+A process on its own (``explorer solve``, ``explorer check``, a notebook) has no second
+worker, so at its first compile of a family that is neither in memory nor in the disk cache
+it starts a helper process (:func:`start_helper`) that compiles that second half while it
+compiles the first: 10.6-11.3 s against 16.8-17.2 s for the camera robot without its
+ground, 17.3-17.6 s against 25.8-28.9 s over it, here.
+A cluster's workers start none (:func:`no_helper`; they split their compile between
+themselves), nor does a process that sets ``EXPLORER_COMPILE_HELPER=0`` (the test suite
+does, so that its processes do not compete with each other's helpers), or a one-core
+machine.
 """
 
 from __future__ import annotations
 
 import importlib
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
-__all__ = ["HINTS", "arm", "before_first_call", "describe_type", "family_key", "parse_type"]
+__all__ = ["HELPER_ENV", "HINTS", "arm", "before_first_call", "compile_tail", "describe_type",
+           "family_key", "no_helper", "parse_type", "start_helper"]
 
 #: the recorded callees per family: ``{family key: [[module, name, [argument types
 #: (describe_type)], seconds], ...]}`` in the order the family's compile reached them
 HINTS = Path(__file__).with_name("_precompile_hints.json")
 
+#: set to ``0``, a lone process starts no helper at its first compile
+HELPER_ENV = "EXPLORER_COMPILE_HELPER"
+
 _armed = False
+_helper = True
+#: the helpers this process started (kept, so that they are not reported as left running)
+helpers: list = []
 
 
 def arm() -> None:
@@ -43,34 +63,51 @@ def arm() -> None:
     _armed = True
 
 
+def no_helper() -> None:
+    """Start no helper at this process's first compile (a cluster's worker: see :func:`arm`)."""
+    global _helper
+    _helper = False
+
+
 def family_key(dispatcher, args) -> str:
     """Return a family's key: the numba types of the pose loop's arguments, as text."""
     return str(tuple(dispatcher.typeof_pyval(a) for a in args))
 
 
 def before_first_call(dispatcher, args) -> int:
-    """When armed, compile the second half of this family's recorded callees; disarm.
+    """Split this process's first compile of a family; returns the callees compiled here.
 
-    ``dispatcher`` is the pose loop, ``args`` what it is about to be called with. Nothing
-    happens when this process has the family already or it has no hints; with the family in
-    the disk cache, its callees load from there in milliseconds. Returns the number of
-    callees compiled (or loaded).
+    ``dispatcher`` is the pose loop, ``args`` what it is about to be called with. Armed
+    (:func:`arm`), it compiles the second half of the family's recorded callees, last first,
+    and disarms. Otherwise, the first time it is called in a lone process (module notes), it
+    starts a helper process that does so, when the family has hints and is neither in
+    memory nor in the disk cache. Nothing happens when this process has the family already;
+    with the family in the disk cache, its callees load from there in milliseconds.
     """
-    global _armed
-    if not _armed:
+    global _armed, _helper
+    if not (_armed or _helper):
         return 0
-    _armed = False
+    armed, helper = _armed, _helper
+    _armed = _helper = False                   # one first compile each
     signature = tuple(dispatcher.typeof_pyval(a) for a in args)
     if signature in dispatcher.overloads:
         return 0
     key = str(signature)                         # family_key's text
+    if armed:
+        return compile_tail(key)
+    if (helper and (os.cpu_count() or 1) > 1 and os.environ.get(HELPER_ENV) != "0"
+            and _tail(key, HINTS) and not _cached(dispatcher, signature)):
+        start_helper(key, HINTS)
+    return 0
+
+
+def _tail(key: str, hints_path: Path) -> list:
+    """Return the hints of the second half of ``key``'s recorded compile time, last first."""
     try:
-        hints = [h for h in json.loads(HINTS.read_text()).get(key, [])
+        hints = [h for h in json.loads(Path(hints_path).read_text()).get(key, [])
                  if isinstance(h, list) and len(h) == 4 and isinstance(h[3], (int, float))]
     except (OSError, ValueError, AttributeError):
-        return 0                                  # no hints file, or not one of ours
-    if not hints:
-        return 0
+        return []                                 # no hints file, or not one of ours
     total = sum(h[3] for h in hints)
     tail, seconds = [], 0.0
     for h in reversed(hints):                    # from the end, up to half the time
@@ -78,8 +115,17 @@ def before_first_call(dispatcher, args) -> int:
             break
         seconds += h[3]
         tail.append(h)
+    return tail
+
+
+def compile_tail(key: str, hints_path=None) -> int:
+    """Compile (or load) the second half of family ``key``'s recorded callees, last first.
+
+    ``hints_path`` defaults to :data:`HINTS`. Hints that no longer resolve or no longer type
+    are skipped. Returns the number of callees compiled or loaded.
+    """
     done = 0
-    for module, name, types, _ in tail:
+    for module, name, types, _ in _tail(key, HINTS if hints_path is None else hints_path):
         try:
             callee = getattr(importlib.import_module(module), str(name))
             callee_signature = tuple(parse_type(t) for t in types)
@@ -91,6 +137,36 @@ def before_first_call(dispatcher, args) -> int:
             continue
         done += 1
     return done
+
+
+def _cached(dispatcher, signature) -> bool:
+    """Return True when numba's disk cache holds ``dispatcher`` compiled for ``signature``.
+
+    Reads the cache's index only, as numba itself does before it loads an entry (numba's
+    ``Cache._index_key`` and ``IndexDataCacheFile._load_index``); where those are not there
+    (another numba), True: no helper is started.
+    """
+    try:
+        cache = dispatcher._cache
+        key = cache._index_key(signature, dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:
+        return True
+
+
+def start_helper(key: str, hints_path=None) -> subprocess.Popen:
+    """Start a process that runs :func:`compile_tail` for ``key`` and exits; return it.
+
+    It writes to the same disk cache (it imports explorer as this process did), prints
+    nothing, starts no helper of its own and takes SIGINT with this process's group.
+    """
+    code = ("import sys; from explorer.solvers.precompile import compile_tail; "
+            "compile_tail(sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else None)")
+    argv = [sys.executable, "-c", code, key] + ([] if hints_path is None else [str(hints_path)])
+    process = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL, env={**os.environ, HELPER_ENV: "0"})
+    helpers.append(process)
+    return process
 
 
 def describe_type(numba_type):

@@ -6,8 +6,9 @@ Run from the repository root, after a change to the solver kernels::
 
 Each case (a robot file of ``configs/``, with or without its environment, an objective) is
 solved on two poses in a fresh process with an empty numba cache (``NUMBA_CACHE_DIR`` a new
-folder), listening to numba's ``numba:compile`` events. The explorer functions that the pose
-loop (``explorer.solvers._kernel._solve_poses``) compiles directly are recorded in the order
+folder) and no compile helper (``EXPLORER_COMPILE_HELPER=0``), listening to numba's
+``numba:compile`` events. The explorer functions that the pose loop
+(``explorer.solvers._kernel._solve_poses``) compiles directly are recorded in the order
 it reaches them, with their argument types and compile time (seconds, inclusive, on this
 machine), under the family's key (:func:`explorer.solvers.precompile.family_key`). Callees
 whose argument types :func:`explorer.solvers.precompile.describe_type` cannot describe are
@@ -87,7 +88,8 @@ def _case(case) -> tuple[str, list]:
     with tempfile.TemporaryDirectory() as cache:
         done = subprocess.run([sys.executable, __file__, "--case", *case], check=True,
                               capture_output=True, text=True, cwd=ROOT,
-                              env={**os.environ, "NUMBA_CACHE_DIR": cache})
+                              env={**os.environ, "NUMBA_CACHE_DIR": cache,
+                                   "EXPLORER_COMPILE_HELPER": "0"})   # records alone
     return json.loads(done.stdout.splitlines()[-1])
 
 
