@@ -139,6 +139,10 @@ def _robot_with(tmp_path, change):
     (lambda d: d["exits"].__setitem__(2, [100, "ninety", 23]), "exits[2][1]"),
     (lambda d: d["cable"].pop("min_tension"), "cable.min_tension"),
     (lambda d: d.update(gravity=float("nan")), "gravity"),
+    # a designer's review: an exit 5 m under the floor passed, and every pose then failed
+    (lambda d: (d["exits"].__setitem__(0, [0, 0, -5]),
+                d.update(environment={"floor": 0.0, "clearance": 0.5})),
+     "exits[0] is at z = -5 m, not above environment.floor (0 m)"),
 ])
 def test_bad_robot_file(tmp_path, capsys, change, words):
     """Each bad robot gets a one-line message naming the key, exit code 2, nothing written."""
@@ -152,6 +156,31 @@ def test_broken_yaml_names_the_line(tmp_path, capsys):
     path.write_text("name: x\nplatform:\n  mass: [50\ncable: {}\n")
     err = _bad(tmp_path, capsys, robot=path)
     assert "robot.yaml" in err and "line" in err
+
+
+def test_a_key_given_twice_names_both_lines(tmp_path, capsys):
+    """A key given twice in one mapping is refused, naming the key and both lines (a
+    designer's review: PyYAML kept the second gravity, 98 m/s^2, and said nothing)."""
+    path = tmp_path / "robot.yaml"
+    text = yaml.safe_dump(ROBOT, sort_keys=False)
+    assert text.startswith("name:") and "\ngravity:" in text
+    path.write_text(text.replace("\ngravity:", "\ngravity: 98\ngravity:", 1))
+    line = text.splitlines().index(next(t for t in text.splitlines()
+                                        if t.startswith("gravity:"))) + 1
+    err = _bad(tmp_path, capsys, robot=path)
+    assert "robot.yaml" in err and "key 'gravity' given twice" in err
+    assert f"line {line + 1}" in err and f"first on line {line}" in err
+    flow = tmp_path / "flow.yaml"
+    flow.write_text("{name: a, name: b}\n")                     # flow style, one line
+    assert "key 'name' given twice" in _bad(tmp_path, capsys, robot=flow)
+
+
+def test_yaml_merge_keys_may_be_overridden():
+    """A merged mapping's keys (<<) may be given again: that is what a merge is for."""
+    from explorer.study.robot_file import _Loader
+
+    data = yaml.load("base: &b {p: 1, q: 2}\nx:\n  <<: *b\n  p: 5\n", Loader=_Loader)  # noqa: S506
+    assert data["x"] == {"p": 5, "q": 2}
 
 
 def test_missing_files(tmp_path, capsys):

@@ -23,7 +23,7 @@ from explorer.solvers import solve_tensions
 from explorer.storage.layout import RUN_LOCK
 from explorer.study.spec import load_study, schema_markdown
 
-from .conftest import CAMERA_ROBOT, ROOT
+from .conftest import CAMERA_ROBOT, CONFIG_CAMERA_ROBOT, ROOT
 
 BASE = {
     "name": "t",
@@ -121,6 +121,11 @@ def test_derived_grid_keys_and_relative_workspace(tmp_path):
     (dict(sizing=dict(_SIZING, max_layers="two")), "sizing.max_layers"),
     # a radius given in mm (a designer's review: 150 was accepted as a 300 m drum)
     (dict(sizing=dict(_SIZING, drum_radius=150)), "sizing.drum_radius must be <= 5 m"),
+    # a designer's review: 0.5 was accepted, and sized a rope to half its worst tension
+    (dict(sizing=dict(_SIZING, safety_factor=0.5)), "sizing.safety_factor must be >= 1"),
+    # a grid that puts the pulleys of the paper's robot under its ground (floor z = 0)
+    (dict(robot=str(CONFIG_CAMERA_ROBOT), grid={"exits.height": [23.0, -1.0]}),
+     "exits[0] is at z = -1 m, not above environment.floor"),
 ])
 def test_bad_studies_exit_2_and_write_nothing(tmp_path, capsys, change, words):
     """Every bad study: a one-line message naming the key or file, exit code 2, and nothing

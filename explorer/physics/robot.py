@@ -335,6 +335,13 @@ class Robot:
                 raise ValueError("platform.inertia must be positive definite (its smallest "
                                  f"principal moment is {np.min(np.linalg.eigvalsh(inertia)):g} "
                                  "kg m^2)")
+        if self.environment is not None:
+            low = np.flatnonzero(exits[:, 2] <= self.environment.floor)
+            if low.size:
+                i = int(low[0])
+                raise ValueError(f"exits[{i}] is at z = {exits[i, 2]:g} m, not above "
+                                 f"environment.floor ({self.environment.floor:g} m): its "
+                                 "cable would leave its pulley in the ground")
         object.__setattr__(self, "exit_points", exits)
         object.__setattr__(self, "platform_mass",
                            _positive("platform.mass", self.platform_mass, "kg"))

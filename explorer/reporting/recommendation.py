@@ -110,6 +110,33 @@ def _runner_up(row, best, minimise, units) -> str:
     return text
 
 
+def _near_end(study, best, sags) -> str:
+    """Say why a lowest cable point may sit nearer the floor than the clearance allows.
+
+    The clearance leaves out the part of each cable within the attachment radius of its ends
+    (docs/physics.md §9); the lowest point counts the whole cable. ``sags``: (label, lowest
+    point [m]) of the recommended design's figures.
+    """
+    env = study["robot"].get("environment") or {}
+    if not env:
+        return ""
+    floor = float(best["environment.floor"]) if "environment.floor" in best.index \
+        else float(env["floor"])
+    clearance = float(best["environment.clearance"]) \
+        if "environment.clearance" in best.index else float(env["clearance"])
+    radius = env.get("attachment_radius")
+    radius = clearance if radius is None else float(radius)
+    low = [(w, z) for w, z in sags if np.isfinite(z) and z < floor + clearance]
+    if not low:
+        return ""
+    return ("<p>The lowest cable point ("
+            + "; ".join(f"{w}: z = {z:,.3f} m" for w, z in low)
+            + f") lies less than the clearance, {clearance:g} m, above the floor at z = "
+            f"{floor:g} m, and every clearance still holds: it is within the attachment "
+            f"radius, {radius:g} m, of one of the cable's ends (the platform or the exit), "
+            "the part of each cable that the clearance leaves out (docs/physics.md §9).</p>")
+
+
 def _density(study, row) -> float:
     """Return the cable density [kg/m] a design was solved with (its parameter or the robot's)."""
     return float(row["cable.density"]) if "cable.density" in row.index \
@@ -436,6 +463,7 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
                          "<code>environment</code> section, so no floor bounds them. Give "
                          "<code>environment.floor</code> and <code>clearance</code> to make "
                          "clearance part of feasibility (docs/physics.md §9).</p>")
+        parts.append(_near_end(study, best, sags))
         parts.append(_edges(study, best, units, ranked, minimise[0], frame))
         others = ranked.iloc[1:1 + RUNNERS_UP]
         if len(others):
@@ -461,10 +489,14 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
         best_index = None
         if len(ranked):
             best_index = int(np.flatnonzero(frame["rank"].to_numpy(dtype=float) == 1)[0])
-        if n_front == 1:
-            parts.append("<p>One design is on the Pareto front: it is the best in every "
-                         "minimised column at once, so over this design space they do not "
-                         "conflict.</p>")
+        if len(ranked) == 1:
+            parts.append("<p>Only one design meets the requirements, so it is the whole "
+                         "Pareto front: there is nothing to trade between the minimised "
+                         "columns here.</p>")
+        elif n_front == 1:
+            parts.append(f"<p>One design is on the Pareto front: of the {len(ranked)} that "
+                         "meet the requirements it is the best in every minimised column at "
+                         "once, so over this design space they do not conflict.</p>")
         label = [f"{c} [{units[c]}]" if units.get(c) else c for c in (x, y)]
         parts.append(figure(figures.pareto(
             frame[x].to_numpy(dtype=float), frame[y].to_numpy(dtype=float),

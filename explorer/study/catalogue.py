@@ -64,6 +64,9 @@ def load_catalogue(path) -> Catalogue:
     if unknown:
         raise InputError(f"{src}: unknown key '{sorted(unknown)[0]}'")
     defaults = {k: _positive(f"{src}: ", k, data[k]) for k in DEFAULT_KEYS if k in data}
+    if defaults.get("safety_factor", 1.0) < 1.0:
+        raise InputError(f"{src}: safety_factor must be at least 1 (the breaking load over "
+                         f"the worst tension), got {data['safety_factor']!r}")
     out = []
     for i, item in enumerate(data["cables"]):
         where = f"{src}: cables[{i}]"

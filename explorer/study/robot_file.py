@@ -66,7 +66,29 @@ _OBSTACLE = {"name", "min", "max"}
 
 
 class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader, reading ``2.6e6`` as a float as YAML 1.2 does (1.1: a string)."""
+    """PyYAML's safe loader, reading ``2.6e6`` as a float as YAML 1.2 does (1.1: a string).
+
+    It refuses a key given twice in one mapping: PyYAML keeps the last one silently, and a
+    second ``safety_factor`` would size the ropes with a value nobody meant.
+    """
+
+    def construct_mapping(self, node, deep=False):
+        """Construct a mapping as PyYAML does, after checking that no key repeats."""
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue                        # "<<": merged keys may be overridden
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node.start_mark)
+                except TypeError:
+                    continue                        # unhashable: PyYAML's own error follows
+                if first is not key_node.start_mark:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"key {key!r} given twice (first on line {first.line + 1})",
+                        key_node.start_mark)
+        return super().construct_mapping(node, deep=deep)
 
 
 _Loader.add_implicit_resolver(

@@ -243,8 +243,9 @@ SCHEMA = (
     Key("sizing.objective", "str", allowed=tuple(OBJECTIVES),
         description="objective of the sizing pass (default: the study's `objective`); "
                     "`min-max` gives the smallest worst-case tension any distribution allows"),
-    Key("sizing.safety_factor", "number", default=5.0, lower=0.0, strict=True,
-        description="required breaking load / worst tension (ISO 4308 Z_p: 3.15-9); when "
+    Key("sizing.safety_factor", "number", default=5.0, lower=1.0,
+        description="required breaking load / worst tension, at least 1 (ISO 4308 Z_p: "
+                    "3.15-9); when "
                     "not given, the catalogue's own `safety_factor` if it has one, else this "
                     "default"),
     Key("sizing.catalogue", "path", required=True,
