@@ -418,6 +418,10 @@ def recommendation_section(study: dict, designs: pd.DataFrame, units: dict, figu
                           f"{solved_ea:.3g} N)" if rope_ea is not None else
                           f" (the catalogue gives no EA: the robot file's {solved_ea:.3g} N "
                           "is kept)")
+                elif rope_ea is not None:
+                    ea = (f" (its EA, {rope_ea:.3g} N in the catalogue, is not used: the "
+                          "robot file gives no <code>cable.stiffness</code>, so every cable "
+                          "is solved inextensible)")
                 parts.append(f"<p>The workspace was solved with {density:g} kg/m cables; the "
                              f"rope chosen weighs {chosen:g} kg/m{ea}, and the rope, drum and "
                              "motor rows are from the sizing pass's re-solve with it, its "

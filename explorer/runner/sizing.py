@@ -37,7 +37,7 @@ from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 from ..study.spec import Study
 from .paths import solve_path, solve_required
 from .summaries import TIE
-from .winch import drum_winding, series_figures, winch_series
+from .winch import drum_winding, series_figures, winch_series, wound_rope_inertia
 
 __all__ = ["COLUMNS", "PER_TRAJECTORY", "SERIES", "DesignSizing", "StudySizing", "rope_robot",
            "size_design", "size_study"]
@@ -200,12 +200,23 @@ def _stroke(results):
     return float(np.max(np.max(lengths, axis=0) - np.min(lengths, axis=0)))
 
 
-def _winch(sizing, trajectories):
-    """Return the WinchSeries of each solved trajectory: [(t, WinchSeries), ...]."""
+def _winch(sizing, solved, density):
+    """Return the WinchSeries of each solved trajectory: [(t, WinchSeries), ...].
+
+    ``solved`` is ``(workspace result, [(t, trajectory result), ...])``; ``density`` [kg/m]
+    the rope's on the drums. Each drum's inertia carries the rope wound on it at each
+    sample (:func:`.winch.wound_rope_inertia`): the drums are alike, each holding rope for
+    the longest length any cable reaches over the ok rows (``drum_capacity``).
+    """
+    ws, trajectories = solved
+    longest = _worst([ws] + [r for _, r in trajectories])[4]
     kw = dict(drum_radius=sizing.drum_radius, gear_ratio=sizing.gear_ratio,
-              efficiency=sizing.efficiency, motor_inertia=sizing.motor_inertia,
-              drum_inertia=sizing.drum_inertia)
-    return [(t, winch_series(t, res.length, res.tension_exit, **kw)) for t, res in trajectories]
+              efficiency=sizing.efficiency, motor_inertia=sizing.motor_inertia)
+    return [(t, winch_series(t, res.length, res.tension_exit, **kw,
+                             drum_inertia=sizing.drum_inertia + wound_rope_inertia(
+                                 res.length, longest, density, sizing.drum_radius,
+                                 sizing.dead_wraps)))
+            for t, res in trajectories]
 
 
 _NOT_SIZED = {k: None if SIZING_TYPES.get(k) in (pa.bool_(), pa.string(), pa.int32(), pa.int64())
@@ -299,7 +310,9 @@ def series_schema(study: Study) -> pa.Schema:
 def _sized(study, design, model, solved, cable, shortfall=np.nan) -> DesignSizing:
     """Size one design x model from its accepted (or final) solve ``(ws, trajectories)``."""
     bad = _worst([solved[0]] + [r for _, r in solved[1]])[0]
-    series = [] if bad else _winch(study.sizing, solved[1])
+    # the rope on the drums: the one chosen, else the design's heaviest cable
+    density = cable.density if cable else float(np.max(study.design_robot(design).cable_density))
+    series = [] if bad else _winch(study.sizing, solved, density)
     row = _row(study, design, model, solved, cable, shortfall, series)
     per_trajectory = []
     for k, traj in enumerate(study.trajectories):

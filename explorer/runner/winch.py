@@ -10,7 +10,8 @@ the motor shaft, positive in the reeling-in sense, is
 
     τ = T r / i + (J_motor + J_drum / i²) α_m
 
-with T the tension at the exit (the winch side). The motor *motors* where τ ω_m > 0 (it
+with T the tension at the exit (the winch side) and J_drum the drum's inertia with the rope
+wound on it (:func:`wound_rope_inertia`). The motor *motors* where τ ω_m > 0 (it
 reels in under tension, or accelerates the payout) and supplies τ / η; it *generates* where
 τ ω_m < 0 (it pays out under tension: it brakes) and then sees only τ η, the drive's losses
 helping it hold. Where ω_m = 0 (holding) the motor is taken to supply τ / η: the larger of
@@ -26,7 +27,7 @@ import numpy as np
 from ..storage.trajectories import cable_rates
 
 __all__ = ["WINDING_PITCH", "DrumWinding", "WinchSeries", "drum_winding", "motor_torque",
-           "series_figures", "winch_from_rates", "winch_series"]
+           "series_figures", "winch_from_rates", "winch_series", "wound_rope_inertia"]
 
 # winding pitch / rope diameter of a grooved drum (one turn per 1.1 d along the drum)
 WINDING_PITCH = 1.1
@@ -95,8 +96,11 @@ def winch_from_rates(speed, acceleration, tension_exit, *, drum_radius, gear_rat
         Motor speed / drum speed i.
     efficiency : float
         Drive efficiency η.
-    motor_inertia, drum_inertia : float
-        Rotor and drum inertias [kg m²].
+    motor_inertia : float
+        Rotor inertia [kg m²].
+    drum_inertia : float or array_like
+        Drum inertia [kg m²], with the rope wound on it where it is given per sample and
+        cable (:func:`wound_rope_inertia`).
     """
     r, i = drum_radius, gear_ratio
     speed = np.asarray(speed, float)
@@ -109,6 +113,20 @@ def winch_from_rates(speed, acceleration, tension_exit, *, drum_radius, gear_rat
     return WinchSeries(speed=speed, acceleration=acceleration, tension_exit=tension,
                        drum_torque=tension * r, load_torque=load, motor_torque=torque,
                        motor_speed=omega_m, power=torque * omega_m)
+
+
+def wound_rope_inertia(length, longest, density, drum_radius, dead_wraps):
+    """Inertia of the rope wound on each drum about the drum's axis [kg m²].
+
+    A drum stores its cable's working stroke and ``dead_wraps`` turns (:func:`drum_winding`),
+    so when the cable is paid out to ``length`` [m] it holds 2π r n_dead + (L_max − L) of
+    rope, L_max the ``longest`` unstretched length it is built for [m]: a ring of ``density``
+    [kg/m] at the drum radius r [m], ρ (2π r n_dead + L_max − L) r². Arrays broadcast
+    ((samples, n_cables) lengths); upper layers, which sit farther out, are counted at r.
+    """
+    r = float(drum_radius)
+    stored = 2 * np.pi * r * dead_wraps + np.asarray(longest, float) - np.asarray(length, float)
+    return density * stored * r**2
 
 
 def winch_series(t, length, tension_exit, **winch) -> WinchSeries:
