@@ -321,7 +321,13 @@ def test_an_in_process_run_gives_the_loggers_their_levels_back(tmp_path, monkeyp
         raise AssertionError("not interrupted")
 
     monkeypatch.setattr(cli, "_parser", lambda: _one_command(interrupted))
-    assert main(["go"]) == 130
+    # Python's own Ctrl-C, as in a terminal: main() keeps a SIGINT that is ignored (a
+    # shell's background job) ignored, and installs no handler then
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        assert main(["go"]) == 130
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert [logging.getLogger(n).level for n in names] == before
 
 

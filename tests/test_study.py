@@ -622,6 +622,12 @@ def test_a_catalogue_rope_may_say_what_its_figures_rest_on(tmp_path, capsys):
     assert "cables[0].note must be a non-empty string" in capsys.readouterr().err
 
 
+def _default_sigint():
+    import signal as sig
+
+    sig.signal(sig.SIGINT, sig.SIG_DFL)
+
+
 @pytest.mark.slow
 def test_embedded_workers_ignore_ctrl_c_from_their_first_import():
     """A worker process of the embedded cluster starts with WORKER_ENV set, and importing
@@ -654,8 +660,10 @@ def test_embedded_workers_ignore_ctrl_c_from_their_first_import():
     env = {k: v for k, v in os.environ.items() if k != WORKER_ENV}
     for value, ignored in (("1", "True"), (None, "False")):
         run_env = env if value is None else {**env, WORKER_ENV: value}
+        # started with Python's own Ctrl-C, whatever this process has (a shell's background
+        # job ignores SIGINT, and its children inherit that)
         out = subprocess.run([sys.executable, "-c", code], env=run_env, capture_output=True,
-                             text=True, check=True).stdout.strip()
+                             text=True, check=True, preexec_fn=_default_sigint).stdout.strip()
         assert out == ignored
     assert WORKER_ENV not in os.environ
     client, cluster = connect(None, 1)
