@@ -53,8 +53,10 @@ def test_solve_writes_the_contract(tmp_path):
 
 def test_file_holds_the_solver_arrays_and_compresses_what_compresses(tmp_path):
     """Every column of the written file equals the solver's array bit for bit (the columns are
-    cut from one transposed copy, explorer.storage.parquet.by_column); the continuous solver
-    columns are stored uncompressed, the others with snappy (write_parquet's rule)."""
+    cut from one transposed copy, explorer.storage.parquet.by_column); where every row is ok
+    the continuous solver columns are stored uncompressed, the others with snappy, and where
+    one is not (NaN in those columns, which snappy shrinks) every column with snappy
+    (write_parquet's rule)."""
     from explorer.solvers import solve_tensions
     from explorer.solvers.result import PER_CABLE
     from explorer.study import load_robot
@@ -75,9 +77,17 @@ def test_file_holds_the_solver_arrays_and_compresses_what_compresses(tmp_path):
     plain = {name for name in codecs
              if name.rsplit("_", 1)[0] in ("horizontal", "vertical", "tension_platform",
                                            "tension_exit", "length", "stretched_length")}
-    assert len(plain) == 24
+    assert len(plain) == 24 and table["feasible"].all()
     assert {codecs[name] for name in plain} == {"UNCOMPRESSED"}
     assert {codecs[name] for name in set(codecs) - plain} == {"SNAPPY"}
+    unreachable = tmp_path / "far.csv"                  # the last pose 500 m up: not ok
+    pd.DataFrame(np.vstack([poses, [[50.0, 45.0, 500.0]]]), columns=list("xyz")).to_csv(
+        unreachable, index=False)
+    assert main(["solve", str(CAMERA_ROBOT), "--poses", str(unreachable), "--out",
+                 str(out)]) == 0
+    assert not pd.read_parquet(out)["feasible"].iloc[-1]
+    group = pq.ParquetFile(out).metadata.row_group(0)
+    assert {group.column(j).compression for j in range(group.num_columns)} == {"SNAPPY"}
 
 
 def test_json_robot_file_loads_the_same(tmp_path):
@@ -176,11 +186,20 @@ def test_a_key_given_twice_names_both_lines(tmp_path, capsys):
 
 
 def test_yaml_merge_keys_may_be_overridden():
-    """A merged mapping's keys (<<) may be given again: that is what a merge is for."""
+    """A merged mapping's keys (<<) may be given again: that is what a merge is for, also
+    where a merged mapping merges in turn and is used again by alias; a second << in one
+    mapping is refused (PyYAML keeps the last, dropping the first's keys; a review)."""
     from explorer.study.robot_file import _Loader
 
-    data = yaml.load("base: &b {p: 1, q: 2}\nx:\n  <<: *b\n  p: 5\n", Loader=_Loader)  # noqa: S506
-    assert data["x"] == {"p": 5, "q": 2}
+    def load(text):
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+
+    assert load("base: &b {p: 1, q: 2}\nx:\n  <<: *b\n  p: 5\n")["x"] == {"p": 5, "q": 2}
+    nested = load("b: &b {p: 1}\ny: {<<: &x {<<: *b, p: 5}}\nz: *x\n")
+    assert nested["y"] == nested["z"] == {"p": 5}
+    assert load("a: &a {p: 1}\nb: &b {q: 2}\nc: {<<: [*a, *b]}\n")["c"] == {"p": 1, "q": 2}
+    with pytest.raises(yaml.YAMLError, match="'<<' given twice"):
+        load("a: &a {p: 1}\nb: &b {q: 2}\nc: {<<: *a, <<: *b}\n")
 
 
 def test_missing_files(tmp_path, capsys):

@@ -7,6 +7,7 @@ import subprocess
 import sys
 import tempfile
 from dataclasses import replace
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -104,8 +105,12 @@ def _tiny_family(tmp_path, monkeypatch, name):
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join(
         [str(tmp_path)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
     # the processes started here cache these functions where this one does (conftest.py
-    # points numba at explorer's folder; they import explorer, which leaves numba's own)
+    # points numba at explorer's folder; they import explorer, which leaves numba's own),
+    # and that folder counts as explorer's shared one
     monkeypatch.setenv("NUMBA_CACHE_DIR", numba.config.CACHE_DIR)
+    from explorer import _numba_cache
+
+    monkeypatch.setattr(_numba_cache, "cache_dir", lambda: Path(numba.config.CACHE_DIR))
     k = importlib.import_module(name)
     key = precompile.family_key(k.loop, (1.0,))
     hints = tmp_path / "hints.json"
@@ -134,11 +139,18 @@ def test_a_lone_process_has_a_helper_compile_the_last_half(tmp_path, monkeypatch
     assert sum(k.b.stats.cache_hits.values()) == sum(k.c.stats.cache_hits.values()) == 1
     assert sum(k.a.stats.cache_misses.values()) == 1
     assert precompile._cached(k.loop, signature)          # loop saved itself once compiled
+    # a second one, stopped at once (as the kernel does once its family has compiled): it is
+    # terminated and reaped
+    helper = precompile.start_helper(precompile.family_key(k.loop, (1.0,)), precompile.HINTS)
+    precompile.stop_helpers()
+    assert helper.returncode is not None and precompile.helpers == []
 
 
 def test_no_helper_for_a_worker_a_second_family_or_the_switch(tmp_path, monkeypatch):
-    """No helper is started by a cluster's worker (no_helper, which warm_up calls), after a
-    process's first compile, with EXPLORER_COMPILE_HELPER=0, or for a family in the disk
+    """No helper is started by a cluster's worker (no_helper, which warm_up calls, and the
+    embedded cluster's preload: tests/test_study.py), after a process's first compile, with
+    EXPLORER_COMPILE_HELPER=0 or off, in a process that multiprocessing started, with one
+    core, where the cache is not explorer's shared folder, or for a family in the disk
     cache (a process compiled it before) or without hints."""
     from types import SimpleNamespace
 
@@ -168,6 +180,21 @@ def test_no_helper_for_a_worker_a_second_family_or_the_switch(tmp_path, monkeypa
         monkeypatch.setattr(precompile, "_helper", True)
         precompile.before_first_call(k.loop, args)
     assert len(precompile.helpers) == 1
+    assert precompile._helper_wanted()
+    for value in ("0", "off", "False"):
+        monkeypatch.setenv(precompile.HELPER_ENV, value)
+        assert not precompile._helper_wanted()
+    monkeypatch.delenv(precompile.HELPER_ENV)
+    import multiprocessing
+
+    monkeypatch.setattr(multiprocessing, "parent_process", lambda: object())
+    assert not precompile._helper_wanted()
+    monkeypatch.setattr(precompile.os, "sched_getaffinity", lambda pid: {0})
+    assert precompile._cores() == 1
+    from explorer import _numba_cache
+
+    monkeypatch.setattr(_numba_cache, "cache_dir", lambda: tmp_path / "elsewhere")
+    assert not precompile._shared_cache(k.loop)
 
 
 @pytest.mark.slow

@@ -183,10 +183,10 @@ def test_motor_figures_follow_the_formulas(tmp_path):
     """The four-quadrant winch of docs/physics.md §8, recomputed here from
     the trajectory's own solve (the same path, with the platform's inertia): ω_m = -i
     (dL/dt) / r, α_m = -i (d2L/dt2) / r, τ = T r / i + (J_m + J_d / i^2) α_m with J_d the
-    drum's 2e-3 kg m^2 and its wound rope, ρ (2π r n_dead + L_cap - L) r^2 (0.188 kg/m, 3
-    dead wraps, L_cap the drum capacity), the motor's torque τ / η where τ ω_m >= 0 and
-    τ η where τ ω_m < 0, P = τ_motor ω_m; drum torque T_worst r and holding torque
-    T_worst r / (i η)."""
+    drum's 2e-3 kg m^2 and its rope's, ρ (2π r n_dead + L_max) r^2 (0.188 kg/m, 3 dead
+    wraps, L_max each cable's longest over the workspace, solved here, and the path), the
+    motor's torque τ / η where τ ω_m >= 0 and τ η where τ ω_m < 0, P = τ_motor ω_m; drum
+    torque T_worst r and holding torque T_worst r / (i η)."""
     from explorer.runner.paths import solve_path
     from explorer.storage.trajectories import cable_rates
 
@@ -197,9 +197,14 @@ def test_motor_figures_follow_the_formulas(tmp_path):
                            objective=study.objective)
     v, a = cable_rates(t, res.length)
     r, i, eta = 0.1, 10.0, 0.9
-    rope = 0.188 * (2 * np.pi * r * 3 + row["drum_capacity"] - res.length) * r**2
+    robot = study.design_robot(0)
+    ws = solve_tensions(robot, study.workspace.poses(robot), objective=study.objective)
+    assert np.all(ws.status == 0)
+    longest = np.maximum(ws.length.max(axis=0), res.length.max(axis=0))
+    assert np.max(longest) == pytest.approx(row["drum_capacity"])
+    rope = 0.188 * (2 * np.pi * r * 3 + longest) * r**2
     J = 2e-4 + (2e-3 + rope) / i**2
-    assert np.all(rope > 0) and np.max(rope) > 0.1 * 2e-3   # the rope counts here
+    assert np.min(rope) > 2e-3                          # the rope outweighs the drum here
     omega, alpha = -i * v / r, -i * a / r
     load = res.tension_exit * r / i + J * alpha
     tau = np.where(load * omega < 0, load * eta, load / eta)

@@ -670,9 +670,12 @@ def test_embedded_workers_ignore_ctrl_c_from_their_first_import():
     try:
         assert WORKER_ENV not in os.environ
         # the worker dropped the variable once it had read it: no child of its inherits it
+        # and its preload turned the compile helper off (explorer.solvers.precompile)
         seen = client.run(lambda: (os.environ.get("EXPLORER_EMBEDDED_WORKER"),
-                                   sig.getsignal(sig.SIGINT) == sig.SIG_IGN))
-        assert list(seen.values()) == [(None, True)]
+                                   sig.getsignal(sig.SIGINT) == sig.SIG_IGN,
+                                   __import__("explorer.solvers.precompile").solvers
+                                   .precompile._helper))
+        assert list(seen.values()) == [(None, True, False)]
     finally:
         client.close()
         cluster.close()

@@ -149,13 +149,11 @@ def test_drum_winding_by_hand():
     assert np.isnan(drum_winding(1.0, 0.1, 3.0, np.nan, 0.3).length_required)
 
 
-def test_wound_rope_inertia_by_hand():
-    """The rope on a drum built for 60 m with 3 dead wraps (r = 0.1 m): paid out to 40 m it
-    holds 2π 0.1 x 3 + 20 = 21.885 m, at 60 m the dead wraps' 1.885 m; a ring at r of
-    0.064 kg/m: 0.064 x 21.885 x 0.01 = 0.014006 kg m^2 (docs/physics.md §8)."""
-    from explorer.runner.winch import wound_rope_inertia
+def test_rope_inertia_by_hand():
+    """A winch whose cable reaches 60 m with 3 dead wraps on a drum of r = 0.1 m holds
+    2π 0.1 x 3 + 60 = 61.885 m of rope, each metre a ring at r (docs/physics.md §8): at
+    0.064 kg/m, 0.064 x 61.885 x 0.01 = 0.039606 kg m^2; 40 m gives 0.026806."""
+    from explorer.runner.winch import rope_inertia
 
-    j = wound_rope_inertia(np.array([[40.0, 60.0]]), 60.0, 0.064, 0.1, 3)
-    stored = np.array([[2 * np.pi * 0.1 * 3 + 20, 2 * np.pi * 0.1 * 3]])
-    np.testing.assert_allclose(j, 0.064 * stored * 0.01, rtol=1e-14)
-    assert j[0, 0] == pytest.approx(0.014006, abs=1e-6)
+    np.testing.assert_allclose(rope_inertia(np.array([60.0, 40.0]), 0.064, 0.1, 3),
+                               [0.039606, 0.026806], atol=1e-6)

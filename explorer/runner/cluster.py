@@ -30,6 +30,7 @@ import threading
 import time
 
 from .._quiet import quiet_dask_logs
+from ..solvers import precompile
 
 __all__ = ["WORKER_ENV", "connect", "dask_setup", "embedded_cluster"]
 
@@ -49,6 +50,7 @@ def dask_setup(worker=None) -> None:
     its results any more.
     """
     quiet_dask_logs()
+    precompile.no_helper()          # a replacement worker too: the cores are busy
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
     parent = os.getppid()

@@ -37,7 +37,7 @@ from ..storage.layout import FORMAT_VERSION, VERSION_KEY
 from ..study.spec import Study
 from .paths import solve_path, solve_required
 from .summaries import TIE
-from .winch import drum_winding, series_figures, winch_series, wound_rope_inertia
+from .winch import drum_winding, rope_inertia, series_figures, winch_series
 
 __all__ = ["COLUMNS", "PER_TRAJECTORY", "SERIES", "DesignSizing", "StudySizing", "rope_robot",
            "size_design", "size_study"]
@@ -203,20 +203,19 @@ def _stroke(results):
 def _winch(sizing, solved, density):
     """Return the WinchSeries of each solved trajectory: [(t, WinchSeries), ...].
 
-    ``solved`` is ``(workspace result, [(t, trajectory result), ...])``; ``density`` [kg/m]
-    the rope's on the drums. Each drum's inertia carries the rope wound on it at each
-    sample (:func:`.winch.wound_rope_inertia`): the drums are alike, each holding rope for
-    the longest length any cable reaches over the ok rows (``drum_capacity``).
+    ``solved`` is ``(workspace result, [(t, trajectory result), ...])``, every row ok;
+    ``density`` [kg/m] the rope's on the drums. Each drum's inertia carries its rope's
+    (:func:`.winch.rope_inertia`), with its cable's longest length over those rows.
     """
     ws, trajectories = solved
-    longest = _worst([ws] + [r for _, r in trajectories])[4]
+    longest = np.max([np.max(r.length, axis=0) for r in [ws] + [r for _, r in trajectories]],
+                     axis=0)
+    drum = sizing.drum_inertia + rope_inertia(longest, density, sizing.drum_radius,
+                                              sizing.dead_wraps)
     kw = dict(drum_radius=sizing.drum_radius, gear_ratio=sizing.gear_ratio,
-              efficiency=sizing.efficiency, motor_inertia=sizing.motor_inertia)
-    return [(t, winch_series(t, res.length, res.tension_exit, **kw,
-                             drum_inertia=sizing.drum_inertia + wound_rope_inertia(
-                                 res.length, longest, density, sizing.drum_radius,
-                                 sizing.dead_wraps)))
-            for t, res in trajectories]
+              efficiency=sizing.efficiency, motor_inertia=sizing.motor_inertia,
+              drum_inertia=drum)
+    return [(t, winch_series(t, res.length, res.tension_exit, **kw)) for t, res in trajectories]
 
 
 _NOT_SIZED = {k: None if SIZING_TYPES.get(k) in (pa.bool_(), pa.string(), pa.int32(), pa.int64())

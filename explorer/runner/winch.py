@@ -10,8 +10,8 @@ the motor shaft, positive in the reeling-in sense, is
 
     τ = T r / i + (J_motor + J_drum / i²) α_m
 
-with T the tension at the exit (the winch side) and J_drum the drum's inertia with the rope
-wound on it (:func:`wound_rope_inertia`). The motor *motors* where τ ω_m > 0 (it
+with T the tension at the exit (the winch side) and J_drum the drum's inertia with its
+rope's (:func:`rope_inertia`). The motor *motors* where τ ω_m > 0 (it
 reels in under tension, or accelerates the payout) and supplies τ / η; it *generates* where
 τ ω_m < 0 (it pays out under tension: it brakes) and then sees only τ η, the drive's losses
 helping it hold. Where ω_m = 0 (holding) the motor is taken to supply τ / η: the larger of
@@ -27,7 +27,7 @@ import numpy as np
 from ..storage.trajectories import cable_rates
 
 __all__ = ["WINDING_PITCH", "DrumWinding", "WinchSeries", "drum_winding", "motor_torque",
-           "series_figures", "winch_from_rates", "winch_series", "wound_rope_inertia"]
+           "series_figures", "rope_inertia", "winch_from_rates", "winch_series"]
 
 # winding pitch / rope diameter of a grooved drum (one turn per 1.1 d along the drum)
 WINDING_PITCH = 1.1
@@ -99,8 +99,8 @@ def winch_from_rates(speed, acceleration, tension_exit, *, drum_radius, gear_rat
     motor_inertia : float
         Rotor inertia [kg m²].
     drum_inertia : float or array_like
-        Drum inertia [kg m²], with the rope wound on it where it is given per sample and
-        cable (:func:`wound_rope_inertia`).
+        Drum inertia [kg m²], with its rope's (:func:`rope_inertia`); an array is one per
+        cable.
     """
     r, i = drum_radius, gear_ratio
     speed = np.asarray(speed, float)
@@ -115,18 +115,20 @@ def winch_from_rates(speed, acceleration, tension_exit, *, drum_radius, gear_rat
                        motor_speed=omega_m, power=torque * omega_m)
 
 
-def wound_rope_inertia(length, longest, density, drum_radius, dead_wraps):
-    """Inertia of the rope wound on each drum about the drum's axis [kg m²].
+def rope_inertia(longest, density, drum_radius, dead_wraps):
+    """Inertia of a winch's rope about its drum's axis [kg m²], per cable.
 
-    A drum stores its cable's working stroke and ``dead_wraps`` turns (:func:`drum_winding`),
-    so when the cable is paid out to ``length`` [m] it holds 2π r n_dead + (L_max − L) of
-    rope, L_max the ``longest`` unstretched length it is built for [m]: a ring of ``density``
-    [kg/m] at the drum radius r [m], ρ (2π r n_dead + L_max − L) r². Arrays broadcast
-    ((samples, n_cables) lengths); upper layers, which sit farther out, are counted at r.
+    A drum keeps ``dead_wraps`` turns at its cable's ``longest`` unstretched length L_max
+    [m] (:func:`drum_winding`), so its rope is 2π r n_dead + L_max long: the part wound on
+    the drum turns with it at radius r [m], and the part paid out runs along its curve at
+    the drum's surface speed r ω_d (the cable is inextensible on this scale), so both count
+    as a ring of ``density`` [kg/m] at r, together ρ (2π r n_dead + L_max) r², whatever the
+    cable's length. The paid-out part's motion across its curve, with the platform, is not
+    counted; upper layers, which sit farther out, are counted at r. ``longest`` may be an
+    array (one per cable).
     """
     r = float(drum_radius)
-    stored = 2 * np.pi * r * dead_wraps + np.asarray(longest, float) - np.asarray(length, float)
-    return density * stored * r**2
+    return density * (2 * np.pi * r * dead_wraps + np.asarray(longest, float)) * r**2
 
 
 def winch_series(t, length, tension_exit, **winch) -> WinchSeries:

@@ -470,8 +470,10 @@ def _solve_batch(poses, exits, attach, com, weight, wrench, rigid, w, ea, tmin, 
             _plain(tmin), _plain(tmax), int(objective), int(max_iter), out,
             allocate(m, n, schur), owned, interior, None if interior else True, min_max,
             None if env is None else _plain(env), _plain(boxes))
-    precompile.before_first_call(_solve_poses, args)      # a worker's first compile, split
+    precompile.before_first_call(_solve_poses, args)      # a first compile, split
     _solve_poses(*args)
+    if precompile.helpers:                  # the family is compiled: its helper is done
+        precompile.stop_helpers()
 
 
 def _plain(a):

@@ -26,10 +26,12 @@ worker, so at its first compile of a family that is neither in memory nor in the
 it starts a helper process (:func:`start_helper`) that compiles that second half while it
 compiles the first: 10.6-11.3 s against 16.8-17.2 s for the camera robot without its
 ground, 17.3-17.6 s against 25.8-28.9 s over it, here.
-A cluster's workers start none (:func:`no_helper`; they split their compile between
-themselves), nor does a process that sets ``EXPLORER_COMPILE_HELPER=0`` (the test suite
-does, so that its processes do not compete with each other's helpers), or a one-core
-machine.
+The helper is stopped once that compile is done (:func:`stop_helpers`). A cluster's
+workers start none (:func:`no_helper`; they split their compile between themselves), nor
+does any process that multiprocessing started, a process that sets
+``EXPLORER_COMPILE_HELPER=0`` (the test suite does, so that its processes do not compete
+with each other's helpers), one allowed a single core, or one whose numba cache is a private
+temporary folder (explorer/_numba_cache.py).
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ import sys
 from pathlib import Path
 
 __all__ = ["HELPER_ENV", "HINTS", "arm", "before_first_call", "compile_tail", "describe_type",
-           "family_key", "no_helper", "parse_type", "start_helper"]
+           "family_key", "no_helper", "parse_type", "start_helper", "stop_helpers"]
 
 #: the recorded callees per family: ``{family key: [[module, name, [argument types
 #: (describe_type)], seconds], ...]}`` in the order the family's compile reached them
@@ -95,10 +97,71 @@ def before_first_call(dispatcher, args) -> int:
     key = str(signature)                         # family_key's text
     if armed:
         return compile_tail(key)
-    if (helper and (os.cpu_count() or 1) > 1 and os.environ.get(HELPER_ENV) != "0"
+    if (helper and _cores() > 1 and _helper_wanted() and _shared_cache(dispatcher)
             and _tail(key, HINTS) and not _cached(dispatcher, signature)):
-        start_helper(key, HINTS)
+        try:
+            start_helper(key, HINTS)
+        except OSError:                          # no process to be had: compile alone
+            pass
     return 0
+
+
+def stop_helpers() -> None:
+    """Stop this process's helpers: called once the family they help has compiled here.
+
+    What a helper still compiles is of no use then, and it would take a core from what
+    this process does next; numba writes each cache file to a temporary name and renames
+    it, so stopping it leaves no half-written entry.
+    """
+    while helpers:
+        process = helpers.pop()
+        if process.poll() is None:
+            process.terminate()
+            try:
+                process.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+
+
+def _cores() -> int:
+    """Return the cores this process may run on (its affinity, where the system has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def _helper_wanted() -> bool:
+    """Return False where the environment turns helpers off, or in a child process.
+
+    ``EXPLORER_COMPILE_HELPER`` set to 0, false, no or off; a process that multiprocessing
+    started (a dask worker, a pool's worker) runs beside others that keep the cores busy.
+    """
+    import multiprocessing
+
+    if os.environ.get(HELPER_ENV, "").strip().lower() in ("0", "false", "no", "off"):
+        return False
+    return multiprocessing.parent_process() is None
+
+
+def _shared_cache(dispatcher) -> bool:
+    """Return True when ``dispatcher`` caches in explorer's shared folder.
+
+    Not in a private temporary folder (explorer/_numba_cache.py, where the shared one cannot
+    be made): a helper would compile into a folder of its own, of no use here.
+    """
+    from .. import _numba_cache
+
+    folder = _numba_cache.cache_dir()
+    try:
+        path = Path(dispatcher.stats.cache_path).resolve()
+    except Exception:
+        return False
+    if folder is None:
+        return False
+    folder = folder.resolve()
+    return path == folder or folder in path.parents
 
 
 def _tail(key: str, hints_path: Path) -> list:
@@ -160,9 +223,13 @@ def start_helper(key: str, hints_path=None) -> subprocess.Popen:
     It writes to the same disk cache (it imports explorer as this process did), prints
     nothing, starts no helper of its own and takes SIGINT with this process's group.
     """
-    code = ("import sys; from explorer.solvers.precompile import compile_tail; "
-            "compile_tail(sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else None)")
-    argv = [sys.executable, "-c", code, key] + ([] if hints_path is None else [str(hints_path)])
+    # this process's explorer first on the path, not one in the working folder
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); "
+            "from explorer.solvers.precompile import compile_tail; "
+            "compile_tail(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None)")
+    root = str(Path(__file__).resolve().parents[2])
+    argv = [sys.executable, "-c", code, root, key] + (
+        [] if hints_path is None else [str(hints_path)])
     process = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                stderr=subprocess.DEVNULL, env={**os.environ, HELPER_ENV: "0"})
     helpers.append(process)

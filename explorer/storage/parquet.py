@@ -100,9 +100,10 @@ def result_table(result, provenance: dict | None = None) -> pa.Table:
     return pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=meta))
 
 
-#: columns of continuous solver output: under snappy they shrink by less than 0.1 % (800.2
-#: against 800.1 kB for 10^5 doubles), so they are stored uncompressed, which spares the
-#: compressor's pass over 90 % of a chunk's bytes
+#: columns of continuous solver output: where every row is ok they shrink by less than 0.1 %
+#: under snappy (800.2 against 800.1 kB for 10^5 doubles), so such tables store them
+#: uncompressed, which spares the compressor's pass over 90 % of a chunk's bytes; a row that
+#: is not ok holds NaN there, which snappy does shrink (all NaN: 38 kB)
 _INCOMPRESSIBLE = re.compile(r"(horizontal|vertical|tension_platform|tension_exit|length"
                              r"|stretched_length)_\d+")
 
@@ -112,12 +113,17 @@ def write_parquet(table: pa.Table, where) -> None:
 
     Dictionary encoding is kept for the status-like columns only: for float columns it costs
     time and gains nothing. Snappy, not zstd: solver output compresses by about 10 % either
-    way, and zstd triples the write time; the continuous solver columns go uncompressed
-    (:data:`_INCOMPRESSIBLE`). No column statistics: nothing reads them.
+    way, and zstd triples the write time; in a table whose rows are all ok (its ``feasible``
+    column all true) the continuous solver columns go uncompressed (:data:`_INCOMPRESSIBLE`).
+    No column statistics: nothing reads them.
     """
+    import pyarrow.compute as pc
+
     dictionary_columns = [f.name for f in table.schema
                           if pa.types.is_dictionary(f.type) or pa.types.is_string(f.type)]
-    compression = {name: "none" if _INCOMPRESSIBLE.fullmatch(name) else "snappy"
+    all_ok = ("feasible" in table.column_names and table.num_rows > 0
+              and bool(pc.all(table["feasible"]).as_py()))
+    compression = {name: "none" if all_ok and _INCOMPRESSIBLE.fullmatch(name) else "snappy"
                    for name in table.column_names}
     pq.write_table(table, where, compression=compression, use_dictionary=dictionary_columns,
                    write_statistics=False)

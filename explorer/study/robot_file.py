@@ -72,13 +72,30 @@ class _Loader(yaml.SafeLoader):
     second ``safety_factor`` would size the ropes with a value nobody meant.
     """
 
-    def construct_mapping(self, node, deep=False):
-        """Construct a mapping as PyYAML does, after checking that no key repeats."""
-        if isinstance(node, yaml.MappingNode):
-            seen = {}
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._own_keys_checked = set()
+
+    def flatten_mapping(self, node):
+        """Check a mapping's own keys, then merge as PyYAML does (it merges in place).
+
+        A key given twice is refused, and so is a second ``<<`` in one mapping (PyYAML keeps
+        the last; ``<<: [*a, *b]`` merges several); keys a merge brings in may be given again,
+        which is what a merge is for. Each mapping is checked once, before its merge: a
+        merged mapping's node holds the merged keys afterwards.
+        """
+        if id(node) not in self._own_keys_checked:
+            self._own_keys_checked.add(id(node))
+            seen, merge = {}, None
             for key_node, _ in node.value:
                 if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue                        # "<<": merged keys may be overridden
+                    if merge is not None:
+                        raise yaml.constructor.ConstructorError(
+                            None, None, f"'<<' given twice in one mapping (first on line "
+                            f"{merge.line + 1}; merge several with <<: [*a, *b])",
+                            key_node.start_mark)
+                    merge = key_node.start_mark
+                    continue
                 key = self.construct_object(key_node, deep=True)
                 try:
                     first = seen.setdefault(key, key_node.start_mark)
@@ -88,7 +105,7 @@ class _Loader(yaml.SafeLoader):
                     raise yaml.constructor.ConstructorError(
                         None, None, f"key {key!r} given twice (first on line {first.line + 1})",
                         key_node.start_mark)
-        return super().construct_mapping(node, deep=deep)
+        super().flatten_mapping(node)
 
 
 _Loader.add_implicit_resolver(

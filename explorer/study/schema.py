@@ -276,8 +276,8 @@ SCHEMA = (
     Key("sizing.motor_inertia", "number", unit="kg m^2", default=0.0, lower=0.0,
         description="rotor inertia"),
     Key("sizing.drum_inertia", "number", unit="kg m^2", default=0.0, lower=0.0,
-        description="drum inertia without its rope (the rope wound on it is added at each "
-                    "sample: docs/physics.md §8)"),
+        description="drum inertia without its rope (the rope's is added: docs/physics.md "
+                    "§8)"),
     Key("reference", "mapping",
         description="published claims to compare with: `source`, `trajectory` (one of the "
                     "study's; both models needed), `claims`"),
