@@ -13,6 +13,7 @@ import pytest
 from explorer.cli import main
 from explorer.errors import InputError
 from explorer.runner import run_study
+from explorer.runner.faults import FAULT_DELAY
 from explorer.storage.layout import RUN_LOCK
 from explorer.study.spec import load_study
 
@@ -27,12 +28,14 @@ SMALL = {"grid": {"platform.mass": [25, 50]},
 @pytest.mark.slow
 def test_a_second_run_into_a_folder_being_written_is_refused(tmp_path, capsys):
     """While `explorer run` writes a folder, a second run into it exits 2 naming the first's
-    pid, and the first run still completes."""
+    pid, with or without --fresh. The first run's 126 tasks wait 50 ms each (FAULT_DELAY), so
+    that it is still writing when the second starts: without, a warm run of them had once
+    finished in between."""
     path = write_study(tmp_path, chunk_size=20)
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "explorer.cli", "run", str(path), "--out",
                              str(out), "--workers", "1"], stderr=subprocess.PIPE,
-                            start_new_session=True)
+                            start_new_session=True, env={**os.environ, FAULT_DELAY: "0.05"})
     try:
         deadline = time.time() + 120
         while time.time() < deadline and not list((out / "results").glob("part-*.parquet")):
