@@ -120,10 +120,8 @@ def _near_end(study, best, sags) -> str:
     env = study["robot"].get("environment") or {}
     if not env:
         return ""
-    floor = float(best["environment.floor"]) if "environment.floor" in best.index \
-        else float(env["floor"])
-    clearance = float(best["environment.clearance"]) \
-        if "environment.clearance" in best.index else float(env["clearance"])
+    floor = _parameter(best, "environment.floor", env["floor"])
+    clearance = _parameter(best, "environment.clearance", env["clearance"])
     radius = env.get("attachment_radius")
     radius = clearance if radius is None else float(radius)
     low = [(w, z) for w, z in sags if np.isfinite(z) and z < floor + clearance]
@@ -137,10 +135,14 @@ def _near_end(study, best, sags) -> str:
             "the part of each cable that the clearance leaves out (docs/physics.md §9).</p>")
 
 
+def _parameter(row, key, robot_value) -> float:
+    """Return a design's value of ``key``: its grid parameter, else the robot file's."""
+    return float(row[key]) if key in row.index else float(robot_value)
+
+
 def _density(study, row) -> float:
     """Return the cable density [kg/m] a design was solved with (its parameter or the robot's)."""
-    return float(row["cable.density"]) if "cable.density" in row.index \
-        else float(study["robot"]["density"])
+    return _parameter(row, "cable.density", study["robot"]["density"])
 
 
 def _rejected(frame, study, units) -> str:

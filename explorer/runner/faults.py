@@ -17,8 +17,8 @@ dies loses nothing:
     Seconds every task sleeps before it starts: a run that lasts long enough for a test to
     act while it writes (a second run into its folder).
 
-They are not a user interface and not documented as one; unset, :func:`inject` reads two
-environment variables and returns. Each task calls it once, on its first line.
+They are not a user interface and not documented as one; unset, :func:`inject` reads the
+three environment variables and returns. Each task calls it once, on its first line.
 """
 
 from __future__ import annotations

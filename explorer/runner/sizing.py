@@ -187,17 +187,26 @@ def _worst(results):
     return bad, top, cable + 1, pose, longest
 
 
+def _length_range(results):
+    """Return each cable's (longest, shortest) unstretched length [m] over the ok rows.
+
+    Two (m,) arrays; None when no row is ok.
+    """
+    lengths = [r.length[r.status == 0] for r in results if np.any(r.status == 0)]
+    if not lengths:
+        return None
+    lengths = np.concatenate(lengths)
+    return np.max(lengths, axis=0), np.min(lengths, axis=0)
+
+
 def _stroke(results):
     """Return the working stroke [m] over the ok rows of TensionResults.
 
     Per cable the longest minus the shortest unstretched length, the largest over cables
     (NaN when no row is ok).
     """
-    lengths = [r.length[r.status == 0] for r in results if np.any(r.status == 0)]
-    if not lengths:
-        return np.nan
-    lengths = np.concatenate(lengths)
-    return float(np.max(np.max(lengths, axis=0) - np.min(lengths, axis=0)))
+    extremes = _length_range(results)
+    return np.nan if extremes is None else float(np.max(extremes[0] - extremes[1]))
 
 
 def _winch(sizing, solved, density):
@@ -208,8 +217,7 @@ def _winch(sizing, solved, density):
     (:func:`.winch.rope_inertia`), with its cable's longest length over those rows.
     """
     ws, trajectories = solved
-    longest = np.max([np.max(r.length, axis=0) for r in [ws] + [r for _, r in trajectories]],
-                     axis=0)
+    longest, _ = _length_range([ws] + [r for _, r in trajectories])
     drum = sizing.drum_inertia + rope_inertia(longest, density, sizing.drum_radius,
                                               sizing.dead_wraps)
     kw = dict(drum_radius=sizing.drum_radius, gear_ratio=sizing.gear_ratio,

@@ -49,9 +49,8 @@ def column_field(name, array, unit, description):
 def by_column(array: np.ndarray) -> np.ndarray:
     """Return the columns of a 2-D array as the contiguous rows of one array (a view if so).
 
-    One transposing copy of an (N, m) row-major array takes an eighth of the time of m
-    strided column copies (0.16 against 1.26 ms for 10^5 x 4 doubles): a third of the time
-    of building a camera robot's chunk table.
+    One transposing copy of an (N, m) row-major array in place of m strided column copies:
+    a camera robot's 10^5-row chunk table takes 2.8 instead of 3.1 ms.
     """
     return np.ascontiguousarray(array.T)
 
